@@ -1,0 +1,94 @@
+#pragma once
+// Run output:
+//  - <dir>/<stem>.h5 : HDF5 particle snapshots, one file per process per run, group
+//    /snapshots/NNNNNN with attributes time [s] and step, datasets id (N), position (N x D),
+//    and one dataset per field (N or N x components), all float64 except id (int64).
+//    The file is flushed after every snapshot, so a crash keeps what was written.
+//  - <dir>/<stem>.xmf : XDMF 3 sidecar describing every snapshot as a Polyvertex grid of a
+//    temporal collection; ParaView opens it as a time series. Rewritten after each snapshot.
+//  - <dir>/probes.csv : header `t,<probe>.<quantity>,...` (SI units), one row per probe
+//    interval, flushed row by row.
+//  - <dir>/config.resolved.toml : the configuration that ran (written by the solver).
+
+#include "fsi/core/error.hpp"
+#include "fsi/core/types.hpp"
+
+#include <chrono>
+#include <cstdint>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <span>
+#include <string>
+#include <vector>
+
+namespace fsi::core {
+
+// Create `dir` (and parents). If it exists and is not empty, throw Error unless force.
+void prepare_output_directory(const std::filesystem::path& dir, bool force);
+
+// Write a whole text file (throws Error naming the file on failure).
+void write_text_file(const std::filesystem::path& file, const std::string& content);
+
+// One per-particle field of a snapshot: data holds N * components values, particle-major.
+struct FieldView {
+    std::string name;
+    std::span<const double> data;
+    int components = 1;
+};
+
+class SnapshotWriter {
+public:
+    // Creates <directory>/<stem>.h5 (truncating) and <directory>/<stem>.xmf.
+    SnapshotWriter(const std::filesystem::path& directory, const std::string& stem);
+    ~SnapshotWriter();
+    SnapshotWriter(const SnapshotWriter&) = delete;
+    SnapshotWriter& operator=(const SnapshotWriter&) = delete;
+
+    void write(double time, std::int64_t step, std::span<const ParticleId> ids,
+               std::span<const Vec> positions, std::span<const FieldView> fields);
+    std::size_t snapshot_count() const;
+    std::filesystem::path h5_path() const;
+    std::filesystem::path xdmf_path() const;
+
+private:
+    struct Impl;
+    std::unique_ptr<Impl> impl_;
+};
+
+class ProbeWriter {
+public:
+    // columns: "<probe>.<quantity>" names, without the leading "t".
+    ProbeWriter(const std::filesystem::path& file, std::vector<std::string> columns);
+    void write(double time, std::span<const double> values); // values.size() == columns
+    const std::vector<std::string>& columns() const { return columns_; }
+
+private:
+    std::ofstream out_;
+    std::filesystem::path file_;
+    std::vector<std::string> columns_;
+};
+
+// Progress line at most every `interval` seconds of wall time:
+//   [fluid] t = 0.1234 s / 2 s (6.2 %), 412 steps/s, ETA 3 min 05 s
+class Progress {
+public:
+    Progress(std::string name, double t_end, bool quiet, double interval_seconds = 1.0);
+    void update(double time, std::int64_t step);
+    void finish(double time, std::int64_t step);
+
+private:
+    std::string name_;
+    double t_end_;
+    bool quiet_;
+    double interval_;
+    std::chrono::steady_clock::time_point start_, last_;
+    std::int64_t last_step_ = 0;
+};
+
+// Log lines on stderr, prefixed with the component: "[fluid] warning: ...".
+void log_info(std::string_view component, std::string_view message);
+void log_warning(std::string_view component, std::string_view message);
+void log_error(std::string_view component, std::string_view message);
+
+} // namespace fsi::core

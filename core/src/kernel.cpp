@@ -1,0 +1,1 @@
+#include "fsi/core/kernel.hpp"

@@ -1,0 +1,62 @@
+#!/usr/bin/env bash
+# fsi - one entry point: installs what is missing, builds incrementally, then acts.
+#
+#   ./fsi run CASE.toml [--output DIR] [--set key=value]... [--force] [--quiet]
+#   ./fsi test [--preset release|asan] [--slow] [-- extra ctest args]
+#   ./fsi build [--preset release|debug|asan]
+#   ./fsi plot OUTPUT_DIR            (PNG figures of a finished run)
+#   ./fsi setup                      (install the Debian packages only)
+set -euo pipefail
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
+cd "$ROOT"
+
+usage() { sed -n '2,10p' "$0" | sed 's/^# \{0,1\}//'; }
+
+setup() { "$ROOT/scripts/install_deps.sh"; }
+
+build() {
+  local preset="$1"
+  setup
+  if [ ! -f "build/$preset/build.ninja" ]; then
+    cmake --preset "$preset" >/dev/null || { echo "fsi: error: CMake configure failed (preset $preset)" >&2; exit 1; }
+  fi
+  local jobs; jobs="$(nproc 2>/dev/null || echo 2)"
+  cmake --build --preset "$preset" -j "$jobs" || { echo "fsi: error: build failed (preset $preset)" >&2; exit 1; }
+}
+
+cmd="${1:-}"; [ $# -gt 0 ] && shift
+case "$cmd" in
+  setup) setup ;;
+  build)
+    preset=release
+    while [ $# -gt 0 ]; do case "$1" in --preset) preset="$2"; shift 2 ;; *) echo "fsi build: unknown option $1" >&2; exit 2 ;; esac; done
+    build "$preset" ;;
+  test)
+    preset=release; slow=0; extra=()
+    while [ $# -gt 0 ]; do
+      case "$1" in
+        --preset) preset="$2"; shift 2 ;;
+        --slow) slow=1; shift ;;
+        --) shift; extra=("$@"); break ;;
+        *) echo "fsi test: unknown option $1" >&2; exit 2 ;;
+      esac
+    done
+    build "$preset"
+    jobs="$(nproc 2>/dev/null || echo 2)"
+    if [ "$slow" = 1 ]; then
+      ctest --test-dir "build/$preset" --output-on-failure -L slow "${extra[@]}"
+    elif [ "$preset" = asan ]; then
+      ctest --test-dir "build/$preset" --output-on-failure -j "$jobs" -L unit "${extra[@]}"
+    else
+      ctest --test-dir "build/$preset" --output-on-failure -j "$jobs" -LE slow "${extra[@]}"
+    fi ;;
+  run)
+    [ $# -ge 1 ] || { echo "fsi run: missing case file (e.g. ./fsi run cases/dam_break_tall.toml)" >&2; exit 2; }
+    build release
+    exec /usr/bin/python3 "$ROOT/scripts/run_case.py" --build-dir "$ROOT/build/release" "$@" ;;
+  plot)
+    setup
+    exec /usr/bin/python3 "$ROOT/scripts/plot_run.py" "$@" ;;
+  ""|-h|--help|help) usage ;;
+  *) echo "fsi: unknown command '$cmd'" >&2; usage >&2; exit 2 ;;
+esac

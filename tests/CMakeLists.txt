@@ -1,0 +1,36 @@
+include(GoogleTest)
+
+# Unit tests: every tests/unit/<area>/test_*.cpp is one executable linked against the
+# library of its area (core -> fsi_core, fluid -> fsi_fluid, solid -> fsi_solid,
+# coupling -> fsi_coupling). CTest label: unit.
+function(fsi_add_gtest name sources libraries label)
+  add_executable(${name} ${sources})
+  target_link_libraries(${name} PRIVATE ${libraries} GTest::gtest GTest::gtest_main fsi_project_options)
+  target_compile_definitions(${name} PRIVATE FSI_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  gtest_discover_tests(${name} PROPERTIES LABELS "${label}" DISCOVERY_TIMEOUT 120)
+endfunction()
+
+foreach(area core fluid solid coupling)
+  if(area STREQUAL "core")
+    set(lib fsi_core)
+  else()
+    set(lib fsi_${area})
+  endif()
+  file(GLOB tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/${area}/test_*.cpp)
+  if(tests AND TARGET ${lib})
+    foreach(test_source ${tests})
+      get_filename_component(test_name ${test_source} NAME_WE)
+      fsi_add_gtest(${area}_${test_name} ${test_source} ${lib} unit)
+    endforeach()
+  endif()
+endforeach()
+
+# Integration, verification and validation tests are registered by each area's own file
+# (tests/<area>.cmake), so that parts of the project can be worked on independently.
+# Labels: integration (real processes), verification (analytic/convergence, bounded time),
+# slow (validation runs; excluded from the default test command).
+foreach(area core fluid solid coupling)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}.cmake)
+    include(${CMAKE_CURRENT_SOURCE_DIR}/${area}.cmake)
+  endif()
+endforeach()
