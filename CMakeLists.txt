@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.25)
-project(fsi_ulph_nosbpd VERSION 0.1.0 LANGUAGES CXX)
+project(fsi_ulph_nosbpd VERSION 0.1.0 LANGUAGES C CXX)
 
 # Partitioned ULPH (fluid) - NOSB-PD (solid) fluid-structure interaction.
 # Every dependency comes from Debian's packages (see scripts/install_deps.sh).
