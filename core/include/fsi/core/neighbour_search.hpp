@@ -7,7 +7,17 @@
 // indices[offsets[i] .. offsets[i+1]), sorted ascending, so that runs are deterministic.
 // Neighbours are the sources with |x_j - x_i| < radius (strict), excluding i itself when the
 // target and source sets are the same (exclude_self). Coincident particles (distance 0) are
-// neighbours of each other.
+// neighbours of each other. The distance test is squared_distance(source, target) < radius^2,
+// the same expression in the cell list and in the brute-force reference, so that both agree
+// bit for bit even for pairs at exactly the radius (regular lattices).
+//
+// Cost: build is a counting sort of the sources by cell (O(N + cells)); query loops over the
+// 3^d cells around each target, reading positions stored contiguously in cell order. The
+// result does not depend on the number of OpenMP threads (two passes: count, then fill).
+//
+// Locality: solvers whose particles drift apart in memory as they move can reorder their
+// arrays with spatial_order() (or spatial_sort_permutation) every few hundred steps, so that
+// particles close in space are close in memory.
 
 #include "fsi/core/types.hpp"
 
@@ -26,34 +36,72 @@ struct NeighbourList {
     std::size_t pair_count() const { return indices.size(); }
 };
 
+// |a - b|^2, the one distance expression used by every neighbour test.
+inline double squared_distance(const Vec& a, const Vec& b) {
+    return (a - b).squaredNorm();
+}
+
 class CellList {
-public:
+  public:
     // domain: every source and target must lie inside it, otherwise build()/query throws a
     // SimulationError naming the particle index and its position. cell_size >= search radius.
+    // Throws ConfigError for a non-positive/non-finite cell size, an empty or inverted domain,
+    // or a domain so large for the cell size that the grid would exceed kMaxCells cells.
     CellList(const Box& domain, double cell_size);
 
-    // Bin the source points (no allocation after the first call with the same size).
+    // Bin the source points (no allocation after the first call with the same size). The
+    // CellList keeps a view of `sources`: they must stay alive and unchanged until the next
+    // build() for self_query() to be meaningful.
     void build(std::span<const Vec> sources);
 
-    // Neighbour lists of targets among the sources built above.
+    // Neighbour lists of targets among the sources built above. Throws ConfigError when
+    // radius is negative, not finite or larger than cell_size(); SimulationError when a
+    // target lies outside the domain or is not finite. exclude_self drops source i from the
+    // list of target i (use it when the targets are the sources).
     void query(std::span<const Vec> targets, double radius, bool exclude_self,
                NeighbourList& out) const;
 
-    // Convenience: self search (targets == sources, exclude_self = true).
+    // Convenience: self search (targets == sources, exclude_self = true). Visits the targets
+    // in cell order, which keeps memory access local even when the input is not sorted.
     void self_query(double radius, NeighbourList& out) const;
+
+    // Permutation that sorts the sources by cell (cell index ascending, then source index):
+    // order[k] is the source index of the k-th particle in cell order, so reordering an array
+    // as new_a[k] = old_a[order[k]] puts particles close in space close in memory.
+    std::vector<Index> spatial_order() const { return sorted_index_; }
 
     const Box& domain() const { return domain_; }
     double cell_size() const { return cell_size_; }
+    Index cell_count() const { return cell_count_; }
+    Index source_count() const { return static_cast<Index>(sources_.size()); }
 
-private:
+    // Upper bound on the number of cells of one grid (memory guard: 4 bytes per cell).
+    static constexpr Index kMaxCells = Index{1} << 27;
+
+  private:
+    using CellCoords = Eigen::Matrix<Index, kDim, 1>;
+    CellCoords cell_coords(const Vec& x) const;
+    Index linear_cell(const CellCoords& c) const;
+    // Calls visit(begin, end) for the ranges of sorted_position_ covering the 3^d cells
+    // around cell c (in 2D three ranges: one per row of cells).
+    template <class Visitor> void visit_cell_ranges(const CellCoords& c, Visitor&& visit) const;
+
     Box domain_;
     double cell_size_;
     Eigen::Matrix<Index, kDim, 1> cells_per_axis_;
+    Vec inverse_cell_width_;
+    Index cell_count_ = 0;
     std::span<const Vec> sources_;
-    std::vector<Index> cell_start_;   // CSR over cells
-    std::vector<Index> sorted_index_; // source indices sorted by cell
-    std::vector<Index> cell_of_;      // cell of each source
+    std::vector<Index> cell_start_;    // CSR over cells
+    std::vector<Index> sorted_index_;  // source indices sorted by cell
+    std::vector<Index> cell_of_;       // cell of each source
+    std::vector<Vec> sorted_position_; // source positions in cell order (contiguous per cell)
 };
+
+// Permutation sorting `positions` by the cells of a grid of `cell_size` over `domain` (see
+// CellList::spatial_order). Throws like CellList::build for points outside the domain.
+std::vector<Index> spatial_sort_permutation(std::span<const Vec> positions, double cell_size,
+                                            const Box& domain);
 
 // Brute-force reference (O(N^2)), used by tests only.
 void brute_force_neighbours(std::span<const Vec> targets, std::span<const Vec> sources,

@@ -1,0 +1,328 @@
+#include "fsi/core/neighbour_search.hpp"
+
+#include "fsi/core/error.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <sstream>
+#include <string>
+
+namespace fsi::core {
+
+namespace {
+
+std::string format_vec(const Vec& x) {
+    std::ostringstream s;
+    s.precision(12);
+    s << '(';
+    for (int a = 0; a < kDim; ++a) {
+        s << (a ? ", " : "") << x[a];
+    }
+    s << ')';
+    return s.str();
+}
+
+std::string format_box(const Box& b) {
+    std::ostringstream s;
+    s << '[' << format_vec(b.lower) << ", " << format_vec(b.upper) << ']';
+    return s.str();
+}
+
+[[noreturn]] void throw_outside(const char* role, Index i, const Vec& x, const Box& domain) {
+    std::ostringstream s;
+    if (!x.allFinite()) {
+        s << "neighbour search: " << role << " particle " << i << " has a non-finite position "
+          << format_vec(x) << " (the simulation has become unstable)";
+    } else {
+        s << "neighbour search: " << role << " particle " << i << " at " << format_vec(x)
+          << " lies outside the domain " << format_box(domain);
+    }
+    throw SimulationError(s.str());
+}
+
+void check_radius(double radius, double cell_size) {
+    if (!std::isfinite(radius) || radius < 0.0) {
+        std::ostringstream s;
+        s.precision(12);
+        s << "neighbour search: search radius " << radius << " must be finite and >= 0";
+        throw ConfigError(s.str());
+    }
+    if (radius > cell_size) {
+        std::ostringstream s;
+        s.precision(12);
+        s << "neighbour search: search radius " << radius << " exceeds the cell size " << cell_size
+          << "; build the CellList with cell_size >= radius";
+        throw ConfigError(s.str());
+    }
+}
+
+// Index of the first point (smallest index) outside the domain or not finite, or -1.
+Index first_outside(std::span<const Vec> points, const Box& domain) {
+    const Index n = static_cast<Index>(points.size());
+    Index bad = std::numeric_limits<Index>::max();
+#pragma omp parallel for schedule(static) reduction(min : bad)
+    for (Index i = 0; i < n; ++i) {
+        // contains() is false for NaN coordinates as well.
+        if (!domain.contains(points[i])) {
+            bad = std::min(bad, i);
+        }
+    }
+    return bad == std::numeric_limits<Index>::max() ? Index{-1} : bad;
+}
+
+// offsets[1..n] hold counts on entry; turned into CSR offsets. Returns the total.
+Index exclusive_scan_counts(std::vector<Index>& offsets) {
+    std::int64_t total = 0;
+    offsets[0] = 0;
+    for (std::size_t i = 1; i < offsets.size(); ++i) {
+        total += offsets[i];
+        if (total > std::numeric_limits<Index>::max()) {
+            throw SimulationError("neighbour search: more than 2^31 neighbour pairs; the "
+                                  "resolution is beyond what one process can hold");
+        }
+        offsets[i] = static_cast<Index>(total);
+    }
+    return static_cast<Index>(total);
+}
+
+} // namespace
+
+CellList::CellList(const Box& domain, double cell_size) : domain_(domain), cell_size_(cell_size) {
+    if (!std::isfinite(cell_size) || cell_size <= 0.0) {
+        std::ostringstream s;
+        s.precision(12);
+        s << "neighbour search: cell size " << cell_size << " must be finite and > 0";
+        throw ConfigError(s.str());
+    }
+    if (!domain.lower.allFinite() || !domain.upper.allFinite() ||
+        !(domain.upper.array() > domain.lower.array()).all()) {
+        std::ostringstream s;
+        s << "neighbour search: domain " << format_box(domain)
+          << " must be finite with upper > lower on every axis";
+        throw ConfigError(s.str());
+    }
+    // Cells at least cell_size wide (slightly more, so that rounding in the cell index of a
+    // point never puts two points closer than cell_size into non-adjacent cells).
+    const double width = cell_size * (1.0 + 1e-10);
+    std::int64_t total = 1;
+    for (int a = 0; a < kDim; ++a) {
+        const double extent = domain.upper[a] - domain.lower[a];
+        const double n = std::max(1.0, std::floor(extent / width));
+        if (n > static_cast<double>(kMaxCells)) {
+            total = std::int64_t{kMaxCells} + 1;
+            break;
+        }
+        cells_per_axis_[a] = static_cast<Index>(n);
+        inverse_cell_width_[a] = cells_per_axis_[a] / extent;
+        total *= cells_per_axis_[a];
+        if (total > kMaxCells) {
+            break;
+        }
+    }
+    if (total > kMaxCells) {
+        std::ostringstream s;
+        s.precision(12);
+        s << "neighbour search: domain " << format_box(domain) << " with cell size " << cell_size
+          << " needs more than " << kMaxCells
+          << " cells; enlarge the cell size or shrink the domain";
+        throw ConfigError(s.str());
+    }
+    cell_count_ = static_cast<Index>(total);
+    cell_start_.assign(static_cast<std::size_t>(cell_count_) + 1, 0);
+}
+
+CellList::CellCoords CellList::cell_coords(const Vec& x) const {
+    CellCoords c;
+    for (int a = 0; a < kDim; ++a) {
+        const Index i = static_cast<Index>((x[a] - domain_.lower[a]) * inverse_cell_width_[a]);
+        c[a] = std::clamp(i, Index{0}, cells_per_axis_[a] - 1);
+    }
+    return c;
+}
+
+Index CellList::linear_cell(const CellCoords& c) const {
+    if constexpr (kDim == 2) {
+        return c[0] + cells_per_axis_[0] * c[1];
+    } else {
+        return c[0] + cells_per_axis_[0] * (c[1] + cells_per_axis_[1] * c[2]);
+    }
+}
+
+template <class Visitor>
+void CellList::visit_cell_ranges(const CellCoords& c, Visitor&& visit) const {
+    // Cells are numbered x-fastest, so the three cells (cx-1..cx+1) of a row are one
+    // contiguous range of the sorted arrays.
+    const Index nx = cells_per_axis_[0];
+    const Index x_lo = std::max(c[0] - 1, Index{0});
+    const Index x_hi = std::min(c[0] + 1, nx - 1);
+    const Index y_lo = std::max(c[1] - 1, Index{0});
+    const Index y_hi = std::min(c[1] + 1, cells_per_axis_[1] - 1);
+    if constexpr (kDim == 2) {
+        for (Index y = y_lo; y <= y_hi; ++y) {
+            const Index row = y * nx;
+            visit(cell_start_[row + x_lo], cell_start_[row + x_hi + 1]);
+        }
+    } else {
+        const Index z_lo = std::max(c[2] - 1, Index{0});
+        const Index z_hi = std::min(c[2] + 1, cells_per_axis_[2] - 1);
+        for (Index z = z_lo; z <= z_hi; ++z) {
+            for (Index y = y_lo; y <= y_hi; ++y) {
+                const Index row = (z * cells_per_axis_[1] + y) * nx;
+                visit(cell_start_[row + x_lo], cell_start_[row + x_hi + 1]);
+            }
+        }
+    }
+}
+
+void CellList::build(std::span<const Vec> sources) {
+    if (sources.size() > static_cast<std::size_t>(std::numeric_limits<Index>::max())) {
+        throw SimulationError("neighbour search: more than 2^31 particles in one process");
+    }
+    const Index n = static_cast<Index>(sources.size());
+    if (const Index bad = first_outside(sources, domain_); bad >= 0) {
+        throw_outside("source", bad, sources[bad], domain_);
+    }
+    sources_ = sources;
+    cell_of_.resize(n);
+    sorted_index_.resize(n);
+    sorted_position_.resize(n);
+
+#pragma omp parallel for schedule(static)
+    for (Index i = 0; i < n; ++i) {
+        cell_of_[i] = linear_cell(cell_coords(sources[i]));
+    }
+    // Counting sort by cell; stable, so indices are ascending inside each cell.
+    std::fill(cell_start_.begin(), cell_start_.end(), 0);
+    for (Index i = 0; i < n; ++i) {
+        ++cell_start_[cell_of_[i] + 1];
+    }
+    for (Index c = 0; c < cell_count_; ++c) {
+        cell_start_[c + 1] += cell_start_[c];
+    }
+    // cell_start_[c] is used as the fill cursor of cell c, then restored.
+    for (Index i = 0; i < n; ++i) {
+        const Index k = cell_start_[cell_of_[i]]++;
+        sorted_index_[k] = i;
+    }
+    for (Index c = cell_count_; c > 0; --c) {
+        cell_start_[c] = cell_start_[c - 1];
+    }
+    cell_start_[0] = 0;
+#pragma omp parallel for schedule(static)
+    for (Index k = 0; k < n; ++k) {
+        sorted_position_[k] = sources[sorted_index_[k]];
+    }
+}
+
+void CellList::query(std::span<const Vec> targets, double radius, bool exclude_self,
+                     NeighbourList& out) const {
+    check_radius(radius, cell_size_);
+    if (targets.size() > static_cast<std::size_t>(std::numeric_limits<Index>::max())) {
+        throw SimulationError("neighbour search: more than 2^31 targets in one process");
+    }
+    const Index n = static_cast<Index>(targets.size());
+    if (const Index bad = first_outside(targets, domain_); bad >= 0) {
+        throw_outside("target", bad, targets[bad], domain_);
+    }
+    const double r2 = radius * radius;
+    out.offsets.resize(static_cast<std::size_t>(n) + 1);
+
+    // Pass 1: count.
+#pragma omp parallel for schedule(static)
+    for (Index i = 0; i < n; ++i) {
+        const Vec& x = targets[i];
+        const Index self = exclude_self ? i : Index{-1};
+        Index count = 0;
+        visit_cell_ranges(cell_coords(x), [&](Index begin, Index end) {
+            for (Index k = begin; k < end; ++k) {
+                count +=
+                    (squared_distance(sorted_position_[k], x) < r2) && (sorted_index_[k] != self);
+            }
+        });
+        out.offsets[i + 1] = count;
+    }
+    out.indices.resize(exclusive_scan_counts(out.offsets));
+
+    // Pass 2: fill, then sort each list (candidates come cell by cell).
+#pragma omp parallel for schedule(static)
+    for (Index i = 0; i < n; ++i) {
+        const Vec& x = targets[i];
+        const Index self = exclude_self ? i : Index{-1};
+        Index* first = out.indices.data() + out.offsets[i];
+        Index* cursor = first;
+        visit_cell_ranges(cell_coords(x), [&](Index begin, Index end) {
+            for (Index k = begin; k < end; ++k) {
+                if (squared_distance(sorted_position_[k], x) < r2 && sorted_index_[k] != self) {
+                    *cursor++ = sorted_index_[k];
+                }
+            }
+        });
+        std::sort(first, cursor);
+    }
+}
+
+void CellList::self_query(double radius, NeighbourList& out) const {
+    check_radius(radius, cell_size_);
+    const Index n = static_cast<Index>(sources_.size());
+    const double r2 = radius * radius;
+    out.offsets.resize(static_cast<std::size_t>(n) + 1);
+
+    // Targets visited in cell order (k), written to their own slot (i = sorted_index_[k]).
+#pragma omp parallel for schedule(static)
+    for (Index k = 0; k < n; ++k) {
+        const Vec& x = sorted_position_[k];
+        const Index self = sorted_index_[k];
+        Index count = 0;
+        visit_cell_ranges(cell_coords(x), [&](Index begin, Index end) {
+            for (Index m = begin; m < end; ++m) {
+                count += (squared_distance(sorted_position_[m], x) < r2) && (m != k);
+            }
+        });
+        out.offsets[self + 1] = count;
+    }
+    out.indices.resize(exclusive_scan_counts(out.offsets));
+
+#pragma omp parallel for schedule(static)
+    for (Index k = 0; k < n; ++k) {
+        const Vec& x = sorted_position_[k];
+        const Index self = sorted_index_[k];
+        Index* first = out.indices.data() + out.offsets[self];
+        Index* cursor = first;
+        visit_cell_ranges(cell_coords(x), [&](Index begin, Index end) {
+            for (Index m = begin; m < end; ++m) {
+                if (squared_distance(sorted_position_[m], x) < r2 && m != k) {
+                    *cursor++ = sorted_index_[m];
+                }
+            }
+        });
+        std::sort(first, cursor);
+    }
+}
+
+std::vector<Index> spatial_sort_permutation(std::span<const Vec> positions, double cell_size,
+                                            const Box& domain) {
+    CellList cells(domain, cell_size);
+    cells.build(positions);
+    return cells.spatial_order();
+}
+
+void brute_force_neighbours(std::span<const Vec> targets, std::span<const Vec> sources,
+                            double radius, bool exclude_self, NeighbourList& out) {
+    const double r2 = radius * radius;
+    const Index n_targets = static_cast<Index>(targets.size());
+    const Index n_sources = static_cast<Index>(sources.size());
+    out.offsets.assign(static_cast<std::size_t>(n_targets) + 1, 0);
+    out.indices.clear();
+    for (Index i = 0; i < n_targets; ++i) {
+        for (Index j = 0; j < n_sources; ++j) {
+            if (squared_distance(sources[j], targets[i]) < r2 && !(exclude_self && i == j)) {
+                out.indices.push_back(j);
+            }
+        }
+        out.offsets[i + 1] = static_cast<Index>(out.indices.size());
+    }
+}
+
+} // namespace fsi::core

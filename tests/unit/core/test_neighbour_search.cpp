@@ -1,0 +1,407 @@
+// Cell-linked list against the brute-force reference: random points, lattices with distances
+// exactly at the radius, coincident points, distinct target sets, boundary points, errors.
+#include "fsi/core/error.hpp"
+#include "fsi/core/neighbour_search.hpp"
+
+#include <gtest/gtest.h>
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+#include <random>
+#include <string>
+#include <vector>
+
+using fsi::core::Box;
+using fsi::core::brute_force_neighbours;
+using fsi::core::CellList;
+using fsi::core::ConfigError;
+using fsi::core::Index;
+using fsi::core::kDim;
+using fsi::core::NeighbourList;
+using fsi::core::SimulationError;
+using fsi::core::Vec;
+
+namespace {
+
+Box unit_box(double size = 1.0) {
+    Box b;
+    b.lower = Vec::Zero();
+    b.upper = Vec::Constant(size);
+    return b;
+}
+
+std::vector<Vec> random_points(std::size_t n, const Box& box, unsigned seed) {
+    std::mt19937_64 rng(seed);
+    std::vector<Vec> p(n);
+    for (auto& x : p) {
+        for (int a = 0; a < kDim; ++a) {
+            std::uniform_real_distribution<double> u(box.lower[a], box.upper[a]);
+            x[a] = u(rng);
+        }
+    }
+    return p;
+}
+
+// Cell-centred lattice of n^d points at spacing dx starting at origin + dx/2.
+std::vector<Vec> lattice(int n, double dx) {
+    std::vector<Vec> p;
+    std::vector<int> i(kDim, 0);
+    const long total = static_cast<long>(std::pow(n, kDim));
+    for (long k = 0; k < total; ++k) {
+        long r = k;
+        Vec x;
+        for (int a = 0; a < kDim; ++a) {
+            x[a] = (static_cast<double>(r % n) + 0.5) * dx;
+            r /= n;
+        }
+        p.push_back(x);
+    }
+    return p;
+}
+
+void expect_equal_lists(const NeighbourList& a, const NeighbourList& b) {
+    ASSERT_EQ(a.offsets, b.offsets);
+    ASSERT_EQ(a.indices, b.indices);
+}
+
+void expect_sorted_lists(const NeighbourList& list) {
+    for (Index i = 0; i + 1 < static_cast<Index>(list.offsets.size()); ++i) {
+        const auto row = list.of(i);
+        EXPECT_TRUE(std::is_sorted(row.begin(), row.end())) << "target " << i;
+    }
+}
+
+} // namespace
+
+TEST(CoreCellList, MatchesBruteForceOnRandomPoints) {
+    const Box box = unit_box(2.0);
+    for (unsigned seed : {1u, 2u, 3u, 4u}) {
+        for (std::size_t n :
+             {std::size_t{2}, std::size_t{50}, std::size_t{700}, std::size_t{3000}}) {
+            const auto points = random_points(n, box, seed);
+            for (double radius : {0.05, 0.13, 0.4}) {
+                CellList cells(box, radius);
+                cells.build(points);
+                NeighbourList fast;
+                NeighbourList slow;
+                cells.self_query(radius, fast);
+                brute_force_neighbours(points, points, radius, true, slow);
+                expect_equal_lists(fast, slow);
+                cells.query(points, radius, true, fast);
+                expect_equal_lists(fast, slow);
+            }
+        }
+    }
+}
+
+TEST(CoreCellList, CellLargerThanRadiusGivesSameLists) {
+    const Box box = unit_box();
+    const auto points = random_points(2000, box, 11);
+    const double radius = 0.03;
+    CellList cells(box, 0.1); // cells ~3 radii wide: more candidates, same neighbours
+    cells.build(points);
+    NeighbourList fast;
+    NeighbourList slow;
+    cells.self_query(radius, fast);
+    brute_force_neighbours(points, points, radius, true, slow);
+    expect_equal_lists(fast, slow);
+}
+
+TEST(CoreCellList, LatticeAtExactRadiusAgreesWithBruteForce) {
+    // Radii equal to lattice distances (dx, sqrt(2) dx, 2 dx, 3 dx) put many pairs exactly at
+    // the radius (in floating point, or within an ulp of it): both searches evaluate the same
+    // expression, so they must agree pair for pair.
+    const double dx = 0.1;
+    const auto points = lattice(kDim == 2 ? 30 : 10, dx);
+    Box box;
+    box.lower = Vec::Zero();
+    box.upper = Vec::Constant((kDim == 2 ? 30 : 10) * dx);
+    for (double radius : {dx, std::sqrt(2.0) * dx, 2.0 * dx, 3.0 * dx, 3.6 * dx}) {
+        CellList cells(box, radius);
+        cells.build(points);
+        NeighbourList fast;
+        NeighbourList slow;
+        cells.self_query(radius, fast);
+        brute_force_neighbours(points, points, radius, true, slow);
+        expect_equal_lists(fast, slow);
+    }
+}
+
+TEST(CoreCellList, StrictRadiusExcludesPairAtExactlyTheRadius) {
+    // Spacing 0.25 is exact in binary: the pair is at exactly the radius and is excluded.
+    std::vector<Vec> points(2, Vec::Constant(0.5));
+    points[1][0] = 0.75;
+    CellList cells(unit_box(), 0.25);
+    cells.build(points);
+    NeighbourList list;
+    cells.self_query(0.25, list);
+    EXPECT_EQ(list.pair_count(), 0u);
+    // One ulp further the pair is inside.
+    CellList wider(unit_box(), 0.3);
+    wider.build(points);
+    wider.self_query(std::nextafter(0.25, 1.0), list);
+    EXPECT_EQ(list.pair_count(), 2u);
+}
+
+TEST(CoreCellList, InteriorLatticePointHasExpectedNeighbourCount) {
+    // 2D, radius 3.6 dx (the fluid's 3h with h = 1.2 dx): lattice offsets with i^2 + j^2 <
+    // 12.96 are the 7 x 7 block minus the 12 with i^2 + j^2 in {13, 18}, minus the origin: 36.
+    if constexpr (kDim != 2) {
+        GTEST_SKIP() << "2D count";
+    }
+    const double dx = 1.0 / 40.0;
+    const auto points = lattice(40, dx);
+    CellList cells(unit_box(), 3.6 * dx);
+    cells.build(points);
+    NeighbourList list;
+    cells.self_query(3.6 * dx, list);
+    const Index centre = 20 + 40 * 20;
+    EXPECT_EQ(list.count(centre), 36);
+}
+
+TEST(CoreCellList, CoincidentParticlesAreNeighbours) {
+    std::vector<Vec> points(3, Vec::Constant(0.3));
+    points.push_back(Vec::Constant(0.9));
+    CellList cells(unit_box(), 0.1);
+    cells.build(points);
+    NeighbourList list;
+    cells.self_query(0.1, list);
+    ASSERT_EQ(list.count(0), 2);
+    EXPECT_EQ(list.of(0)[0], 1);
+    EXPECT_EQ(list.of(0)[1], 2);
+    EXPECT_EQ(list.count(3), 0);
+    // Without exclude_self a particle finds itself (distance 0 < radius).
+    cells.query(points, 0.1, false, list);
+    EXPECT_EQ(list.count(0), 3);
+    EXPECT_EQ(list.count(3), 1);
+}
+
+TEST(CoreCellList, DistinctTargetSetMatchesBruteForce) {
+    // Fluid-ghost use: sources are wall points, targets are fluid points.
+    const Box box = unit_box();
+    const auto sources = random_points(1500, box, 21);
+    const auto targets = random_points(900, box, 22);
+    const double radius = 0.07;
+    CellList cells(box, radius);
+    cells.build(sources);
+    NeighbourList fast;
+    NeighbourList slow;
+    cells.query(targets, radius, false, fast);
+    brute_force_neighbours(targets, sources, radius, false, slow);
+    expect_equal_lists(fast, slow);
+    EXPECT_EQ(fast.offsets.size(), targets.size() + 1);
+}
+
+TEST(CoreCellList, ListsAreSortedAscending) {
+    const Box box = unit_box();
+    const auto points = random_points(4000, box, 5);
+    CellList cells(box, 0.05);
+    cells.build(points);
+    NeighbourList list;
+    cells.self_query(0.05, list);
+    ASSERT_GT(list.pair_count(), 0u);
+    expect_sorted_lists(list);
+}
+
+TEST(CoreCellList, PointsOnDomainBoundaryAreAccepted) {
+    // Corners and faces of the domain (upper faces included) are inside.
+    const Box box = unit_box();
+    std::vector<Vec> points = {Vec::Zero(), Vec::Constant(1.0), Vec::Constant(0.5)};
+    Vec face = Vec::Constant(0.999);
+    face[0] = 1.0;
+    points.push_back(face);
+    CellList cells(box, 0.3);
+    cells.build(points);
+    NeighbourList fast;
+    NeighbourList slow;
+    cells.self_query(0.3, fast);
+    brute_force_neighbours(points, points, 0.3, true, slow);
+    expect_equal_lists(fast, slow);
+    EXPECT_EQ(fast.count(1), 1); // the upper corner sees the face point
+}
+
+TEST(CoreCellList, SourceOutsideDomainIsNamed) {
+    std::vector<Vec> points(4, Vec::Constant(0.5));
+    points[2][0] = 1.25;
+    CellList cells(unit_box(), 0.1);
+    try {
+        cells.build(points);
+        FAIL() << "expected SimulationError";
+    } catch (const SimulationError& e) {
+        const std::string message = e.what();
+        EXPECT_NE(message.find("particle 2"), std::string::npos) << message;
+        EXPECT_NE(message.find("1.25"), std::string::npos) << message;
+        EXPECT_NE(message.find("outside the domain"), std::string::npos) << message;
+    }
+}
+
+TEST(CoreCellList, TargetOutsideDomainIsNamed) {
+    std::vector<Vec> sources(4, Vec::Constant(0.5));
+    std::vector<Vec> targets(3, Vec::Constant(0.5));
+    targets[1][kDim - 1] = -0.5;
+    CellList cells(unit_box(), 0.1);
+    cells.build(sources);
+    NeighbourList list;
+    try {
+        cells.query(targets, 0.1, false, list);
+        FAIL() << "expected SimulationError";
+    } catch (const SimulationError& e) {
+        const std::string message = e.what();
+        EXPECT_NE(message.find("target particle 1"), std::string::npos) << message;
+        EXPECT_NE(message.find("-0.5"), std::string::npos) << message;
+    }
+}
+
+TEST(CoreCellList, NanPositionIsReported) {
+    std::vector<Vec> points(5, Vec::Constant(0.5));
+    points[3][0] = std::numeric_limits<double>::quiet_NaN();
+    CellList cells(unit_box(), 0.1);
+    try {
+        cells.build(points);
+        FAIL() << "expected SimulationError";
+    } catch (const SimulationError& e) {
+        const std::string message = e.what();
+        EXPECT_NE(message.find("particle 3"), std::string::npos) << message;
+        EXPECT_NE(message.find("non-finite"), std::string::npos) << message;
+    }
+}
+
+TEST(CoreCellList, EmptySetGivesEmptyLists) {
+    CellList cells(unit_box(), 0.1);
+    cells.build({});
+    NeighbourList list;
+    cells.self_query(0.1, list);
+    EXPECT_EQ(list.offsets.size(), 1u);
+    EXPECT_EQ(list.pair_count(), 0u);
+    const std::vector<Vec> targets(2, Vec::Constant(0.5));
+    cells.query(targets, 0.1, false, list);
+    EXPECT_EQ(list.offsets.size(), 3u);
+    EXPECT_EQ(list.pair_count(), 0u);
+}
+
+TEST(CoreCellList, SingleParticleHasNoNeighbours) {
+    const std::vector<Vec> points(1, Vec::Constant(0.2));
+    CellList cells(unit_box(), 0.5);
+    cells.build(points);
+    NeighbourList list;
+    cells.self_query(0.5, list);
+    ASSERT_EQ(list.offsets.size(), 2u);
+    EXPECT_EQ(list.count(0), 0);
+}
+
+TEST(CoreCellList, RadiusLargerThanCellSizeIsRejected) {
+    const std::vector<Vec> points(2, Vec::Constant(0.2));
+    CellList cells(unit_box(), 0.1);
+    cells.build(points);
+    NeighbourList list;
+    try {
+        cells.self_query(0.15, list);
+        FAIL() << "expected ConfigError";
+    } catch (const ConfigError& e) {
+        const std::string message = e.what();
+        EXPECT_NE(message.find("0.15"), std::string::npos) << message;
+        EXPECT_NE(message.find("cell size"), std::string::npos) << message;
+    }
+    EXPECT_THROW(cells.query(points, 0.15, false, list), ConfigError);
+    EXPECT_THROW(cells.query(points, -1.0, false, list), ConfigError);
+}
+
+TEST(CoreCellList, BadConstructionArgumentsAreRejected) {
+    EXPECT_THROW(CellList(unit_box(), 0.0), ConfigError);
+    EXPECT_THROW(CellList(unit_box(), std::numeric_limits<double>::quiet_NaN()), ConfigError);
+    Box flat = unit_box();
+    flat.upper[0] = flat.lower[0];
+    EXPECT_THROW(CellList(flat, 0.1), ConfigError);
+    EXPECT_THROW(CellList(unit_box(1e6), 1e-6), ConfigError); // 10^24 cells
+}
+
+TEST(CoreCellList, RebuildAfterMotionMatchesBruteForce) {
+    const Box box = unit_box();
+    auto points = random_points(1000, box, 8);
+    CellList cells(box, 0.06);
+    NeighbourList fast;
+    NeighbourList slow;
+    for (int step = 0; step < 3; ++step) {
+        cells.build(points);
+        cells.self_query(0.06, fast);
+        brute_force_neighbours(points, points, 0.06, true, slow);
+        expect_equal_lists(fast, slow);
+        for (auto& x : points) {
+            x = (x * 1.3 + Vec::Constant(0.17)).unaryExpr([](double v) {
+                return v - std::floor(v);
+            });
+        }
+    }
+}
+
+TEST(CoreCellList, ResultIndependentOfThreadCount) {
+    const Box box = unit_box();
+    const auto points = random_points(5000, box, 9);
+    CellList cells(box, 0.04);
+    cells.build(points);
+    NeighbourList parallel;
+    cells.self_query(0.04, parallel);
+#ifdef _OPENMP
+    const int threads = omp_get_max_threads();
+    omp_set_num_threads(1);
+#endif
+    NeighbourList serial;
+    cells.self_query(0.04, serial);
+#ifdef _OPENMP
+    omp_set_num_threads(threads);
+#endif
+    expect_equal_lists(parallel, serial);
+}
+
+TEST(CoreCellList, SpatialOrderIsPermutationSortedByCell) {
+    const Box box = unit_box();
+    const auto points = random_points(3000, box, 13);
+    const double cell = 0.1;
+    const auto order = fsi::core::spatial_sort_permutation(points, cell, box);
+    ASSERT_EQ(order.size(), points.size());
+    auto sorted = order;
+    std::sort(sorted.begin(), sorted.end());
+    std::vector<Index> identity(points.size());
+    std::iota(identity.begin(), identity.end(), Index{0});
+    EXPECT_EQ(sorted, identity);
+    // Consecutive particles in the order are in non-decreasing cells (row-major, x fastest).
+    CellList cells(box, cell);
+    const int n_axis = static_cast<int>(std::floor(1.0 / (cell * (1.0 + 1e-10))));
+    auto cell_of = [&](const Vec& x) {
+        long c = 0;
+        for (int a = kDim - 1; a >= 0; --a) {
+            c = c * n_axis + std::min(n_axis - 1, static_cast<int>(x[a] * n_axis));
+        }
+        return c;
+    };
+    for (std::size_t k = 1; k < order.size(); ++k) {
+        EXPECT_LE(cell_of(points[order[k - 1]]), cell_of(points[order[k]]));
+    }
+    // Reordering the input does not change who is neighbour of whom.
+    std::vector<Vec> reordered(points.size());
+    for (std::size_t k = 0; k < order.size(); ++k) {
+        reordered[k] = points[order[k]];
+    }
+    NeighbourList original;
+    NeighbourList permuted;
+    cells.build(points);
+    cells.self_query(cell, original);
+    cells.build(reordered);
+    cells.self_query(cell, permuted);
+    EXPECT_EQ(original.pair_count(), permuted.pair_count());
+    for (std::size_t k = 0; k < order.size(); ++k) {
+        std::vector<Index> mapped;
+        for (Index j : permuted.of(static_cast<Index>(k))) {
+            mapped.push_back(order[j]);
+        }
+        std::sort(mapped.begin(), mapped.end());
+        const auto row = original.of(order[k]);
+        EXPECT_TRUE(std::equal(mapped.begin(), mapped.end(), row.begin(), row.end()));
+    }
+}
