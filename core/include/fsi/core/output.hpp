@@ -4,8 +4,15 @@
 //    /snapshots/NNNNNN with attributes time [s] and step, datasets id (N), position (N x D),
 //    and one dataset per field (N or N x components), all float64 except id (int64).
 //    The file is flushed after every snapshot, so a crash keeps what was written.
+//    Each field dataset carries a string attribute `unit` (SI, may be empty) and an int
+//    attribute `components`. In 2D a 2-component field (a vector) is stored N x 3 with a zero
+//    third column, because ParaView's XDMF 3 reader reads every Vector attribute as 3
+//    components (a 2-column Vector would be misread); `components` = 2 tells readers to drop
+//    the padding (scripts/fsiplot does). The root group has int attribute `dimension`.
 //  - <dir>/<stem>.xmf : XDMF 3 sidecar describing every snapshot as a Polyvertex grid of a
-//    temporal collection; ParaView opens it as a time series. Rewritten after each snapshot.
+//    temporal collection; ParaView opens it as a time series. Rewritten (temp file + rename)
+//    after each snapshot. Fields with 1 component are Scalar attributes, vectors (kDim or 3
+//    components) are Vector attributes, any other component count is a Matrix attribute.
 //  - <dir>/probes.csv : header `t,<probe>.<quantity>,...` (SI units), one row per probe
 //    interval, flushed row by row.
 //  - <dir>/config.resolved.toml : the configuration that ran (written by the solver).
@@ -20,6 +27,7 @@
 #include <memory>
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace fsi::core {
@@ -35,10 +43,11 @@ struct FieldView {
     std::string name;
     std::span<const double> data;
     int components = 1;
+    std::string unit = {}; // SI unit written as dataset attribute, e.g. "Pa", "m/s"
 };
 
 class SnapshotWriter {
-public:
+  public:
     // Creates <directory>/<stem>.h5 (truncating) and <directory>/<stem>.xmf.
     SnapshotWriter(const std::filesystem::path& directory, const std::string& stem);
     ~SnapshotWriter();
@@ -51,19 +60,19 @@ public:
     std::filesystem::path h5_path() const;
     std::filesystem::path xdmf_path() const;
 
-private:
+  private:
     struct Impl;
     std::unique_ptr<Impl> impl_;
 };
 
 class ProbeWriter {
-public:
+  public:
     // columns: "<probe>.<quantity>" names, without the leading "t".
     ProbeWriter(const std::filesystem::path& file, std::vector<std::string> columns);
     void write(double time, std::span<const double> values); // values.size() == columns
     const std::vector<std::string>& columns() const { return columns_; }
 
-private:
+  private:
     std::ofstream out_;
     std::filesystem::path file_;
     std::vector<std::string> columns_;
@@ -72,18 +81,21 @@ private:
 // Progress line at most every `interval` seconds of wall time:
 //   [fluid] t = 0.1234 s / 2 s (6.2 %), 412 steps/s, ETA 3 min 05 s
 class Progress {
-public:
+  public:
     Progress(std::string name, double t_end, bool quiet, double interval_seconds = 1.0);
     void update(double time, std::int64_t step);
     void finish(double time, std::int64_t step);
 
-private:
+  private:
     std::string name_;
     double t_end_;
     bool quiet_;
     double interval_;
-    std::chrono::steady_clock::time_point start_, last_;
+    std::chrono::steady_clock::time_point start_, last_, first_;
     std::int64_t last_step_ = 0;
+    std::int64_t first_step_ = 0;
+    double first_time_ = 0.0;
+    bool started_ = false;
 };
 
 // Log lines on stderr, prefixed with the component: "[fluid] warning: ...".

@@ -1,0 +1,366 @@
+// SnapshotWriter: particle snapshots in HDF5 (C API) plus an XDMF 3 sidecar for ParaView.
+// Layout and conventions are documented in fsi/core/output.hpp.
+
+#include "fsi/core/output.hpp"
+
+#include <hdf5.h>
+
+#include <cstdio>
+#include <set>
+#include <sstream>
+#include <system_error>
+
+namespace fsi::core {
+
+namespace {
+
+// Owns one HDF5 identifier and closes it with the matching H5?close function.
+class H5Handle {
+  public:
+    using Closer = herr_t (*)(hid_t);
+    H5Handle() = default;
+    H5Handle(hid_t id, Closer closer) : id_(id), closer_(closer) {}
+    H5Handle(const H5Handle&) = delete;
+    H5Handle& operator=(const H5Handle&) = delete;
+    H5Handle(H5Handle&& other) noexcept : id_(other.id_), closer_(other.closer_) {
+        other.id_ = H5I_INVALID_HID;
+    }
+    H5Handle& operator=(H5Handle&& other) noexcept {
+        if (this != &other) {
+            reset();
+            id_ = other.id_;
+            closer_ = other.closer_;
+            other.id_ = H5I_INVALID_HID;
+        }
+        return *this;
+    }
+    ~H5Handle() { reset(); }
+    hid_t get() const { return id_; }
+    void reset() {
+        if (id_ >= 0 && closer_ != nullptr) {
+            closer_(id_);
+        }
+        id_ = H5I_INVALID_HID;
+    }
+
+  private:
+    hid_t id_ = H5I_INVALID_HID;
+    Closer closer_ = nullptr;
+};
+
+std::string snapshot_name(std::size_t index) {
+    char buffer[32];
+    std::snprintf(buffer, sizeof(buffer), "%06zu", index);
+    return buffer;
+}
+
+std::string format_time(double value) {
+    char buffer[64];
+    std::snprintf(buffer, sizeof(buffer), "%.17g", value);
+    return buffer;
+}
+
+// Components a field is stored with: 2D vectors are padded to 3 (see output.hpp).
+int stored_components(int components) {
+    return (kDim == 2 && components == 2) ? 3 : components;
+}
+
+const char* xdmf_attribute_type(int components) {
+    if (components == 1) {
+        return "Scalar";
+    }
+    if (components == kDim || components == 3) {
+        return "Vector";
+    }
+    return "Matrix";
+}
+
+struct FieldRecord {
+    std::string name;
+    int stored_components;
+};
+
+struct SnapshotRecord {
+    std::string group;
+    double time;
+    std::size_t count;
+    std::vector<FieldRecord> fields;
+};
+
+} // namespace
+
+struct SnapshotWriter::Impl {
+    std::filesystem::path h5_path;
+    std::filesystem::path xdmf_path;
+    std::string stem;
+    H5Handle file;
+    H5Handle snapshots_group;
+    std::vector<SnapshotRecord> records;
+    std::vector<double> padded; // reused buffer for padded 2D vectors
+
+    [[noreturn]] void fail(const std::string& what) const {
+        throw Error("HDF5 output '" + h5_path.string() + "': " + what);
+    }
+
+    hid_t check(hid_t id, const std::string& what) const {
+        if (id < 0) {
+            fail(what);
+        }
+        return id;
+    }
+
+    void check_status(herr_t status, const std::string& what) const {
+        if (status < 0) {
+            fail(what);
+        }
+    }
+
+    void write_scalar_attribute(hid_t object, const char* name, hid_t type, const void* value,
+                                const std::string& where) const {
+        H5Handle space(check(H5Screate(H5S_SCALAR), "cannot create dataspace for " + where),
+                       H5Sclose);
+        H5Handle attribute(
+            check(H5Acreate2(object, name, type, space.get(), H5P_DEFAULT, H5P_DEFAULT),
+                  std::string("cannot create attribute '") + name + "' of " + where),
+            H5Aclose);
+        check_status(H5Awrite(attribute.get(), type, value),
+                     std::string("cannot write attribute '") + name + "' of " + where);
+    }
+
+    void write_string_attribute(hid_t object, const char* name, const std::string& value,
+                                const std::string& where) const {
+        H5Handle type(check(H5Tcopy(H5T_C_S1), "cannot create string type"), H5Tclose);
+        check_status(H5Tset_size(type.get(), value.empty() ? 1 : value.size()),
+                     "cannot size string type");
+        check_status(H5Tset_strpad(type.get(), H5T_STR_NULLTERM), "cannot set string padding");
+        // A buffer of at least one byte so that an empty string is a valid attribute.
+        std::string buffer = value;
+        buffer.push_back('\0');
+        write_scalar_attribute(object, name, type.get(), buffer.data(), where);
+    }
+
+    // Writes a dataset of `rows` x `columns` values (columns == 0: 1-D dataset of `rows`).
+    void write_dataset(hid_t group, const std::string& name, hid_t file_type, hid_t memory_type,
+                       const void* data, std::size_t rows, std::size_t columns,
+                       const std::string& where) const {
+        hsize_t dims[2] = {static_cast<hsize_t>(rows), static_cast<hsize_t>(columns)};
+        const int rank = columns == 0 ? 1 : 2;
+        H5Handle space(
+            check(H5Screate_simple(rank, dims, nullptr), "cannot create dataspace for " + where),
+            H5Sclose);
+        H5Handle dataset(check(H5Dcreate2(group, name.c_str(), file_type, space.get(), H5P_DEFAULT,
+                                          H5P_DEFAULT, H5P_DEFAULT),
+                               "cannot create dataset " + where),
+                         H5Dclose);
+        if (rows > 0) {
+            check_status(H5Dwrite(dataset.get(), memory_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data),
+                         "cannot write dataset " + where);
+        }
+    }
+
+    void write_field_attributes(hid_t group, const std::string& name, int components,
+                                const std::string& unit, const std::string& where) const {
+        H5Handle dataset(
+            check(H5Dopen2(group, name.c_str(), H5P_DEFAULT), "cannot reopen dataset " + where),
+            H5Dclose);
+        write_string_attribute(dataset.get(), "unit", unit, where);
+        write_scalar_attribute(dataset.get(), "components", H5T_NATIVE_INT, &components, where);
+    }
+
+    std::string xdmf_text() const {
+        const std::string h5_name = h5_path.filename().string();
+        std::ostringstream xml;
+        xml << "<?xml version=\"1.0\" ?>\n"
+            << "<Xdmf Version=\"3.0\">\n"
+            << "  <Domain>\n"
+            << "    <Grid Name=\"" << stem
+            << "\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
+        for (const auto& record : records) {
+            const std::string path = h5_name + ":/snapshots/" + record.group + "/";
+            const std::string n = std::to_string(record.count);
+            xml << "      <Grid Name=\"" << stem << "_" << record.group
+                << "\" GridType=\"Uniform\">\n"
+                << "        <Time Value=\"" << format_time(record.time) << "\"/>\n"
+                << "        <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"" << n
+                << "\" NodesPerElement=\"1\"/>\n"
+                << "        <Geometry GeometryType=\"" << (kDim == 2 ? "XY" : "XYZ") << "\">\n"
+                << "          <DataItem Dimensions=\"" << n << " " << kDim
+                << "\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">" << path
+                << "position</DataItem>\n"
+                << "        </Geometry>\n"
+                << "        <Attribute Name=\"id\" AttributeType=\"Scalar\" Center=\"Node\">\n"
+                << "          <DataItem Dimensions=\"" << n
+                << "\" NumberType=\"Int\" Precision=\"8\" Format=\"HDF\">" << path
+                << "id</DataItem>\n"
+                << "        </Attribute>\n";
+            for (const auto& field : record.fields) {
+                const std::string dims = field.stored_components == 1
+                                             ? n
+                                             : n + " " + std::to_string(field.stored_components);
+                xml << "        <Attribute Name=\"" << field.name << "\" AttributeType=\""
+                    << xdmf_attribute_type(field.stored_components) << "\" Center=\"Node\">\n"
+                    << "          <DataItem Dimensions=\"" << dims
+                    << "\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">" << path
+                    << field.name << "</DataItem>\n"
+                    << "        </Attribute>\n";
+            }
+            xml << "      </Grid>\n";
+        }
+        xml << "    </Grid>\n"
+            << "  </Domain>\n"
+            << "</Xdmf>\n";
+        return xml.str();
+    }
+
+    // Write to a temporary file and rename it, so a reader never sees a half-written file.
+    void write_xdmf() const {
+        std::filesystem::path temporary = xdmf_path;
+        temporary += ".tmp";
+        write_text_file(temporary, xdmf_text());
+        std::error_code ec;
+        std::filesystem::rename(temporary, xdmf_path, ec);
+        if (ec) {
+            throw Error("cannot rename '" + temporary.string() + "' to '" + xdmf_path.string() +
+                        "': " + ec.message());
+        }
+    }
+};
+
+namespace {
+
+// Field names become HDF5 link names and XML attribute values: keep them plain.
+bool is_valid_field_name(const std::string& name) {
+    if (name.empty() || name == "id" || name == "position") {
+        return false;
+    }
+    for (const char c : name) {
+        const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') ||
+                        (c >= '0' && c <= '9') || c == '_' || c == '-' || c == '.';
+        if (!ok) {
+            return false;
+        }
+    }
+    return true;
+}
+
+} // namespace
+
+SnapshotWriter::SnapshotWriter(const std::filesystem::path& directory, const std::string& stem)
+    : impl_(std::make_unique<Impl>()) {
+    // HDF5 would print its own error stack on stderr; our errors carry the context instead.
+    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+    impl_->stem = stem;
+    impl_->h5_path = directory / (stem + ".h5");
+    impl_->xdmf_path = directory / (stem + ".xmf");
+
+    H5Handle access(impl_->check(H5Pcreate(H5P_FILE_ACCESS), "cannot create file access list"),
+                    H5Pclose);
+#if H5_VERSION_GE(1, 10, 7)
+    // No file lock: plotting scripts may read the snapshots of a run that is still going.
+    H5Pset_file_locking(access.get(), false, true);
+#endif
+    impl_->file = H5Handle(impl_->check(H5Fcreate(impl_->h5_path.string().c_str(), H5F_ACC_TRUNC,
+                                                  H5P_DEFAULT, access.get()),
+                                        "cannot create file (does the directory exist and is "
+                                        "it writable?)"),
+                           H5Fclose);
+    const int dimension = kDim;
+    impl_->write_scalar_attribute(impl_->file.get(), "dimension", H5T_NATIVE_INT, &dimension,
+                                  "root group");
+    impl_->snapshots_group =
+        H5Handle(impl_->check(H5Gcreate2(impl_->file.get(), "/snapshots", H5P_DEFAULT, H5P_DEFAULT,
+                                         H5P_DEFAULT),
+                              "cannot create group /snapshots"),
+                 H5Gclose);
+    impl_->check_status(H5Fflush(impl_->file.get(), H5F_SCOPE_GLOBAL), "cannot flush file");
+    impl_->write_xdmf();
+}
+
+SnapshotWriter::~SnapshotWriter() = default;
+
+void SnapshotWriter::write(double time, std::int64_t step, std::span<const ParticleId> ids,
+                           std::span<const Vec> positions, std::span<const FieldView> fields) {
+    Impl& impl = *impl_;
+    const std::size_t count = ids.size();
+    const std::string group_name = snapshot_name(impl.records.size());
+    const std::string group_path = "/snapshots/" + group_name;
+
+    // Internal consistency of the call, checked before anything is written.
+    if (positions.size() != count) {
+        impl.fail("snapshot " + group_path + ": " + std::to_string(count) + " ids but " +
+                  std::to_string(positions.size()) + " positions (internal error)");
+    }
+    std::set<std::string> names;
+    for (const auto& field : fields) {
+        if (!is_valid_field_name(field.name)) {
+            impl.fail("snapshot " + group_path + ": invalid field name '" + field.name +
+                      "' (letters, digits, _ - . only; not 'id' or 'position')");
+        }
+        if (!names.insert(field.name).second) {
+            impl.fail("snapshot " + group_path + ": field '" + field.name + "' given twice");
+        }
+        if (field.components < 1 ||
+            field.data.size() != count * static_cast<std::size_t>(field.components)) {
+            impl.fail("snapshot " + group_path + ": field '" + field.name + "' has " +
+                      std::to_string(field.data.size()) + " values for " + std::to_string(count) +
+                      " particles x " + std::to_string(field.components) +
+                      " components (internal error)");
+        }
+    }
+
+    H5Handle group(impl.check(H5Gcreate2(impl.snapshots_group.get(), group_name.c_str(),
+                                         H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+                              "cannot create group " + group_path),
+                   H5Gclose);
+    impl.write_scalar_attribute(group.get(), "time", H5T_NATIVE_DOUBLE, &time, group_path);
+    impl.write_scalar_attribute(group.get(), "step", H5T_NATIVE_INT64, &step, group_path);
+
+    static_assert(sizeof(ParticleId) == sizeof(std::int64_t));
+    impl.write_dataset(group.get(), "id", H5T_STD_I64LE, H5T_NATIVE_INT64, ids.data(), count, 0,
+                       group_path + "/id");
+    // Eigen fixed-size vectors of doubles are stored contiguously (no padding for 2 or 3).
+    static_assert(sizeof(Vec) == kDim * sizeof(double));
+    impl.write_dataset(group.get(), "position", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE,
+                       positions.empty() ? nullptr : positions.data()->data(), count, kDim,
+                       group_path + "/position");
+
+    SnapshotRecord record{group_name, time, count, {}};
+    record.fields.reserve(fields.size());
+    for (const auto& field : fields) {
+        const std::string where = group_path + "/" + field.name;
+        const int stored = stored_components(field.components);
+        const double* data = field.data.data();
+        if (stored != field.components) {
+            impl.padded.assign(count * static_cast<std::size_t>(stored), 0.0);
+            for (std::size_t i = 0; i < count; ++i) {
+                for (int c = 0; c < field.components; ++c) {
+                    impl.padded[i * stored + c] = field.data[i * field.components + c];
+                }
+            }
+            data = impl.padded.data();
+        }
+        impl.write_dataset(group.get(), field.name, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, data, count,
+                           stored == 1 ? 0 : static_cast<std::size_t>(stored), where);
+        impl.write_field_attributes(group.get(), field.name, field.components, field.unit, where);
+        record.fields.push_back({field.name, stored});
+    }
+    group.reset();
+    impl.check_status(H5Fflush(impl.file.get(), H5F_SCOPE_GLOBAL),
+                      "cannot flush after " + group_path);
+    impl.records.push_back(std::move(record));
+    impl.write_xdmf();
+}
+
+std::size_t SnapshotWriter::snapshot_count() const {
+    return impl_->records.size();
+}
+
+std::filesystem::path SnapshotWriter::h5_path() const {
+    return impl_->h5_path;
+}
+
+std::filesystem::path SnapshotWriter::xdmf_path() const {
+    return impl_->xdmf_path;
+}
+
+} // namespace fsi::core
