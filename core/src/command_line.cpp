@@ -1,0 +1,55 @@
+// Command line shared by fluid_solver, solid_solver and coupler (see config.hpp).
+
+#include "fsi/core/config.hpp"
+
+#include <CLI/CLI.hpp>
+
+#include <cstdlib>
+#include <iostream>
+
+namespace fsi::core {
+
+RunOptions parse_command_line(int argc, const char* const* argv, std::string_view program,
+                              std::string_view description) {
+    RunOptions options;
+    std::string case_file;
+    std::string output_dir;
+
+    CLI::App app{std::string(description), std::string(program)};
+    app.add_option("--case", case_file, "case file (TOML)")
+        ->required()
+        ->check(CLI::ExistingFile)
+        ->type_name("FILE");
+    app.add_option("--output", output_dir,
+                   "output directory (default: output/<case file stem>); refused if it exists "
+                   "and is not empty, unless --force")
+        ->type_name("DIR");
+    app.add_option("--set", options.overrides,
+                   "override a case-file value, e.g. --set fluid.density=998 (value in TOML "
+                   "syntax; repeatable)")
+        ->type_name("KEY=VALUE")
+        ->allow_extra_args(false);
+    app.add_flag("--force", options.force, "write into an existing, non-empty output directory");
+    app.add_flag("--quiet", options.quiet, "no progress lines");
+    app.add_option("--coupler", options.coupler_endpoint,
+                   "endpoint of the coupler, e.g. tcp://127.0.0.1:5555 (default: standalone run)")
+        ->type_name("ENDPOINT");
+
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::CallForHelp&) {
+        std::cout << app.help();
+        std::exit(EXIT_SUCCESS);
+    } catch (const CLI::ParseError& e) {
+        throw ConfigError(std::string(program) + ": " + e.what() + " (see " + std::string(program) +
+                          " --help)");
+    }
+
+    options.case_file = case_file;
+    options.output_dir = output_dir.empty()
+                             ? std::filesystem::path("output") / options.case_file.stem()
+                             : std::filesystem::path(output_dir);
+    return options;
+}
+
+} // namespace fsi::core
