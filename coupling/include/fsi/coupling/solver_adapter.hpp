@@ -1,0 +1,56 @@
+#pragma once
+// What a solver implements to take part in a coupled run (docs/coupling.md, "Adapter API").
+// The coupled time loop itself is run_coupled() (coupled_run.hpp), written once for all
+// solvers: it owns the windows, the substeps inside a window and the output cadence.
+
+#include "fsi/coupling/messages.hpp"
+
+namespace fsi::coupling {
+
+class SolverAdapter {
+  public:
+    virtual ~SolverAdapter() = default;
+
+    // The solid: its interface particles (the band the fluid sees), reference configuration.
+    // The fluid: an empty description.
+    virtual InterfaceDescription describe() = 0;
+
+    // Called once after the handshake: the run's settings, and (for the fluid) the solid's
+    // interface description in welcome.solid_interface. Size buffers here.
+    virtual void initialize(const Welcome& welcome) = 0;
+
+    // Data this side sends, for the window just finished (window 0: the initial state).
+    //  solid: positions, velocities, accelerations of the interface particles at time t;
+    //  fluid: the force on each solid interface particle averaged over the window (exact
+    //         reaction of the fluid-solid pair terms) and its interpolated pressure.
+    // `data` keeps its capacity between windows; fill, do not reallocate.
+    virtual void write_interface(InterfaceData& data) = 0;
+
+    // Data from the other side for the window [t_begin, t_begin + dt_window] about to run.
+    //  fluid: solid state at t_begin (serial) or at the end of the previous window (parallel);
+    //         move the solid ghost particles kinematically inside the window;
+    //  solid: fluid forces of this window (serial) or of the previous one (parallel).
+    virtual void read_interface(const InterfaceData& data, double t_begin, double dt_window) = 0;
+
+    // Largest stable substep at the current state [s] (CFL, viscous limit, ...).
+    virtual double stable_time_step() = 0;
+
+    // One substep from t to t + dt. run_coupled chooses dt <= stable_time_step() so that
+    // the substeps end exactly on the window end.
+    virtual void advance(double t, double dt) = 0;
+
+    // Snapshot at the case's output cadence (and at the start and the end of the run).
+    virtual void write_output(double t) = 0;
+    // Probe row at the case's probe cadence (and at the start and the end of the run).
+    virtual void write_probes(double /*t*/) {}
+    // The run is over (t = t_end): flush and close output.
+    virtual void finish(double /*t*/) {}
+
+    // Implicit schemes: save the state at a window start / roll back to it. Announced in
+    // Hello through can_checkpoint(); the explicit schemes never call them.
+    virtual bool can_checkpoint() const { return false; }
+    virtual void checkpoint() {}
+    virtual void restore() {}
+};
+
+} // namespace fsi::coupling

@@ -1,0 +1,134 @@
+#include "fsi/coupling/coupled_run.hpp"
+
+#include "fsi/core/output.hpp"
+#include "fsi/coupling/participant.hpp"
+#include "fsi/coupling/time_windows.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <sstream>
+
+namespace fsi::coupling {
+namespace {
+
+// A window start sent by the coupler may differ from our clock by accumulated round-off of
+// the window sums, never by more than this fraction of a window.
+constexpr double kClockTolerance = 1e-9;
+
+CoupledRunSummary run_loop(SolverAdapter& adapter, Participant& participant,
+                           const CoupledRunOptions& options) {
+    const std::string component(to_string(options.role));
+    const Welcome& welcome = participant.connect(adapter.describe(), adapter.can_checkpoint());
+    adapter.initialize(welcome);
+    if (!options.quiet) {
+        std::ostringstream line;
+        line << "connected to the coupler at " << options.endpoint << ": "
+             << to_string(welcome.scheme) << " scheme, " << welcome.window_count << " windows of "
+             << welcome.window_size << " s";
+        core::log_info(component, line.str());
+    }
+
+    CoupledRunSummary summary;
+    double t = welcome.t_begin;
+    Cadence snapshots(welcome.t_begin, welcome.output_interval);
+    Cadence probes(welcome.t_begin, welcome.probe_interval);
+    adapter.write_output(t);
+    snapshots.mark_done(t);
+    adapter.write_probes(t);
+    probes.mark_done(t);
+    double last_output_t = t;
+    double last_probe_t = t;
+
+    InterfaceData data;
+    adapter.write_interface(data);
+    participant.send(0, 0, Advanced{t, data, 0, 0.0});
+
+    core::Progress progress(component, welcome.t_end, options.quiet);
+    double checkpoint_time = t;
+    std::int64_t checkpoint_substeps = 0;
+    for (;;) {
+        Envelope envelope = participant.receive();
+        if (std::holds_alternative<Finish>(envelope.body)) {
+            if (t > last_probe_t) {
+                adapter.write_probes(t);
+            }
+            if (t > last_output_t) {
+                adapter.write_output(t);
+            }
+            adapter.finish(t);
+            progress.finish(t, summary.substeps);
+            summary.t_end = t;
+            return summary;
+        }
+        if (const auto* checkpoint = std::get_if<Checkpoint>(&envelope.body)) {
+            if (checkpoint->action == Checkpoint::Action::save) {
+                adapter.checkpoint();
+                checkpoint_time = t;
+                checkpoint_substeps = summary.substeps;
+            } else {
+                adapter.restore();
+                t = checkpoint_time;
+                summary.substeps = checkpoint_substeps;
+            }
+            continue;
+        }
+        const auto& request = std::get<AdvanceRequest>(envelope.body);
+        if (std::abs(request.t_begin - t) > kClockTolerance * request.dt_window + 1e-300) {
+            std::ostringstream what;
+            what << participant.name() << ": the coupler asks to advance window " << envelope.window
+                 << " from t = " << request.t_begin << " s, but this participant is at t = " << t
+                 << " s";
+            throw CouplingError(what.str());
+        }
+        const auto started = std::chrono::steady_clock::now();
+        t = request.t_begin;
+        const double t_window_end = request.t_begin + request.dt_window;
+        adapter.read_interface(request.data, request.t_begin, request.dt_window);
+        std::int64_t substeps = 0;
+        while (t < t_window_end) {
+            const double dt = next_substep(t_window_end - t, adapter.stable_time_step());
+            adapter.advance(t, dt);
+            ++substeps;
+            t = (t_window_end - t <= dt) ? t_window_end : t + dt;
+            if (snapshots.due(t)) {
+                adapter.write_output(t);
+                snapshots.mark_done(t);
+                last_output_t = t;
+            }
+            if (probes.due(t)) {
+                adapter.write_probes(t);
+                probes.mark_done(t);
+                last_probe_t = t;
+            }
+            progress.update(t, summary.substeps + substeps);
+            participant.keep_alive();
+        }
+        summary.substeps += substeps;
+        summary.windows = envelope.window;
+        adapter.write_interface(data);
+        const double wall =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+        participant.send(envelope.window, envelope.iteration, Advanced{t, data, substeps, wall});
+    }
+}
+
+} // namespace
+
+CoupledRunSummary run_coupled(SolverAdapter& adapter, const CoupledRunOptions& options) {
+    ParticipantOptions participant_options;
+    participant_options.endpoint = options.endpoint;
+    participant_options.role = options.role;
+    participant_options.solver_name = options.solver_name;
+    participant_options.connect_timeout = options.connect_timeout;
+    participant_options.protocol_version = options.protocol_version;
+    participant_options.dim = options.dim;
+    Participant participant(participant_options);
+    try {
+        return run_loop(adapter, participant, options);
+    } catch (const std::exception& error) {
+        participant.abort(error.what());
+        throw;
+    }
+}
+
+} // namespace fsi::coupling
