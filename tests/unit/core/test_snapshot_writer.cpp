@@ -10,6 +10,8 @@
 #include <hdf5/serial/hdf5.h> // Debian keeps the serial headers in a subdirectory
 #endif
 
+#include <cmath>
+#include <cstdlib>
 #include <fstream>
 #include <map>
 #include <regex>
@@ -66,7 +68,9 @@ class H5Reader {
     }
     H5Reader(const H5Reader&) = delete;
     H5Reader& operator=(const H5Reader&) = delete;
-    bool is_open() const { return file_ >= 0; }
+    bool is_open() const {
+        return file_ >= 0;
+    }
 
     // Dimensions of a dataset, empty if it does not exist.
     std::vector<hsize_t> shape(const std::string& path) const {
@@ -378,6 +382,108 @@ TEST(CoreSnapshotWriter, UnwritableDirectoryErrorNamesFile) {
                   std::string::npos)
             << error.what();
     }
+}
+
+} // namespace
+
+namespace {
+
+// A synthetic FSI run in `dir`: a collapsing water column (pressure) beside a bending plate
+// (displacement), five snapshots each, and probes.csv. `while_open` runs before the writers
+// are closed, as a reader of a run still in progress would.
+template <class WhileOpen> void write_synthetic_fsi_run(const fs::path& dir, WhileOpen while_open) {
+    constexpr double rho_g = 1000.0 * 9.81; // [Pa/m] hydrostatic gradient of water
+    const double column_width = 0.146;
+    const double column_height = 0.292;
+    const double fluid_dx = 0.004;
+    const double plate_left = 0.292;
+    const double plate_height = 0.08;
+    const double solid_dx = 0.002;
+    fsi::core::SnapshotWriter fluid(dir, "fluid");
+    fsi::core::SnapshotWriter solid(dir, "solid");
+    fsi::core::ProbeWriter probes(dir / "probes.csv", {"tip.ux", "tip.uy", "gauge1.h"});
+    for (int k = 0; k <= 4; ++k) {
+        const double t = 0.05 * k;
+        const double stretch = 1.0 + 4.0 * t; // column spreads, height falls
+        std::vector<ParticleId> ids;
+        std::vector<Vec> positions;
+        std::vector<double> pressure, velocity;
+        for (int i = 0; i * fluid_dx < column_width; ++i) {
+            for (int j = 0; j * fluid_dx < column_height; ++j) {
+                Vec x = Vec::Zero();
+                x[0] = (i + 0.5) * fluid_dx * stretch;
+                x[1] = (j + 0.5) * fluid_dx / stretch;
+                ids.push_back(static_cast<ParticleId>(positions.size()));
+                positions.push_back(x);
+                pressure.push_back(rho_g * (column_height / stretch - x[1]));
+                for (int c = 0; c < kDim; ++c) {
+                    velocity.push_back(c == 0 ? 4.0 * x[0] / stretch : -4.0 * x[1] / stretch);
+                }
+            }
+        }
+        const std::vector<FieldView> fluid_fields = {FieldView{"pressure", pressure, 1, "Pa"},
+                                                     FieldView{"velocity", velocity, kDim, "m/s"}};
+        fluid.write(t, 100 * k, ids, positions, fluid_fields);
+
+        const double tip = 0.045 * std::sin(3.0 * t); // [m] tip deflection
+        std::vector<ParticleId> solid_ids;
+        std::vector<Vec> solid_positions;
+        std::vector<double> displacement;
+        for (int i = 0; i * solid_dx < 0.012; ++i) {
+            for (int j = 0; j * solid_dx < plate_height; ++j) {
+                const double y = (j + 0.5) * solid_dx;
+                const double ux = tip * (y / plate_height) * (y / plate_height);
+                Vec x = Vec::Zero();
+                x[0] = plate_left + (i + 0.5) * solid_dx + ux;
+                x[1] = y;
+                solid_ids.push_back(static_cast<ParticleId>(solid_positions.size()));
+                solid_positions.push_back(x);
+                for (int c = 0; c < kDim; ++c) {
+                    displacement.push_back(c == 0 ? ux : 0.0);
+                }
+            }
+        }
+        const std::vector<FieldView> solid_fields = {
+            FieldView{"displacement", displacement, kDim, "m"}};
+        solid.write(t, 100 * k, solid_ids, solid_positions, solid_fields);
+    }
+    for (int n = 0; n <= 200; ++n) {
+        const double t = 0.001 * n;
+        const std::vector<double> row = {0.045 * std::sin(3.0 * t), -1e-4 * t,
+                                         column_height / (1.0 + 4.0 * t)};
+        probes.write(t, row);
+    }
+    while_open();
+}
+
+// The plotting script must read what the writer writes. Set FSI_PLOT_DEMO_DIR to keep the
+// synthetic run and its figures for inspection.
+TEST(CorePlotRun, DrawsSnapshotAndProbeFiguresFromWriterOutput) {
+    const fs::path python = "/usr/bin/python3";
+    if (!fs::exists(python)) {
+        GTEST_SKIP() << "no /usr/bin/python3";
+    }
+    ScratchDirectory scratch;
+    const char* keep = std::getenv("FSI_PLOT_DEMO_DIR");
+    const fs::path run = keep != nullptr ? fs::path(keep) : scratch.path() / "run";
+    fsi::core::prepare_output_directory(run, true);
+    const fs::path script = fs::path(FSI_SOURCE_DIR) / "scripts" / "plot_run.py";
+    const std::string command = python.string() + " '" + script.string() + "' '" + run.string() +
+                                "' --count 3 > '" + (run / "plot_run.log").string() + "' 2>&1";
+    // The script runs while this process still has the .h5 files open for writing.
+    int status = -1;
+    write_synthetic_fsi_run(run, [&] { status = std::system(command.c_str()); });
+    ASSERT_EQ(status, 0) << read_file(run / "plot_run.log");
+    std::size_t snapshots = 0;
+    std::size_t probe_figures = 0;
+    for (const auto& entry : fs::directory_iterator(run / "plots")) {
+        const std::string name = entry.path().filename().string();
+        EXPECT_GT(entry.file_size(), 1000u) << name;
+        snapshots += name.rfind("snapshot_", 0) == 0 ? 1 : 0;
+        probe_figures += name.rfind("probe_", 0) == 0 ? 1 : 0;
+    }
+    EXPECT_EQ(snapshots, 3u);
+    EXPECT_EQ(probe_figures, 2u); // probes "tip" and "gauge1"
 }
 
 } // namespace

@@ -1,0 +1,252 @@
+#!/usr/bin/python3
+"""PNG figures of a run: particle snapshots coloured by a field, and probe time series.
+
+    scripts/plot_run.py OUTPUT_DIR [--field pressure] [--times t1 t2 ...] [--count 5]
+                        [--out DIR]
+
+Reads every *.h5 below OUTPUT_DIR (fluid, solid or both, drawn in the same axes with
+different colormaps) and every *probes*.csv. Writes into --out (default OUTPUT_DIR/plots):
+  snapshot_NN_t<time>.png   one per chosen time
+  probe_<probe>.png         one per probe, a panel per quantity against t
+Colour field per file: --field if that file has it, else pressure, else |displacement|,
+else the first scalar field. A vector field is drawn as its magnitude.
+"""
+
+import argparse
+import os
+import sys
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import fsiplot  # noqa: E402
+import numpy as np  # noqa: E402
+from matplotlib.colors import Normalize  # noqa: E402
+
+DEFAULT_FIELDS = ("pressure", "displacement", "damage", "density", "velocity")
+FIELD_COLORMAPS = {"pressure": "viridis", "displacement": "plasma", "density": "cividis",
+                   "velocity": "magma", "damage": "inferno"}
+SPARE_COLORMAPS = ("viridis", "plasma", "cividis", "inferno", "magma", "turbo")
+
+
+def parse_arguments(argv):
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("output_dir", help="run output directory (contains *.h5, probes.csv)")
+    parser.add_argument("--field", default=None,
+                        help="field to colour particles by (default: pressure for fluid, "
+                             "|displacement| for solid)")
+    parser.add_argument("--times", type=float, nargs="+", default=None,
+                        help="snapshot times [s] to draw (nearest snapshot is used)")
+    parser.add_argument("--count", type=int, default=5,
+                        help="number of snapshots spread over the run when --times is not "
+                             "given (default 5)")
+    parser.add_argument("--out", default=None, help="figure directory (default OUTPUT_DIR/plots)")
+    return parser.parse_args(argv)
+
+
+def choose_field(snapshot, requested):
+    """Name of the field to colour by, or None (plain grey particles)."""
+    candidates = ([requested] if requested else []) + list(DEFAULT_FIELDS)
+    for name in candidates:
+        if fsiplot.field_values(snapshot, name) is not None:
+            return name
+    for name in snapshot.fields():
+        if np.asarray(snapshot[name]).ndim == 1:
+            return name
+    return None
+
+
+def pick_colormap(field, used):
+    preferred = FIELD_COLORMAPS.get(field.rpartition("_")[0] if field.endswith(("_x", "_y", "_z"))
+                                    else field, SPARE_COLORMAPS[0])
+    if preferred not in used:
+        return preferred
+    for name in SPARE_COLORMAPS:
+        if name not in used:
+            return name
+    return preferred
+
+
+def spread_times(all_times, count):
+    """`count` times evenly over the run, snapped to existing snapshot times."""
+    stamps = np.unique(np.asarray(all_times, dtype=float))
+    if len(stamps) <= count:
+        return list(stamps)
+    targets = np.linspace(stamps[0], stamps[-1], count)
+    chosen = []
+    for t in targets:
+        nearest = float(stamps[np.argmin(np.abs(stamps - t))])
+        if nearest not in chosen:
+            chosen.append(nearest)
+    return chosen
+
+
+class SnapshotSeries:
+    """One .h5 file: its chosen snapshots, colour field, colormap, limits and spacing."""
+
+    def __init__(self, path, times, requested_field, used_colormaps):
+        self.path = path
+        self.name = os.path.splitext(os.path.basename(path))[0]
+        self.index = fsiplot.snapshot_index(path)
+        stamps = np.array([item[1] for item in self.index]) if self.index else np.array([])
+        # Half the typical output interval: times farther than that from every snapshot of
+        # this file (e.g. after it stopped) are not drawn for it.
+        gaps = np.diff(stamps)
+        self.tolerance = 0.5 * float(np.median(gaps)) if len(gaps) else np.inf
+        self.snapshots = {}
+        for t in times:
+            if len(stamps) == 0:
+                break
+            k = int(np.argmin(np.abs(stamps - t)))
+            if abs(stamps[k] - t) <= self.tolerance + 1e-12 * max(1.0, abs(t)):
+                self.snapshots[t] = fsiplot.load_snapshot(path, self.index[k][0])
+        first = next((s for s in self.snapshots.values() if len(s.get("id", []))), None)
+        self.field = choose_field(first, requested_field) if first is not None else None
+        self.vector = False
+        self.unit = ""
+        self.norm = None
+        self.cmap = None
+        self.spacing = None
+        if first is None:
+            return
+        self.spacing = fsiplot.estimate_spacing(first["position"])
+        if "volume" in first and kdim(first) == 2:
+            self.spacing = float(np.sqrt(np.median(first["volume"]))) or self.spacing
+        if self.field is None:
+            return
+        data = first.get(self.field)
+        self.vector = data is not None and np.asarray(data).ndim == 2
+        self.unit = fsiplot.unit_of(self.field, first)
+        values = [fsiplot.field_values(s, self.field) for s in self.snapshots.values()]
+        values = np.concatenate([v for v in values if v is not None and len(v)] or [[0.0]])
+        values = values[np.isfinite(values)]
+        low, high = (np.percentile(values, [0.5, 99.5]) if len(values) else (0.0, 1.0))
+        if high <= low:
+            high = low + max(abs(low) * 1e-6, 1e-12)
+        self.norm = Normalize(vmin=low, vmax=high)
+        self.cmap = pick_colormap(self.field, used_colormaps)
+        used_colormaps.add(self.cmap)
+
+    def bounds(self):
+        boxes = [(s["position"][:, :2].min(axis=0), s["position"][:, :2].max(axis=0))
+                 for s in self.snapshots.values() if len(s["position"])]
+        if not boxes:
+            return None
+        pad = self.spacing or 0.0
+        return (np.min([b[0] for b in boxes], axis=0) - pad,
+                np.max([b[1] for b in boxes], axis=0) + pad)
+
+
+def kdim(snapshot):
+    return np.asarray(snapshot["position"]).shape[1] if np.asarray(snapshot["position"]).ndim == 2 else 2
+
+
+def draw_snapshots(series, times, out_dir, run_name):
+    written = []
+    boxes = [b for b in (s.bounds() for s in series) if b is not None]
+    if not boxes:
+        return written
+    lower = np.min([b[0] for b in boxes], axis=0)
+    upper = np.max([b[1] for b in boxes], axis=0)
+    width, height = upper - lower
+    aspect = height / width if width > 0 else 1.0
+    bars = sum(1 for s in series if s.field is not None and s.snapshots)
+    fig_width = 8.0
+    # Axes width left after the y label and the colorbars; height to match the domain.
+    axes_width = fig_width - 1.0 - 1.25 * bars
+    fig_height = float(np.clip(axes_width * aspect + 1.1, 2.5, 10.0))
+    for number, t in enumerate(times):
+        fig, ax = fsiplot.new_figure(fig_width, fig_height)
+        artists = []
+        for s in series:
+            snapshot = s.snapshots.get(t)
+            if snapshot is None:
+                continue
+            values = fsiplot.field_values(snapshot, s.field) if s.field else None
+            artist = fsiplot.particle_scatter(ax, snapshot["position"], values, cmap=s.cmap,
+                                              norm=s.norm)
+            artists.append((artist, s.spacing))
+            if values is not None:
+                bar = fig.colorbar(artist, ax=ax, shrink=0.9, pad=0.02)
+                bar.set_label(f"{s.name}: " + fsiplot.axis_label(s.field, s.unit, s.vector))
+        ax.set_xlim(lower[0], upper[0])
+        ax.set_ylim(lower[1], upper[1])
+        ax.set_xlabel("x [m]")
+        ax.set_ylabel("y [m]")
+        ax.set_title(f"{run_name}   t = {t:.4g} s")
+        fsiplot.fit_marker_sizes(fig, ax, artists)
+        path = os.path.join(out_dir, f"snapshot_{number:02d}_t{t:.4f}s.png")
+        written.append(fsiplot.save_figure(fig, path))
+    return written
+
+
+def draw_probes(probe_files, out_dir):
+    written = []
+    several = len(probe_files) > 1
+    for csv_path in probe_files:
+        columns = fsiplot.load_probes(csv_path)
+        t = columns["t"]
+        prefix = os.path.splitext(os.path.basename(csv_path))[0] + "_" if several else ""
+        for probe, quantities in fsiplot.probe_groups(columns).items():
+            fig, axes = fsiplot.new_figure(7.0, 1.0 + 2.0 * len(quantities))
+            fig.clear()
+            axes = fig.subplots(len(quantities), 1, sharex=True, squeeze=False)[:, 0]
+            for ax, quantity in zip(axes, quantities):
+                key = f"{probe}.{quantity}" if quantity != probe else probe
+                ax.plot(t, columns[key], linewidth=1.2)
+                ax.set_ylabel(fsiplot.axis_label(quantity, fsiplot.unit_of(quantity)))
+                ax.grid(True, alpha=0.3)
+            axes[-1].set_xlabel("t [s]")
+            axes[0].set_title(f"probe {probe}  ({os.path.basename(csv_path)})")
+            safe = "".join(c if c.isalnum() or c in "-_." else "_" for c in probe)
+            path = os.path.join(out_dir, f"probe_{prefix}{safe}.png")
+            written.append(fsiplot.save_figure(fig, path))
+    return written
+
+
+def main(argv):
+    args = parse_arguments(argv)
+    run_dir = args.output_dir
+    if not os.path.isdir(run_dir):
+        print(f"plot_run: error: output directory '{run_dir}' does not exist", file=sys.stderr)
+        return 2
+    if args.count < 1:
+        print(f"plot_run: error: --count must be at least 1, got {args.count}", file=sys.stderr)
+        return 2
+    h5_files = fsiplot.find_snapshot_files(run_dir)
+    probe_files = fsiplot.find_probe_files(run_dir)
+    if not h5_files and not probe_files:
+        print(f"plot_run: error: no *.h5 snapshots or *probes*.csv found in '{run_dir}'",
+              file=sys.stderr)
+        return 2
+    out_dir = args.out or os.path.join(run_dir, "plots")
+    run_name = os.path.basename(os.path.normpath(run_dir))
+
+    try:
+        all_times = [item[1] for path in h5_files for item in fsiplot.snapshot_index(path)]
+        if args.times:
+            times = list(args.times)
+        else:
+            times = spread_times(all_times, args.count) if all_times else []
+        used = set()
+        series = [SnapshotSeries(path, times, args.field, used) for path in h5_files]
+        if args.times and all_times:
+            # Snap the requested times to the nearest snapshot of any file for the titles.
+            stamps = np.unique(all_times)
+            snapped = {t: float(stamps[np.argmin(np.abs(stamps - t))]) for t in times}
+            for s in series:
+                s.snapshots = {snapped[t]: snap for t, snap in s.snapshots.items()}
+            times = sorted(set(snapped.values()))
+        if args.field and not any(s.field == args.field for s in series) and series:
+            print(f"plot_run: warning: no snapshot file has field '{args.field}'; "
+                  "using each file's default", file=sys.stderr)
+        written = draw_snapshots(series, times, out_dir, run_name)
+        written += draw_probes(probe_files, out_dir)
+    except (OSError, ValueError, KeyError) as error:
+        print(f"plot_run: error: {error}", file=sys.stderr)
+        return 1
+    for path in written:
+        print(path)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))
