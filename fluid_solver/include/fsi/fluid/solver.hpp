@@ -1,0 +1,238 @@
+#pragma once
+// ULPH fluid solver (paper §2.1, §2.3, §2.4): weakly compressible Navier-Stokes with the
+// nonlocal operators (2-12..2-15) in the current configuration, fixed/moving wall ghosts and
+// external moving ghosts (the solid's interface band in a coupled run), predictor-corrector
+// time integration (2-47).
+//
+// Particles are stored as structure-of-arrays. Ghosts of the three kinds share one code path:
+//   fixed_wall  - tank walls at rest,
+//   moving_wall - tank walls in rigid prescribed motion (sloshing, 2-51),
+//   external    - positions/velocities/accelerations/volumes supplied from outside each step
+//                 (set_external_state); the solver returns the exact pairwise reaction of the
+//                 fluid-ghost pair forces on each of them (external_reactions()).
+//
+// Pair force on fluid particle I from neighbour J (fluid or ghost), x_IJ = x_J - x_I:
+//   f_IJ = V_I V_J w_IJ [ (sigma_I M_I^-1 + sigma_J M_J^-1) x_IJ
+//                         + alpha h c0 rho0 pi_IJ 1/2 (M_I^-1 + M_J^-1) x_IJ ]
+// which is antisymmetric (f_JI = -f_IJ) and so conserves linear momentum exactly. The
+// artificial viscosity (2-26) as printed uses only M_I^-1 and is not antisymmetric; it is
+// symmetrised here with 1/2 (M_I^-1 + M_J^-1). m_I dv_I/dt = sum_J f_IJ + m_I g (2-28).
+//
+// Ghost particles: pressure by (2-42) (with the wall acceleration), density by the exact
+// inverse of the Tait EOS, mass rho V0 (2-45), stress sigma_s = -p_s I (the wall's viscous
+// effect enters through the fluid particle's own strain rate, evaluated with the ghost
+// velocity v_s = 2 v_wall - v_tilde (no-slip, 2-40/2-41) or v_s = v_tilde (free-slip:
+// no shear from the wall)). The continuity equation uses the prescribed wall velocity.
+// Ghost shape tensors are computed from ghosts of the same group only (DESIGN.md §4).
+//
+// Deterministic: every loop is a per-particle gather over a sorted neighbour list.
+
+#include "fsi/core/kernel.hpp"
+#include "fsi/core/neighbour_search.hpp"
+#include "fsi/core/types.hpp"
+#include "fsi/fluid/physics.hpp"
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <span>
+#include <string>
+#include <vector>
+
+namespace fsi::fluid {
+
+using core::Box;
+using core::Index;
+using core::ParticleId;
+
+enum class GhostKind : std::uint8_t { fixed_wall = 0, moving_wall = 1, external = 2 };
+
+// Shape tensor of the ghost particles: own_kind = from the ghosts of the same group in the
+// current configuration (paper §3, DESIGN.md §4; truncated at the wall's faces), lattice =
+// the isotropic value m0 I of a complete lattice of the ghost's own kind (the untruncated
+// wall; see docs/fluid.md for why this is the default).
+enum class GhostShape : std::uint8_t { own_kind = 0, lattice = 1 };
+
+struct FluidParameters {
+    double dx = 0.01;                  // initial particle spacing [m]
+    double rest_density = 1000.0;      // rho0 [kg/m^3]
+    double sound_speed = 40.0;         // c0 [m/s]
+    double gamma = 7.0;                // Tait exponent
+    double viscosity = 0.0;            // mu [Pa s]
+    double artificial_viscosity = 0.0; // alpha of (2-26)
+    int density_filter_interval = 20;  // steps between density filters (2-24); 0 = off
+    double h_over_dx = 1.2;
+    double support_over_h = 3.0;
+    Vec gravity = Vec::Zero();     // [m/s^2]
+    double cfl = 0.25;             // C_cfl
+    double viscous_number = 0.125; // C_visc
+    double force_number = 0.25;    // C_f
+    // Shape tensor guard (see invert_shape_tensor).
+    int min_neighbours = 5;
+    double rcond_min = 0.05;
+    // Density collapse bounds (ratio to rho0) that stop the run.
+    double min_density_ratio = 0.5;
+    double max_density_ratio = 1.5;
+    GhostShape ghost_shape = GhostShape::lattice;
+    Box domain; // particles leaving it stop the run
+    // Optional periodicity along x: positions are wrapped into [periodic_lower,
+    // periodic_lower + periodic_length) and neighbours are found across the period.
+    bool periodic_x = false;
+    double periodic_lower = 0.0;
+    double periodic_length = 0.0;
+
+    double smoothing_length() const { return h_over_dx * dx; }
+    double support_radius() const { return support_over_h * smoothing_length(); }
+};
+
+// Rigid motion of the moving-wall ghosts (all moving walls share one motion).
+struct WallMotion {
+    bool moving = false;
+    SinusoidalMotion sinusoid;
+    Vec displacement(double t) const { return moving ? sinusoid.displacement(t) : Vec::Zero(); }
+    Vec velocity(double t) const { return moving ? sinusoid.velocity(t) : Vec::Zero(); }
+    Vec acceleration(double t) const { return moving ? sinusoid.acceleration(t) : Vec::Zero(); }
+};
+
+// Initial fluid particles.
+struct FluidInit {
+    std::vector<Vec> position;
+    std::vector<Vec> velocity;   // empty: at rest
+    std::vector<double> density; // empty: rest density; mass = density * dx^d
+};
+
+// Wall ghosts (fixed or moving with the WallMotion).
+struct WallInit {
+    std::vector<Vec> position; // at t = 0
+    std::vector<std::uint8_t> no_slip;
+    bool moving = false;
+};
+
+class FluidSolver {
+  public:
+    FluidSolver(const FluidParameters& parameters, const FluidInit& fluid, const WallInit& walls,
+                const WallMotion& motion);
+
+    // External ghosts (the solid's interface band): declared once before the first step.
+    // Returns the index of the first one among external ghosts (0 for the first call).
+    void add_external_ghosts(std::span<const Vec> positions, std::span<const double> volumes,
+                             bool no_slip);
+    // Their state at `time`; inside a step they move kinematically from it:
+    // x(t) = x + v (t - time) + a (t - time)^2 / 2, v(t) = v + a (t - time).
+    void set_external_state(double time, std::span<const Vec> positions,
+                            std::span<const Vec> velocities, std::span<const Vec> accelerations);
+    // Force on each external ghost from the fluid [N/m in 2D] at the last rate evaluation
+    // (minus the sum of the pair forces f_Is it exerts on its fluid neighbours).
+    std::span<const Vec> external_reactions() const;
+    // Impulse delivered to each external ghost since the last reset [N s/m]: the sum over
+    // steps of dt times the reaction of the corrector stage, which is exactly what the fluid
+    // momentum update used; so fluid momentum change + impulse = time integral of gravity.
+    std::span<const Vec> external_impulses() const;
+    void reset_external_impulses();
+    std::span<const double> external_pressures() const;
+
+    // One predictor-corrector step (2-47) of size dt. On NaN/Inf, a particle leaving the
+    // domain or a density collapse the state of the step start is restored and a
+    // SimulationError naming the time, the particle and the cause is thrown.
+    void step(double dt);
+    // Evaluate rates (drho/dt, dv/dt) and ghost fields at the current state and time.
+    void evaluate_rates();
+    // Stable time step for the current state (see stable_time_step in physics.hpp).
+    TimeStepLimits stable_time_step() const;
+    // Apply the density filter (2-24) now (done automatically every N steps).
+    void apply_density_filter();
+
+    double time() const { return time_; }
+    std::int64_t step_count() const { return step_; }
+    const FluidParameters& parameters() const { return params_; }
+    const core::GaussianKernel& kernel() const { return kernel_; }
+
+    // Fluid particles.
+    Index fluid_count() const { return nf_; }
+    std::span<const Vec> positions() const { return x_; }
+    std::span<const Vec> velocities() const { return v_; }
+    std::span<const double> densities() const { return rho_; }
+    std::span<const double> pressures() const { return p_; }
+    std::span<const double> masses() const { return m_; }
+    std::span<const Vec> accelerations() const { return dvdt_; }
+    std::span<const double> density_rates() const { return drhodt_; }
+    // Ghosts (walls first, then external).
+    Index ghost_count() const { return ng_; }
+    Index wall_count() const { return n_wall_; }
+    std::span<const Vec> ghost_positions() const { return gx_; }
+    std::span<const Vec> ghost_velocities() const { return gv_; }
+    std::span<const double> ghost_pressures() const { return gp_; }
+    std::span<const double> ghost_densities() const { return grho_; }
+    std::span<const GhostKind> ghost_kinds() const { return gkind_; }
+    // Force of the fluid on every ghost at the last evaluation [N/m in 2D].
+    std::span<const Vec> ghost_reactions() const { return greaction_; }
+    // Shape-tensor fallbacks among the fluid particles at the last evaluation / in total.
+    Index fallback_count() const { return fallbacks_; }
+    std::int64_t total_fallbacks() const { return total_fallbacks_; }
+    // Isotropic lattice value m0 of the shape tensor (used by the fallback).
+    double isotropic_shape_value() const { return m0_; }
+
+    // Test access: overwrite the fluid state (positions, velocities, densities).
+    void set_fluid_state(std::span<const Vec> positions, std::span<const Vec> velocities,
+                         std::span<const double> densities);
+    // Nonlocal gradient (2-13) of a per-particle field f (fluid values f_fluid, ghost values
+    // f_ghost) at every fluid particle, using the shape tensors of the last evaluation.
+    std::vector<Vec> gradient(std::span<const double> f_fluid,
+                              std::span<const double> f_ghost) const;
+    // Nonlocal divergence (2-12) of a vector field, same conventions.
+    std::vector<double> divergence(std::span<const Vec> f_fluid,
+                                   std::span<const Vec> f_ghost) const;
+
+  private:
+    void evaluate_at(double t);
+    void update_ghost_kinematics(double t);
+    void find_neighbours();
+    void wrap_periodic();
+    void update_pressure();
+    Index find_failure() const;
+    std::string describe_failure(Index i, double t) const;
+    Vec pair_force(Index i, Index j, const Vec& xij) const; // force on all-index i from j
+
+    FluidParameters params_;
+    core::GaussianKernel kernel_;
+    WallMotion motion_;
+    double h_ = 0.0;
+    double support_ = 0.0;
+    double v0_ = 0.0; // initial particle volume dx^d
+    double m0_ = 0.0;
+    double time_ = 0.0;
+    std::int64_t step_ = 0;
+    Index fallbacks_ = 0;
+    std::int64_t total_fallbacks_ = 0;
+    bool wall_shape_ready_ = false;
+
+    // Fluid (nf_).
+    Index nf_ = 0;
+    std::vector<Vec> x_, v_, dvdt_, x_start_, v_start_;
+    std::vector<double> rho_, p_, m_, drhodt_, rho_start_;
+
+    // Ghosts (ng_ = n_wall_ + external).
+    Index ng_ = 0;
+    Index n_wall_ = 0;
+    std::vector<Vec> gx_, gv_, ga_, gx_ref_, gv_ref_, ga_ref_, gvisc_, greaction_, gimpulse_;
+    std::vector<double> gp_, grho_, gm_, gvol_;
+    std::vector<GhostKind> gkind_;
+    std::vector<std::uint8_t> gno_slip_;
+    std::vector<int> ggroup_;
+    double external_time_ = 0.0;
+
+    // Combined arrays over all points: [0, nf) fluid, [nf, nf + ng) ghosts, then periodic
+    // images; origin_[k] is the particle a point stands for.
+    std::vector<Vec> all_x_;
+    std::vector<Index> origin_;
+    std::vector<Vec> visc_v_; // velocity in viscous/AV terms
+    std::vector<Vec> cont_v_; // velocity in the continuity equation
+    std::vector<double> vol_; // V = m / rho (fluid), V0 (ghost)
+    std::vector<double> mass_all_;
+    std::vector<Mat> minv_; // shape tensor inverse
+    std::vector<Mat> sigma_minv_;
+    std::unique_ptr<core::CellList> cells_;
+    core::NeighbourList neighbours_;
+};
+
+} // namespace fsi::fluid

@@ -1,0 +1,592 @@
+#include "fsi/fluid/solver.hpp"
+
+#include "fsi/core/error.hpp"
+
+#include <cmath>
+#include <sstream>
+
+namespace fsi::fluid {
+
+namespace {
+
+constexpr int kWallGroup = 0;
+constexpr int kExternalGroup = 1;
+
+std::string format_vec(const Vec& x) {
+    std::ostringstream s;
+    s.precision(6);
+    s << "(";
+    for (int d = 0; d < core::kDim; ++d) {
+        s << (d ? ", " : "") << x(d);
+    }
+    s << ")";
+    return s.str();
+}
+
+bool finite(const Vec& x) {
+    return x.allFinite();
+}
+
+// Isotropic shape tensor value m0 = tr(M) / d of a full square lattice of spacing dx.
+double lattice_shape_value(const core::GaussianKernel& kernel, double dx) {
+    const double support = kernel.support_radius();
+    const int n = static_cast<int>(std::ceil(support / dx)) + 1;
+    const double volume = std::pow(dx, core::kDim);
+    double trace = 0.0;
+    if constexpr (core::kDim == 2) {
+        for (int i = -n; i <= n; ++i) {
+            for (int j = -n; j <= n; ++j) {
+                const double r2 = dx * dx * (i * i + j * j);
+                trace += kernel.value_squared(r2) * r2 * volume;
+            }
+        }
+    } else {
+        for (int i = -n; i <= n; ++i) {
+            for (int j = -n; j <= n; ++j) {
+                for (int k = -n; k <= n; ++k) {
+                    const double r2 = dx * dx * (i * i + j * j + k * k);
+                    trace += kernel.value_squared(r2) * r2 * volume;
+                }
+            }
+        }
+    }
+    return trace / core::kDim;
+}
+
+} // namespace
+
+FluidSolver::FluidSolver(const FluidParameters& parameters, const FluidInit& fluid,
+                         const WallInit& walls, const WallMotion& motion)
+    : params_(parameters), kernel_(parameters.smoothing_length(), parameters.support_over_h),
+      motion_(motion) {
+    h_ = params_.smoothing_length();
+    support_ = params_.support_radius();
+    v0_ = std::pow(params_.dx, core::kDim);
+    m0_ = lattice_shape_value(kernel_, params_.dx);
+
+    nf_ = static_cast<Index>(fluid.position.size());
+    x_ = fluid.position;
+    v_ = fluid.velocity.empty() ? std::vector<Vec>(nf_, Vec::Zero()) : fluid.velocity;
+    if (static_cast<Index>(v_.size()) != nf_) {
+        throw core::Error("fluid: initial velocity count does not match the particle count");
+    }
+    rho_ = fluid.density.empty() ? std::vector<double>(nf_, params_.rest_density) : fluid.density;
+    if (static_cast<Index>(rho_.size()) != nf_) {
+        throw core::Error("fluid: initial density count does not match the particle count");
+    }
+    m_.resize(nf_);
+    p_.resize(nf_);
+    for (Index i = 0; i < nf_; ++i) {
+        m_[i] = rho_[i] * v0_;
+        p_[i] = tait_pressure(rho_[i], params_.rest_density, params_.sound_speed, params_.gamma);
+    }
+    dvdt_.assign(nf_, Vec::Zero());
+    drhodt_.assign(nf_, 0.0);
+    x_start_ = x_;
+    v_start_ = v_;
+    rho_start_ = rho_;
+
+    n_wall_ = static_cast<Index>(walls.position.size());
+    gx_ref_ = walls.position;
+    gkind_.assign(n_wall_, walls.moving ? GhostKind::moving_wall : GhostKind::fixed_wall);
+    gno_slip_ = walls.no_slip.empty() ? std::vector<std::uint8_t>(n_wall_, 0) : walls.no_slip;
+    ggroup_.assign(n_wall_, kWallGroup);
+    gvol_.assign(n_wall_, v0_);
+    gv_ref_.assign(n_wall_, Vec::Zero());
+    ga_ref_.assign(n_wall_, Vec::Zero());
+    ng_ = 0;
+    add_external_ghosts({}, {}, false); // sizes every array
+    cells_ = nullptr;
+}
+
+void FluidSolver::add_external_ghosts(std::span<const Vec> positions,
+                                      std::span<const double> volumes, bool no_slip) {
+    if (step_ > 0) {
+        throw core::Error("fluid: external ghosts must be declared before the first step");
+    }
+    if (positions.size() != volumes.size()) {
+        throw core::Error("fluid: external ghost positions and volumes differ in count");
+    }
+    for (std::size_t k = 0; k < positions.size(); ++k) {
+        gx_ref_.push_back(positions[k]);
+        gv_ref_.push_back(Vec::Zero());
+        ga_ref_.push_back(Vec::Zero());
+        gvol_.push_back(volumes[k]);
+        gkind_.push_back(GhostKind::external);
+        gno_slip_.push_back(no_slip ? 1 : 0);
+        ggroup_.push_back(kExternalGroup);
+    }
+    ng_ = static_cast<Index>(gx_ref_.size());
+    gx_ = gx_ref_;
+    gv_.assign(ng_, Vec::Zero());
+    ga_.assign(ng_, Vec::Zero());
+    gvisc_.assign(ng_, Vec::Zero());
+    greaction_.assign(ng_, Vec::Zero());
+    gimpulse_.assign(ng_, Vec::Zero());
+    gp_.assign(ng_, 0.0);
+    grho_.assign(ng_, params_.rest_density);
+    gm_.resize(ng_);
+    for (Index s = 0; s < ng_; ++s) {
+        gm_[s] = params_.rest_density * gvol_[s];
+    }
+    const Index n = nf_ + ng_;
+    all_x_.reserve(params_.periodic_x ? 2 * n : n);
+    origin_.reserve(params_.periodic_x ? 2 * n : n);
+    visc_v_.assign(n, Vec::Zero());
+    cont_v_.assign(n, Vec::Zero());
+    vol_.assign(n, v0_);
+    mass_all_.assign(n, 0.0);
+    minv_.assign(n, Mat::Identity() / m0_);
+    sigma_minv_.assign(n, Mat::Zero());
+    wall_shape_ready_ = false;
+}
+
+void FluidSolver::set_external_state(double time, std::span<const Vec> positions,
+                                     std::span<const Vec> velocities,
+                                     std::span<const Vec> accelerations) {
+    const std::size_t n = static_cast<std::size_t>(ng_ - n_wall_);
+    if (positions.size() != n || velocities.size() != n || accelerations.size() != n) {
+        throw core::Error("fluid: external ghost state has " + std::to_string(positions.size()) +
+                          " entries, expected " + std::to_string(n));
+    }
+    external_time_ = time;
+    for (std::size_t k = 0; k < n; ++k) {
+        gx_ref_[n_wall_ + k] = positions[k];
+        gv_ref_[n_wall_ + k] = velocities[k];
+        ga_ref_[n_wall_ + k] = accelerations[k];
+    }
+}
+
+std::span<const Vec> FluidSolver::external_reactions() const {
+    return std::span<const Vec>(greaction_).subspan(n_wall_);
+}
+std::span<const Vec> FluidSolver::external_impulses() const {
+    return std::span<const Vec>(gimpulse_).subspan(n_wall_);
+}
+std::span<const double> FluidSolver::external_pressures() const {
+    return std::span<const double>(gp_).subspan(n_wall_);
+}
+void FluidSolver::reset_external_impulses() {
+    for (auto& impulse : gimpulse_) {
+        impulse.setZero();
+    }
+}
+
+void FluidSolver::update_ghost_kinematics(double t) {
+    const Vec d = motion_.displacement(t);
+    const Vec u = motion_.velocity(t);
+    const Vec a = motion_.acceleration(t);
+    for (Index s = 0; s < n_wall_; ++s) {
+        if (gkind_[s] == GhostKind::moving_wall) {
+            gx_[s] = gx_ref_[s] + d;
+            gv_[s] = u;
+            ga_[s] = a;
+        } else {
+            gx_[s] = gx_ref_[s];
+            gv_[s].setZero();
+            ga_[s].setZero();
+        }
+    }
+    const double tau = t - external_time_;
+    for (Index s = n_wall_; s < ng_; ++s) {
+        gx_[s] = gx_ref_[s] + gv_ref_[s] * tau + 0.5 * tau * tau * ga_ref_[s];
+        gv_[s] = gv_ref_[s] + ga_ref_[s] * tau;
+        ga_[s] = ga_ref_[s];
+    }
+}
+
+void FluidSolver::find_neighbours() {
+    const Index n = nf_ + ng_;
+    all_x_.resize(n);
+    origin_.resize(n);
+    for (Index i = 0; i < nf_; ++i) {
+        all_x_[i] = x_[i];
+        origin_[i] = i;
+    }
+    for (Index s = 0; s < ng_; ++s) {
+        all_x_[nf_ + s] = gx_[s];
+        origin_[nf_ + s] = nf_ + s;
+    }
+    if (params_.periodic_x) {
+        const double lower = params_.periodic_lower;
+        const double length = params_.periodic_length;
+        for (Index k = 0; k < n; ++k) {
+            const Vec x = all_x_[k];
+            if (x(0) < lower + support_) {
+                all_x_.push_back(x + length * Vec::UnitX());
+                origin_.push_back(k);
+            } else if (x(0) >= lower + length - support_) {
+                all_x_.push_back(x - length * Vec::UnitX());
+                origin_.push_back(k);
+            }
+        }
+    }
+    if (!cells_) {
+        Box box = params_.domain;
+        const double margin = 2.0 * support_;
+        box.lower.array() -= margin;
+        box.upper.array() += margin;
+        cells_ = std::make_unique<core::CellList>(box, support_);
+    }
+    cells_->build(all_x_);
+    cells_->query(std::span<const Vec>(all_x_.data(), static_cast<std::size_t>(n)), support_, true,
+                  neighbours_);
+}
+
+Vec FluidSolver::pair_force(Index a, Index b, const Vec& xab) const {
+    const double w = kernel_.value_squared(xab.squaredNorm());
+    Vec f = (sigma_minv_[a] + sigma_minv_[b]) * xab;
+    if (params_.artificial_viscosity > 0.0) {
+        const double pi = artificial_viscosity_pi(visc_v_[b] - visc_v_[a], xab, h_);
+        if (pi != 0.0) {
+            const double coefficient =
+                params_.artificial_viscosity * h_ * params_.sound_speed * params_.rest_density * pi;
+            f += (coefficient * 0.5) * ((minv_[a] + minv_[b]) * xab);
+        }
+    }
+    return (vol_[a] * vol_[b] * w) * f;
+}
+
+void FluidSolver::evaluate_rates() {
+    evaluate_at(time_);
+}
+
+void FluidSolver::evaluate_at(double t) {
+    update_ghost_kinematics(t);
+    find_neighbours();
+    const double rho0 = params_.rest_density;
+    const double c0 = params_.sound_speed;
+    const double gamma = params_.gamma;
+    const double mu = params_.viscosity;
+
+    for (Index i = 0; i < nf_; ++i) {
+        vol_[i] = m_[i] / rho_[i];
+        mass_all_[i] = m_[i];
+        visc_v_[i] = v_[i];
+        cont_v_[i] = v_[i];
+    }
+
+    // Fluid shape tensors (2-15) over fluid and ghost neighbours.
+    Index fallbacks = 0;
+#pragma omp parallel for schedule(static) reduction(+ : fallbacks)
+    for (Index i = 0; i < nf_; ++i) {
+        Mat shape = Mat::Zero();
+        const auto list = neighbours_.of(i);
+        for (const Index k : list) {
+            const Vec xij = all_x_[k] - all_x_[i];
+            shape += (kernel_.value_squared(xij.squaredNorm()) * vol_[origin_[k]]) *
+                     (xij * xij.transpose());
+        }
+        const ShapeInverse inv = invert_shape_tensor(
+            shape, static_cast<int>(list.size()), params_.min_neighbours, params_.rcond_min, m0_);
+        minv_[i] = inv.inverse;
+        fallbacks += inv.fallback ? 1 : 0;
+    }
+    fallbacks_ = fallbacks;
+
+    // Ghost shape tensors from ghosts of their own group only (rigid walls: once).
+    const bool walls_done = wall_shape_ready_;
+#pragma omp parallel for schedule(static)
+    for (Index s = 0; s < ng_; ++s) {
+        if (walls_done && ggroup_[s] == kWallGroup) {
+            continue;
+        }
+        const Index i = nf_ + s;
+        if (params_.ghost_shape == GhostShape::lattice) {
+            minv_[i] = Mat::Identity() / m0_;
+            continue;
+        }
+        Mat shape = Mat::Zero();
+        int count = 0;
+        for (const Index k : neighbours_.of(i)) {
+            const Index o = origin_[k];
+            if (o < nf_ || ggroup_[o - nf_] != ggroup_[s]) {
+                continue;
+            }
+            const Vec xij = all_x_[k] - all_x_[i];
+            shape += (kernel_.value_squared(xij.squaredNorm()) * gvol_[o - nf_]) *
+                     (xij * xij.transpose());
+            ++count;
+        }
+        minv_[i] = invert_shape_tensor(shape, count, params_.min_neighbours, params_.rcond_min, m0_)
+                       .inverse;
+    }
+    wall_shape_ready_ = true;
+
+    // Ghost pressure (2-42), density (inverse EOS), mass (2-45), velocities (2-40/2-41).
+    const Vec g = params_.gravity;
+#pragma omp parallel for schedule(static)
+    for (Index s = 0; s < ng_; ++s) {
+        const Index i = nf_ + s;
+        double sum_w = 0.0;
+        double sum_pw = 0.0;
+        Vec sum_rho_xw = Vec::Zero();
+        Vec sum_vw = Vec::Zero();
+        for (const Index k : neighbours_.of(i)) {
+            const Index o = origin_[k];
+            if (o >= nf_) {
+                continue;
+            }
+            const Vec xsf = all_x_[k] - all_x_[i];
+            const double w = kernel_.value_squared(xsf.squaredNorm());
+            sum_w += w;
+            sum_pw += p_[o] * w;
+            sum_rho_xw += (rho_[o] * w) * xsf;
+            sum_vw += w * v_[o];
+        }
+        const double p = wall_pressure(sum_pw, sum_rho_xw, sum_w, g, ga_[s]);
+        gp_[s] = p;
+        grho_[s] = tait_density(p, rho0, c0, gamma);
+        gm_[s] = grho_[s] * gvol_[s];
+        const Vec v_tilde = sum_w > 0.0 ? Vec(sum_vw / sum_w) : gv_[s];
+        gvisc_[s] = gno_slip_[s] ? no_slip_velocity(gv_[s], v_tilde) : v_tilde;
+        visc_v_[i] = gvisc_[s];
+        cont_v_[i] = gv_[s];
+        vol_[i] = gvol_[s];
+        mass_all_[i] = gm_[s];
+        sigma_minv_[i] = -p * minv_[i];
+    }
+
+    // Fluid strain rate (2-25), stress (2-3), continuity (2-16).
+#pragma omp parallel for schedule(static)
+    for (Index i = 0; i < nf_; ++i) {
+        Mat grad_v = Mat::Zero();
+        double div_v = 0.0;
+        for (const Index k : neighbours_.of(i)) {
+            const Index o = origin_[k];
+            const Vec xij = all_x_[k] - all_x_[i];
+            const double wv = kernel_.value_squared(xij.squaredNorm()) * vol_[o];
+            const Vec mx = minv_[i] * xij;
+            grad_v += (wv * (visc_v_[o] - v_[i])) * mx.transpose();
+            div_v += wv * (cont_v_[o] - v_[i]).dot(mx);
+        }
+        drhodt_[i] = -rho_[i] * div_v;
+        const Mat sigma = newtonian_stress(p_[i], mu, strain_rate(grad_v));
+        sigma_minv_[i] = sigma * minv_[i];
+    }
+
+    // Momentum (2-28) as a sum of antisymmetric pair forces.
+#pragma omp parallel for schedule(static)
+    for (Index i = 0; i < nf_; ++i) {
+        Vec force = Vec::Zero();
+        for (const Index k : neighbours_.of(i)) {
+            force += pair_force(i, origin_[k], all_x_[k] - all_x_[i]);
+        }
+        dvdt_[i] = force / m_[i] + g;
+    }
+
+    // Reaction on every ghost: sum over its fluid neighbours of f_sI = -f_Is.
+#pragma omp parallel for schedule(static)
+    for (Index s = 0; s < ng_; ++s) {
+        const Index i = nf_ + s;
+        Vec force = Vec::Zero();
+        for (const Index k : neighbours_.of(i)) {
+            const Index o = origin_[k];
+            if (o < nf_) {
+                force += pair_force(i, o, all_x_[k] - all_x_[i]);
+            }
+        }
+        greaction_[s] = force;
+    }
+}
+
+void FluidSolver::wrap_periodic() {
+    if (!params_.periodic_x) {
+        return;
+    }
+    const double lower = params_.periodic_lower;
+    const double length = params_.periodic_length;
+    for (Index i = 0; i < nf_; ++i) {
+        if (x_[i](0) < lower) {
+            x_[i](0) += length;
+        } else if (x_[i](0) >= lower + length) {
+            x_[i](0) -= length;
+        }
+    }
+}
+
+void FluidSolver::update_pressure() {
+    const double rho0 = params_.rest_density;
+#pragma omp parallel for schedule(static)
+    for (Index i = 0; i < nf_; ++i) {
+        p_[i] = tait_pressure(rho_[i], rho0, params_.sound_speed, params_.gamma);
+    }
+}
+
+void FluidSolver::step(double dt) {
+    if (!(dt > 0.0) || !std::isfinite(dt)) {
+        throw core::SimulationError("fluid: t = " + std::to_string(time_) +
+                                    " s: invalid time step " + std::to_string(dt));
+    }
+    for (Index i = 0; i < nf_; ++i) {
+        x_start_[i] = x_[i];
+        v_start_[i] = v_[i];
+        rho_start_[i] = rho_[i];
+    }
+    try {
+        // Predictor (2-47).
+        evaluate_at(time_);
+#pragma omp parallel for schedule(static)
+        for (Index i = 0; i < nf_; ++i) {
+            rho_[i] = rho_start_[i] + 0.5 * dt * drhodt_[i];
+            v_[i] = v_start_[i] + 0.5 * dt * dvdt_[i];
+            x_[i] = x_start_[i] + 0.5 * dt * v_[i];
+        }
+        wrap_periodic();
+        update_pressure();
+        // Corrector (2-47) with the rates at n + 1/2.
+        evaluate_at(time_ + 0.5 * dt);
+#pragma omp parallel for schedule(static)
+        for (Index i = 0; i < nf_; ++i) {
+            rho_[i] = rho_start_[i] + dt * drhodt_[i];
+            v_[i] = v_start_[i] + dt * dvdt_[i];
+            x_[i] = x_start_[i] + dt * v_[i];
+        }
+        wrap_periodic();
+        update_pressure();
+        const Index first_failure = find_failure();
+        if (first_failure >= 0) {
+            throw core::SimulationError(describe_failure(first_failure, time_ + dt));
+        }
+    } catch (const core::SimulationError& error) {
+        x_ = x_start_;
+        v_ = v_start_;
+        rho_ = rho_start_;
+        update_pressure();
+        const std::string what = error.what();
+        if (what.rfind("fluid:", 0) == 0) {
+            throw;
+        }
+        throw core::SimulationError("fluid: t = " + std::to_string(time_) + " s, step " +
+                                    std::to_string(step_ + 1) + ": " + what);
+    }
+    for (Index s = 0; s < ng_; ++s) {
+        gimpulse_[s] += dt * greaction_[s];
+    }
+    total_fallbacks_ += fallbacks_;
+    time_ += dt;
+    ++step_;
+    if (params_.density_filter_interval > 0 && step_ % params_.density_filter_interval == 0) {
+        apply_density_filter();
+    }
+}
+
+Index FluidSolver::find_failure() const {
+    const double low = params_.min_density_ratio * params_.rest_density;
+    const double high = params_.max_density_ratio * params_.rest_density;
+    for (Index i = 0; i < nf_; ++i) {
+        if (!finite(x_[i]) || !finite(v_[i]) || !std::isfinite(rho_[i]) ||
+            !params_.domain.contains(x_[i]) || rho_[i] < low || rho_[i] > high) {
+            return i;
+        }
+    }
+    return -1;
+}
+
+std::string FluidSolver::describe_failure(Index i, double t) const {
+    std::ostringstream s;
+    s.precision(6);
+    s << "fluid: t = " << t << " s, step " << step_ + 1 << ": fluid particle " << i << " at "
+      << format_vec(x_[i]) << ": ";
+    if (!finite(x_[i]) || !finite(v_[i]) || !std::isfinite(rho_[i])) {
+        s << "non-finite state (NaN/Inf): velocity " << format_vec(v_[i]) << ", density "
+          << rho_[i];
+    } else if (!params_.domain.contains(x_[i])) {
+        s << "left the domain " << format_vec(params_.domain.lower) << " - "
+          << format_vec(params_.domain.upper) << " (velocity " << format_vec(v_[i]) << ")";
+    } else {
+        s << "density collapse: rho = " << rho_[i] << " kg/m^3 outside ["
+          << params_.min_density_ratio << ", " << params_.max_density_ratio
+          << "] x rho0 = " << params_.rest_density
+          << " (time step too large or sound speed too low?)";
+    }
+    return s.str();
+}
+
+void FluidSolver::apply_density_filter() {
+    update_ghost_kinematics(time_);
+    find_neighbours();
+    const double w0 = kernel_.value(0.0);
+#pragma omp parallel for schedule(static)
+    for (Index i = 0; i < nf_; ++i) {
+        vol_[i] = m_[i] / rho_[i];
+        mass_all_[i] = m_[i];
+    }
+    // Ghost masses and volumes keep the values of the last evaluation.
+#pragma omp parallel for schedule(static)
+    for (Index i = 0; i < nf_; ++i) {
+        double sum_m = w0 * mass_all_[i];
+        double sum_v = w0 * vol_[i];
+        for (const Index k : neighbours_.of(i)) {
+            const Index o = origin_[k];
+            const double w = kernel_.value_squared((all_x_[k] - all_x_[i]).squaredNorm());
+            sum_m += w * mass_all_[o];
+            sum_v += w * vol_[o];
+        }
+        rho_start_[i] = sum_m / sum_v;
+    }
+    for (Index i = 0; i < nf_; ++i) {
+        rho_[i] = rho_start_[i];
+    }
+    update_pressure();
+}
+
+TimeStepLimits FluidSolver::stable_time_step() const {
+    double v_max = 0.0;
+    double a_max = params_.gravity.norm();
+    for (Index i = 0; i < nf_; ++i) {
+        v_max = std::max(v_max, v_[i].norm());
+        a_max = std::max(a_max, dvdt_[i].norm());
+    }
+    return fluid::stable_time_step(h_, params_.sound_speed, v_max, params_.rest_density,
+                                   params_.viscosity, a_max, params_.cfl, params_.viscous_number,
+                                   params_.force_number);
+}
+
+void FluidSolver::set_fluid_state(std::span<const Vec> positions, std::span<const Vec> velocities,
+                                  std::span<const double> densities) {
+    if (static_cast<Index>(positions.size()) != nf_ ||
+        static_cast<Index>(velocities.size()) != nf_ ||
+        static_cast<Index>(densities.size()) != nf_) {
+        throw core::Error("fluid: set_fluid_state with a wrong particle count");
+    }
+    for (Index i = 0; i < nf_; ++i) {
+        x_[i] = positions[i];
+        v_[i] = velocities[i];
+        rho_[i] = densities[i];
+    }
+    update_pressure();
+}
+
+std::vector<Vec> FluidSolver::gradient(std::span<const double> f_fluid,
+                                       std::span<const double> f_ghost) const {
+    std::vector<Vec> out(nf_, Vec::Zero());
+    auto value = [&](Index o) { return o < nf_ ? f_fluid[o] : f_ghost[o - nf_]; };
+    for (Index i = 0; i < nf_; ++i) {
+        for (const Index k : neighbours_.of(i)) {
+            const Index o = origin_[k];
+            const Vec xij = all_x_[k] - all_x_[i];
+            out[i] +=
+                (kernel_.value_squared(xij.squaredNorm()) * vol_[o] * (value(o) - f_fluid[i])) *
+                (minv_[i] * xij);
+        }
+    }
+    return out;
+}
+
+std::vector<double> FluidSolver::divergence(std::span<const Vec> f_fluid,
+                                            std::span<const Vec> f_ghost) const {
+    std::vector<double> out(nf_, 0.0);
+    auto value = [&](Index o) { return o < nf_ ? f_fluid[o] : f_ghost[o - nf_]; };
+    for (Index i = 0; i < nf_; ++i) {
+        for (const Index k : neighbours_.of(i)) {
+            const Index o = origin_[k];
+            const Vec xij = all_x_[k] - all_x_[i];
+            out[i] += kernel_.value_squared(xij.squaredNorm()) * vol_[o] *
+                      (value(o) - f_fluid[i]).dot(minv_[i] * xij);
+        }
+    }
+    return out;
+}
+
+} // namespace fsi::fluid

@@ -1,0 +1,156 @@
+// Unit tests of the stateless ULPH physics laws (fluid_solver/include/fsi/fluid/physics.hpp).
+#include "fsi/fluid/physics.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+using namespace fsi::fluid;
+using fsi::core::Mat;
+using fsi::core::Vec;
+
+namespace {
+constexpr double kRho0 = 1000.0;
+constexpr double kC0 = 40.0;
+constexpr double kGamma = 7.0;
+// pow/exp round-trips lose a few ulps relative to the density.
+constexpr double kRoundTrip = 1e-12;
+} // namespace
+
+TEST(FluidEos, PressureVanishesAtRestDensity) {
+    EXPECT_EQ(tait_pressure(kRho0, kRho0, kC0, kGamma), 0.0);
+}
+
+TEST(FluidEos, InverseRoundTripsOverTheWorkingRange) {
+    for (double ratio = 0.9; ratio <= 1.1; ratio += 0.01) {
+        const double rho = ratio * kRho0;
+        const double p = tait_pressure(rho, kRho0, kC0, kGamma);
+        EXPECT_NEAR(tait_density(p, kRho0, kC0, kGamma), rho, kRoundTrip * rho);
+    }
+}
+
+TEST(FluidEos, SlopeAtRestIsSoundSpeedSquared) {
+    const double drho = 1e-4;
+    const double slope = (tait_pressure(kRho0 + drho, kRho0, kC0, kGamma) -
+                          tait_pressure(kRho0 - drho, kRho0, kC0, kGamma)) /
+                         (2.0 * drho);
+    // central difference error ~ drho^2 * p''' ; relative 1e-8 is ample
+    EXPECT_NEAR(slope, kC0 * kC0, 1e-8 * kC0 * kC0);
+    EXPECT_DOUBLE_EQ(tait_sound_speed(kRho0, kRho0, kC0, kGamma), kC0);
+}
+
+TEST(FluidEos, InverseClampsBelowTheTensionFloor) {
+    const double rho = tait_density(-1e9, kRho0, kC0, kGamma);
+    EXPECT_TRUE(std::isfinite(rho));
+    EXPECT_GT(rho, 0.0);
+}
+
+TEST(FluidArtificialViscosity, ActsOnlyOnApproachingPairsAndIsSymmetric) {
+    const double h = 0.012;
+    const Vec x = Vec(0.01, 0.003);
+    const Vec approaching = Vec(-1.0, 0.2);
+    const double pi = artificial_viscosity_pi(approaching, x, h);
+    EXPECT_LT(pi, 0.0);
+    EXPECT_EQ(artificial_viscosity_pi(-approaching, -x, h), pi);
+    EXPECT_EQ(artificial_viscosity_pi(-approaching, x, h), 0.0);
+    EXPECT_DOUBLE_EQ(pi, approaching.dot(x) / (x.squaredNorm() + 0.01 * h * h));
+}
+
+TEST(FluidStrainRate, IsSymmetricWithOneThirdTraceRemoved) {
+    Mat grad;
+    grad << 1.0, 2.0, -3.0, 4.0;
+    const Mat e = strain_rate(grad);
+    EXPECT_DOUBLE_EQ(e(0, 1), e(1, 0));
+    EXPECT_DOUBLE_EQ(e(0, 1), -0.5);
+    EXPECT_DOUBLE_EQ(e(0, 0), 1.0 - 5.0 / 3.0);
+    EXPECT_DOUBLE_EQ(e(1, 1), 4.0 - 5.0 / 3.0);
+    // Rigid rotation gives no strain rate.
+    Mat rotation;
+    rotation << 0.0, -1.0, 1.0, 0.0;
+    EXPECT_EQ(strain_rate(rotation).norm(), 0.0);
+}
+
+TEST(FluidStress, IsPressurePlusViscousPart) {
+    Mat e;
+    e << 0.1, 0.2, 0.2, -0.3;
+    const Mat s = newtonian_stress(5.0, 2.0, e);
+    EXPECT_DOUBLE_EQ(s(0, 0), -5.0 + 0.4);
+    EXPECT_DOUBLE_EQ(s(0, 1), 0.8);
+    EXPECT_DOUBLE_EQ(s(1, 1), -5.0 - 1.2);
+}
+
+TEST(FluidShapeTensor, WellConditionedTensorIsInvertedExactly) {
+    Mat m;
+    m << 2.0, 0.5, 0.5, 1.0;
+    const ShapeInverse inv = invert_shape_tensor(m, 30, 5, 0.05, 1.0);
+    EXPECT_FALSE(inv.fallback);
+    // 2x2 inverse: a few ulps
+    EXPECT_LT((inv.inverse * m - Mat::Identity()).norm(), 1e-14);
+}
+
+TEST(FluidShapeTensor, IllConditionedOrSparseTensorFallsBackToIsotropicValue) {
+    Mat line;
+    line << 1.0, 0.0, 0.0, 1e-4; // a filament: rcond 1e-4
+    const ShapeInverse a = invert_shape_tensor(line, 30, 5, 0.05, 0.5);
+    EXPECT_TRUE(a.fallback);
+    EXPECT_EQ(a.inverse, Mat::Identity() / 0.5);
+    const ShapeInverse b = invert_shape_tensor(Mat::Identity(), 3, 5, 0.05, 0.5);
+    EXPECT_TRUE(b.fallback);
+    const ShapeInverse c = invert_shape_tensor(Mat::Zero(), 30, 5, 0.05, 0.5);
+    EXPECT_TRUE(c.fallback);
+}
+
+TEST(FluidWallPressure, IncreasesHydrostaticallyIntoAFloor) {
+    // One fluid neighbour at height 0.1 above the ghost, pressure 100 Pa, rho 1000, g = -9.81.
+    const Vec g(0.0, -9.81);
+    const double w = 0.7;
+    const Vec xsf(0.0, 0.1);
+    const double p = wall_pressure(100.0 * w, 1000.0 * w * xsf, w, g, Vec::Zero());
+    EXPECT_NEAR(p, 100.0 + 1000.0 * 9.81 * 0.1, 1e-9);
+    // An upward wall acceleration adds to the effective gravity.
+    const double pa = wall_pressure(100.0 * w, 1000.0 * w * xsf, w, g, Vec(0.0, 2.0));
+    EXPECT_NEAR(pa, 100.0 + 1000.0 * 11.81 * 0.1, 1e-9);
+    EXPECT_EQ(wall_pressure(0.0, Vec::Zero(), 0.0, g, Vec::Zero()), 0.0);
+}
+
+TEST(FluidNoSlip, MirrorsTheFluidVelocityAboutTheWallVelocity) {
+    const Vec v = no_slip_velocity(Vec(1.0, 0.0), Vec(0.5, 0.25));
+    EXPECT_DOUBLE_EQ(v(0), 1.5);
+    EXPECT_DOUBLE_EQ(v(1), -0.25);
+}
+
+TEST(FluidTimeStep, IsTheSmallestOfTheThreeLimits) {
+    const TimeStepLimits l =
+        stable_time_step(0.0012, 40.0, 2.0, 1000.0, 0.355, 9.81, 0.25, 0.125, 0.25);
+    EXPECT_DOUBLE_EQ(l.acoustic, 0.25 * 0.0012 / 42.0);
+    EXPECT_DOUBLE_EQ(l.viscous, 0.125 * 1000.0 * 0.0012 * 0.0012 / 0.355);
+    EXPECT_DOUBLE_EQ(l.force, 0.25 * std::sqrt(0.0012 / 9.81));
+    EXPECT_DOUBLE_EQ(l.value(), std::min({l.acoustic, l.viscous, l.force}));
+    EXPECT_TRUE(
+        std::isinf(stable_time_step(0.001, 40, 0, 1000, 0.0, 9.81, 0.25, 0.125, 0.25).viscous));
+}
+
+TEST(FluidSinusoidalMotion, VelocityAndAccelerationAreDerivativesOfTheMotion) {
+    SinusoidalMotion m;
+    m.amplitude = 0.032;
+    m.period = 1.875;
+    const double eps = 1e-6;
+    // central differences: error ~ eps^2 * omega^3 A ~ 1e-12; allow 1e-8
+    for (double t : {0.0, 0.3, 1.1, 2.5}) {
+        const Vec dv = (m.displacement(t + eps) - m.displacement(t - eps)) / (2 * eps);
+        const Vec da = (m.velocity(t + eps) - m.velocity(t - eps)) / (2 * eps);
+        EXPECT_NEAR((dv - m.velocity(t)).norm(), 0.0, 1e-8);
+        EXPECT_NEAR((da - m.acceleration(t)).norm(), 0.0, 1e-8);
+    }
+    EXPECT_EQ(m.displacement(0.0).norm(), 0.0);
+    // (2-51): u(t) = -(2 pi / T) A0 sin(2 pi t / T)
+    const double t = 0.4;
+    EXPECT_DOUBLE_EQ(m.velocity(t)(0),
+                     -(2 * M_PI / m.period) * m.amplitude * std::sin(2 * M_PI * t / m.period));
+}
+
+TEST(FluidReynolds, GivesViscosityFromReferenceScales) {
+    EXPECT_DOUBLE_EQ(viscosity_from_reynolds(120.0, 1000.0, 0.75, 0.057),
+                     1000.0 * 0.75 * 0.057 / 120.0);
+    EXPECT_DOUBLE_EQ(minimum_sound_speed(1000.0 * 9.81 * 0.1, 1000.0, 1.4), 14.0);
+}

@@ -1,0 +1,263 @@
+// Patch and conservation tests of the ULPH operators and pair forces (fluid_solver/solver.hpp).
+#include "fsi/fluid/solver.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+using namespace fsi::fluid;
+using fsi::core::Box;
+using fsi::core::Index;
+using fsi::core::Mat;
+using fsi::core::Vec;
+
+namespace {
+
+constexpr double kDx = 0.01;
+
+FluidParameters parameters() {
+    FluidParameters p;
+    p.dx = kDx;
+    p.rest_density = 1000.0;
+    p.sound_speed = 20.0;
+    p.viscosity = 1e-2;
+    p.artificial_viscosity = 0.1;
+    p.gravity = Vec(0.0, -9.81);
+    p.density_filter_interval = 0;
+    p.domain = Box{Vec(-1.0, -1.0), Vec(2.0, 2.0)};
+    return p;
+}
+
+// nx x ny cell-centred lattice from the origin, each point moved by up to jitter * dx.
+std::vector<Vec> lattice(int nx, int ny, double jitter, unsigned seed, Vec origin = Vec::Zero()) {
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<double> u(-jitter * kDx, jitter * kDx);
+    std::vector<Vec> x;
+    for (int j = 0; j < ny; ++j) {
+        for (int i = 0; i < nx; ++i) {
+            x.push_back(origin + Vec((i + 0.5) * kDx + u(rng), (j + 0.5) * kDx + u(rng)));
+        }
+    }
+    return x;
+}
+
+// Random velocities and densities (within 1 % of rho0) for a non-trivial state.
+FluidInit disordered_fluid(int nx, int ny, unsigned seed) {
+    FluidInit init;
+    init.position = lattice(nx, ny, 0.25, seed);
+    std::mt19937 rng(seed + 1);
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    for (std::size_t k = 0; k < init.position.size(); ++k) {
+        init.velocity.push_back(Vec(u(rng), u(rng)));
+        init.density.push_back(1000.0 * (1.0 + 0.01 * u(rng)));
+    }
+    return init;
+}
+
+bool interior(const Vec& x, double lo, double hi, double margin) {
+    return x(0) > lo + margin && x(0) < hi - margin && x(1) > lo + margin && x(1) < hi - margin;
+}
+
+} // namespace
+
+TEST(FluidOperators, GradientOfLinearFieldIsExactOnJitteredLattice) {
+    FluidSolver solver(parameters(), disordered_fluid(24, 24, 7), WallInit{}, WallMotion{});
+    solver.evaluate_rates();
+    const Vec a(3.0, -2.0);
+    std::vector<double> f;
+    for (const Vec& x : solver.positions()) {
+        f.push_back(a.dot(x) + 5.0);
+    }
+    const std::vector<Vec> grad = solver.gradient(f, {});
+    int checked = 0;
+    const double margin = solver.parameters().support_radius() + kDx;
+    for (Index i = 0; i < solver.fluid_count(); ++i) {
+        if (interior(solver.positions()[i], 0.0, 24 * kDx, margin)) {
+            // M^-1 M a = a up to the round-off of summing ~40 terms and a 2x2 inverse
+            EXPECT_LT((grad[i] - a).norm(), 1e-11 * a.norm());
+            ++checked;
+        }
+    }
+    EXPECT_GT(checked, 20);
+    EXPECT_EQ(solver.fallback_count(), 0);
+}
+
+TEST(FluidOperators, DivergenceOfLinearFieldIsExactOnJitteredLattice) {
+    FluidSolver solver(parameters(), disordered_fluid(24, 24, 11), WallInit{}, WallMotion{});
+    solver.evaluate_rates();
+    Mat A;
+    A << 1.5, -0.5, 2.0, 0.25;
+    std::vector<Vec> f;
+    for (const Vec& x : solver.positions()) {
+        f.push_back(A * x + Vec(1.0, 2.0));
+    }
+    const std::vector<double> div = solver.divergence(f, {});
+    const double margin = solver.parameters().support_radius() + kDx;
+    int checked = 0;
+    for (Index i = 0; i < solver.fluid_count(); ++i) {
+        if (interior(solver.positions()[i], 0.0, 24 * kDx, margin)) {
+            // same round-off argument as the gradient
+            EXPECT_NEAR(div[i], A.trace(), 1e-11 * A.norm());
+            ++checked;
+        }
+    }
+    EXPECT_GT(checked, 20);
+}
+
+TEST(FluidOperators, UniformFlowHasNoDensityRateInTheInterior) {
+    FluidInit init;
+    init.position = lattice(20, 20, 0.25, 3);
+    init.velocity.assign(init.position.size(), Vec(0.7, -0.3));
+    FluidSolver solver(parameters(), init, WallInit{}, WallMotion{});
+    solver.evaluate_rates();
+    for (Index i = 0; i < solver.fluid_count(); ++i) {
+        // v_J - v_I is exactly zero: every term vanishes
+        EXPECT_EQ(solver.density_rates()[i], 0.0);
+    }
+}
+
+TEST(FluidPairForces, ConserveLinearMomentumToRoundOff) {
+    FluidSolver solver(parameters(), disordered_fluid(20, 20, 5), WallInit{}, WallMotion{});
+    solver.evaluate_rates();
+    Vec total = Vec::Zero();
+    double scale = 0.0;
+    const Vec g = solver.parameters().gravity;
+    for (Index i = 0; i < solver.fluid_count(); ++i) {
+        const Vec f = solver.masses()[i] * (solver.accelerations()[i] - g);
+        total += f;
+        scale += f.norm();
+    }
+    ASSERT_GT(scale, 0.0);
+    // pairwise antisymmetric forces cancel; only summation round-off (~N eps) remains
+    EXPECT_LT(total.norm(), 1e-13 * scale);
+}
+
+TEST(FluidPairForces, ConserveAngularMomentumForPressureOnlyFlow) {
+    // With sigma = -p I and alpha = 0, f_IJ is parallel to M^-1 x_IJ, not to x_IJ, so the
+    // torque need not vanish exactly; this records that it is small, not zero.
+    FluidParameters p = parameters();
+    p.viscosity = 0.0;
+    p.artificial_viscosity = 0.0;
+    FluidSolver solver(p, disordered_fluid(16, 16, 9), WallInit{}, WallMotion{});
+    solver.evaluate_rates();
+    double torque = 0.0;
+    double scale = 0.0;
+    for (Index i = 0; i < solver.fluid_count(); ++i) {
+        const Vec x = solver.positions()[i];
+        const Vec f = solver.masses()[i] * (solver.accelerations()[i] - p.gravity);
+        torque += x(0) * f(1) - x(1) * f(0);
+        scale += x.norm() * f.norm();
+    }
+    EXPECT_LT(std::abs(torque), 0.05 * scale);
+}
+
+TEST(FluidExternalGhosts, ReactionsBalanceFluidMomentumChangeToRoundOff) {
+    FluidParameters p = parameters();
+    FluidSolver solver(p, disordered_fluid(16, 12, 21), WallInit{}, WallMotion{});
+    // A patch of moving external ghosts below the fluid (the solid's interface band).
+    const std::vector<Vec> ghosts = lattice(16, 4, 0.1, 4, Vec(0.0, -4 * kDx));
+    const std::vector<double> volumes(ghosts.size(), kDx * kDx);
+    solver.add_external_ghosts(ghosts, volumes, true);
+    std::vector<Vec> velocity(ghosts.size(), Vec(0.2, 0.5));
+    std::vector<Vec> acceleration(ghosts.size(), Vec(0.0, 3.0));
+    solver.set_external_state(0.0, ghosts, velocity, acceleration);
+
+    solver.evaluate_rates();
+    Vec fluid = Vec::Zero();
+    double scale = 0.0;
+    for (Index i = 0; i < solver.fluid_count(); ++i) {
+        const Vec f = solver.masses()[i] * (solver.accelerations()[i] - p.gravity);
+        fluid += f;
+        scale += f.norm();
+    }
+    Vec reactions = Vec::Zero();
+    for (const Vec& r : solver.external_reactions()) {
+        reactions += r;
+    }
+    ASSERT_GT(reactions.norm(), 0.0);
+    // fluid-fluid terms cancel, fluid-ghost terms are exact negatives: round-off only
+    EXPECT_LT((fluid + reactions).norm(), 1e-13 * scale);
+
+    // Over a whole predictor-corrector step: momentum change of the fluid + impulse on the
+    // ghosts = dt * total weight.
+    std::vector<Vec> v_before(solver.velocities().begin(), solver.velocities().end());
+    solver.reset_external_impulses();
+    const double dt = 0.2 * solver.stable_time_step().value();
+    solver.step(dt);
+    Vec balance = Vec::Zero();
+    double mass = 0.0;
+    for (Index i = 0; i < solver.fluid_count(); ++i) {
+        balance += solver.masses()[i] * (solver.velocities()[i] - v_before[i]);
+        mass += solver.masses()[i];
+    }
+    for (const Vec& impulse : solver.external_impulses()) {
+        balance += impulse;
+    }
+    balance -= dt * mass * p.gravity;
+    EXPECT_LT(balance.norm(), 1e-13 * dt * scale);
+}
+
+TEST(FluidWalls, GhostPressureReproducesHydrostatics) {
+    FluidParameters p = parameters();
+    p.viscosity = 0.0;
+    const int nx = 30;
+    const int ny = 20;
+    const double depth = ny * kDx;
+    FluidInit init;
+    init.position = lattice(nx, ny, 0.0, 1);
+    for (const Vec& x : init.position) {
+        const double pressure = p.rest_density * 9.81 * (depth - x(1));
+        init.density.push_back(tait_density(pressure, p.rest_density, p.sound_speed, p.gamma));
+    }
+    WallInit walls;
+    walls.position = lattice(nx + 8, 4, 0.0, 1, Vec(-4 * kDx, -4 * kDx));
+    FluidSolver solver(p, init, walls, WallMotion{});
+    solver.evaluate_rates();
+    int checked = 0;
+    const double margin = p.support_radius() + kDx;
+    for (Index s = 0; s < solver.ghost_count(); ++s) {
+        const Vec x = solver.ghost_positions()[s];
+        if (x(0) < margin || x(0) > nx * kDx - margin) {
+            continue; // the fluid block ends there
+        }
+        if (x(1) < 0.5 * kDx - p.support_radius()) {
+            EXPECT_EQ(solver.ghost_pressures()[s], 0.0); // no fluid neighbour: p = 0
+            continue;
+        }
+        const double expected = p.rest_density * 9.81 * (depth - x(1));
+        // density varies by p/c0^2 ~ 0.5 %; its effect on the extrapolation is ~1e-4
+        EXPECT_NEAR(solver.ghost_pressures()[s], expected, 1e-3 * expected);
+        ++checked;
+    }
+    EXPECT_GT(checked, 40);
+}
+
+TEST(FluidWalls, HydrostaticColumnIsNearlyInEquilibriumAtStart) {
+    // Interior particles of a hydrostatic column above a wall: acceleration << g.
+    FluidParameters p = parameters();
+    p.viscosity = 0.0;
+    p.artificial_viscosity = 0.0;
+    const int nx = 30;
+    const int ny = 20;
+    const double depth = ny * kDx;
+    FluidInit init;
+    init.position = lattice(nx, ny, 0.0, 1);
+    for (const Vec& x : init.position) {
+        const double pressure = p.rest_density * 9.81 * (depth - x(1));
+        init.density.push_back(tait_density(pressure, p.rest_density, p.sound_speed, p.gamma));
+    }
+    WallInit walls;
+    walls.position = lattice(nx + 8, 4, 0.0, 1, Vec(-4 * kDx, -4 * kDx));
+    FluidSolver solver(p, init, walls, WallMotion{});
+    solver.evaluate_rates();
+    const double margin = p.support_radius() + kDx;
+    for (Index i = 0; i < solver.fluid_count(); ++i) {
+        const Vec x = solver.positions()[i];
+        if (x(0) > margin && x(0) < nx * kDx - margin && x(1) < depth - margin) {
+            // lattice value of M, uniform spacing: the balance is exact up to the EOS
+            // nonlinearity; 5 % of g
+            EXPECT_LT(solver.accelerations()[i].norm(), 0.05 * 9.81) << "particle " << i;
+        }
+    }
+}
