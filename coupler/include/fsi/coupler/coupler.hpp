@@ -1,0 +1,53 @@
+#pragma once
+// The coupler process: binds one ROUTER endpoint, accepts one fluid and one solid
+// participant (Hello -> Welcome/Reject), then owns the clock of the run and drives the
+// explicit schemes window by window (docs/coupling.md):
+//
+//   serial   window n: fluid advances on the solid state at t_{n-1} -> its window-averaged
+//            forces -> solid advances on them -> solid state at t_n
+//   parallel window n: both advance at once, the fluid on the solid state at t_{n-1}, the
+//            solid on the fluid forces of window n-1
+//
+// Every receive has a deadline: a peer silent for longer than [coupling] timeout aborts the
+// run with a message naming it and the window. Any failure sends Abort to every connected
+// participant before run() throws.
+
+#include "fsi/coupler/coupler_settings.hpp"
+
+#include <csignal>
+#include <filesystem>
+#include <memory>
+#include <string>
+
+namespace fsi::coupler {
+
+struct CouplerOptions {
+    std::string bind_endpoint;        // tcp://*:5555, ipc:///tmp/x/coupler.ipc
+    std::filesystem::path output_dir; // windows.csv goes here (empty: no file)
+    bool quiet = false;
+    // Set asynchronously (signal handler) to stop the run: peers get an Abort.
+    const volatile std::sig_atomic_t* stop_requested = nullptr;
+};
+
+struct CouplerSummary {
+    std::int64_t windows = 0;
+    std::int64_t fluid_substeps = 0;
+    std::int64_t solid_substeps = 0;
+};
+
+class Coupler {
+  public:
+    Coupler(CouplerSettings settings, CouplerOptions options);
+    ~Coupler();
+    Coupler(const Coupler&) = delete;
+    Coupler& operator=(const Coupler&) = delete;
+
+    // Runs handshake, windows and shutdown. Throws CouplingError (after aborting the peers).
+    CouplerSummary run();
+
+  private:
+    struct Impl;
+    std::unique_ptr<Impl> impl_;
+};
+
+} // namespace fsi::coupler

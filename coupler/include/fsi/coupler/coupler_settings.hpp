@@ -1,0 +1,34 @@
+#pragma once
+// What the coupler reads from a case file: [case] (times, cadences) and the whole
+// [coupling] table, which belongs to the coupler alone (docs/coupling.md):
+//
+//   [coupling]
+//   window = 1e-3             # [s] coupling window (both solvers subcycle inside it)
+//   scheme = "serial"         # "serial" (staggered) | "parallel" (explicit, lagged data)
+//   timeout = 30.0            # [s] silence after which a peer counts as lost
+//   heartbeat_interval = 1.0  # [s] a silent side sends a Heartbeat this often (< timeout)
+
+#include "fsi/core/config.hpp"
+#include "fsi/coupling/messages.hpp"
+
+#include <string>
+
+namespace fsi::coupler {
+
+struct CouplerSettings {
+    std::string case_name;
+    double t_begin = 0.0;
+    double t_end = 0.0;
+    double output_interval = 0.0;
+    double probe_interval = 0.0;
+    double window = 0.0;
+    coupling::Scheme scheme = coupling::Scheme::serial_explicit;
+    double timeout = 30.0;
+    double heartbeat_interval = 1.0;
+};
+
+// Reads [case] and [coupling]; throws ConfigError naming file, key and value. The case kind
+// must be "fsi". Does not check for unused keys (the caller does, ignoring fluid/solid).
+CouplerSettings read_coupler_settings(const core::CaseConfig& config);
+
+} // namespace fsi::coupler

@@ -1,0 +1,114 @@
+#pragma once
+// Stand-ins for the real solvers that speak the coupling protocol with prescribed data, for
+// tests and for debugging a coupler or a new solver adapter against a known partner:
+//
+//   fake_solid: a column of interface particles with prescribed motion
+//     [solid] particles = 4, spacing = 0.01, origin = [0.0, 0.0],
+//             motion = "constant_velocity" (velocity = [vx, vy]) | "sinusoid"
+//             (amplitude = [ax, ay], frequency = f [Hz]): x = x0 + A sin(2 pi f t)
+//   fake_fluid: a prescribed interface load, pressure p(t) = pressure + pressure_rate * t,
+//     force on particle i = p(t) sqrt(V_i) (1, 0, ...) [N per unit depth], window-averaged
+//     [fluid] pressure = 1000.0, pressure_rate = 0.0
+//
+// Both: time_step [s] (their "stable" substep), work_per_step [s] (wall time spent per
+// substep, to emulate a real solver), and, for tests of the failure paths, stall_at_window
+// (stop answering, forever), fail_at_window (throw, which sends Abort), protocol_version and
+// dim (announce another value in Hello). Each writes every value it sends and receives to
+// <output>/exchange.csv at full precision, so tests can compare both sides bit for bit.
+
+#include "fsi/core/config.hpp"
+#include "fsi/coupling/solver_adapter.hpp"
+#include "fsi/coupling/time_windows.hpp"
+
+#include <cstdint>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+
+namespace fsi::coupler {
+
+struct FakeSettings {
+    double time_step = 1e-3;          // [s]
+    double work_per_step = 0.0;       // [s] wall time per substep
+    std::int64_t stall_at_window = 0; // 0: never
+    std::int64_t fail_at_window = 0;  // 0: never
+    std::uint32_t protocol_version = coupling::kProtocolVersion;
+    int dim = core::kDim;
+};
+
+// Reads the keys shared by both fakes from their section ([fluid] or [solid]).
+FakeSettings read_fake_settings(const core::ConfigTable& section);
+
+// Prescribed kinematics of the fake solid (x0 + v t, or x0 + A sin(omega t)).
+struct PrescribedMotion {
+    enum class Kind { constant_velocity, sinusoid };
+    Kind kind = Kind::constant_velocity;
+    core::Vec velocity = core::Vec::Zero();  // [m/s]
+    core::Vec amplitude = core::Vec::Zero(); // [m]
+    double frequency = 0.0;                  // [Hz]
+    core::Vec displacement(double t) const;
+    core::Vec velocity_at(double t) const;
+    core::Vec acceleration(double t) const;
+};
+
+class FakeSolid : public coupling::SolverAdapter {
+  public:
+    FakeSolid(const core::ConfigTable& section, std::filesystem::path output_dir);
+    coupling::InterfaceDescription describe() override;
+    void initialize(const coupling::Welcome& welcome) override;
+    void write_interface(coupling::InterfaceData& data) override;
+    void read_interface(const coupling::InterfaceData& data, double t_begin,
+                        double dt_window) override;
+    double stable_time_step() override { return settings_.time_step; }
+    void advance(double t, double dt) override;
+    void write_output(double) override { ++snapshots_; }
+    const FakeSettings& settings() const { return settings_; }
+    std::int64_t snapshots() const { return snapshots_; }
+
+  private:
+    FakeSettings settings_;
+    std::filesystem::path output_dir_;
+    PrescribedMotion motion_;
+    coupling::InterfaceDescription interface_;
+    std::ofstream exchange_;
+    double t_ = 0.0;
+    std::int64_t window_ = 0;
+    std::int64_t snapshots_ = 0;
+};
+
+class FakeFluid : public coupling::SolverAdapter {
+  public:
+    FakeFluid(const core::ConfigTable& section, std::filesystem::path output_dir);
+    coupling::InterfaceDescription describe() override { return {}; }
+    void initialize(const coupling::Welcome& welcome) override;
+    void write_interface(coupling::InterfaceData& data) override;
+    void read_interface(const coupling::InterfaceData& data, double t_begin,
+                        double dt_window) override;
+    double stable_time_step() override { return settings_.time_step; }
+    void advance(double t, double dt) override;
+    void write_output(double) override { ++snapshots_; }
+    const FakeSettings& settings() const { return settings_; }
+    std::int64_t snapshots() const { return snapshots_; }
+
+  private:
+    double pressure(double t) const { return pressure_ + pressure_rate_ * t; }
+
+    FakeSettings settings_;
+    std::filesystem::path output_dir_;
+    double pressure_ = 0.0;      // [Pa]
+    double pressure_rate_ = 0.0; // [Pa/s]
+    coupling::InterfaceDescription solid_;
+    std::vector<core::Vec> force_now_;
+    coupling::WindowAverage force_average_;
+    double pressure_sum_ = 0.0; // integral of p dt over the window
+    double duration_ = 0.0;
+    std::ofstream exchange_;
+    std::int64_t window_ = 0;
+    std::int64_t snapshots_ = 0;
+};
+
+// The whole program `fake_fluid` / `fake_solid` (same command line as the real solvers;
+// --coupler is required). Returns the exit code.
+int run_fake_participant(coupling::Role role, int argc, const char* const* argv);
+
+} // namespace fsi::coupler

@@ -1,0 +1,491 @@
+#include "fsi/coupler/coupler.hpp"
+
+#include "fsi/core/output.hpp"
+#include "fsi/coupling/time_windows.hpp"
+
+#include <zmq.hpp>
+
+#include <array>
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <iomanip>
+#include <optional>
+#include <sstream>
+
+namespace fsi::coupler {
+namespace {
+
+using coupling::Advanced;
+using coupling::AdvanceRequest;
+using coupling::Body;
+using coupling::CouplingError;
+using coupling::Envelope;
+using coupling::Role;
+using Clock = std::chrono::steady_clock;
+
+constexpr int kLingerMilliseconds = 2000;
+// Longest poll slice [s]: bounds the reaction time to a stop request.
+constexpr double kPollSliceSeconds = 0.2;
+
+double seconds_since(Clock::time_point t) {
+    return std::chrono::duration<double>(Clock::now() - t).count();
+}
+
+std::size_t slot(Role role) {
+    return role == Role::fluid ? 0 : 1;
+}
+
+struct Peer {
+    bool connected = false;
+    std::string identity; // ROUTER routing id
+    std::string name;     // "fluid 'fluid_solver'"
+    coupling::Hello hello;
+    Clock::time_point last_heard;
+    Clock::time_point last_sent;
+    std::optional<Envelope> pending; // arrived while waiting for the other peer
+};
+
+// A failure that has already been reported by a peer: do not send it an Abort back.
+struct PeerAborted : CouplingError {
+    PeerAborted(const std::string& what, Role origin) : CouplingError(what), origin(origin) {}
+    Role origin;
+};
+
+} // namespace
+
+struct Coupler::Impl {
+    CouplerSettings settings;
+    CouplerOptions options;
+    coupling::WindowSchedule schedule;
+    zmq::context_t context{1};
+    zmq::socket_t socket{context, zmq::socket_type::router};
+    std::array<Peer, 2> peers;
+    std::int64_t window = 0;
+    std::ofstream windows_csv;
+
+    Impl(CouplerSettings s, CouplerOptions o)
+        : settings(std::move(s)), options(std::move(o)),
+          schedule(settings.t_begin, settings.t_end, settings.window) {}
+
+    Peer& peer(Role role) { return peers[slot(role)]; }
+
+    std::string missing_name(Role role) const {
+        return std::string("the ") + std::string(coupling::to_string(role)) + " participant";
+    }
+
+    void bind() {
+        socket.set(zmq::sockopt::linger, kLingerMilliseconds);
+        socket.set(zmq::sockopt::router_mandatory, 1);
+        try {
+            socket.bind(options.bind_endpoint);
+        } catch (const zmq::error_t& error) {
+            throw CouplingError("coupler: cannot bind '" + options.bind_endpoint +
+                                "': " + error.what() +
+                                " (expected tcp://*:PORT, tcp://HOST:PORT or ipc://PATH; is "
+                                "another coupler using it?)");
+        }
+    }
+
+    void send_to(Peer& target, const Envelope& envelope) {
+        const std::string bytes = coupling::encode(envelope);
+        try {
+            socket.send(zmq::buffer(target.identity), zmq::send_flags::sndmore);
+            socket.send(zmq::buffer(bytes), zmq::send_flags::none);
+        } catch (const zmq::error_t& error) {
+            throw CouplingError("coupler: cannot reach " + target.name + " (window " +
+                                std::to_string(envelope.window) + "): " + error.what());
+        }
+        target.last_sent = Clock::now();
+    }
+
+    void send(Role role, std::int64_t window_index, Body body) {
+        send_to(peer(role), Envelope{coupling::kProtocolVersion, window_index, 0, std::move(body)});
+    }
+
+    void check_stop() const {
+        if (options.stop_requested != nullptr && *options.stop_requested != 0) {
+            throw CouplingError("coupler: interrupted by a signal in window " +
+                                std::to_string(window) + "; stopping the participants");
+        }
+    }
+
+    void send_heartbeats() {
+        for (Peer& p : peers) {
+            if (p.connected && seconds_since(p.last_sent) >= settings.heartbeat_interval) {
+                try {
+                    send_to(p,
+                            Envelope{coupling::kProtocolVersion, window, 0, coupling::Heartbeat{}});
+                } catch (const CouplingError&) {
+                    // A peer that cannot be reached is caught by its deadline.
+                }
+            }
+        }
+    }
+
+    // Poll once for up to `seconds`; returns (identity, bytes) if a message arrived.
+    std::optional<std::pair<std::string, std::string>> poll_once(double seconds) {
+        zmq::pollitem_t items[] = {{static_cast<void*>(socket), 0, ZMQ_POLLIN, 0}};
+        const auto ms = std::chrono::milliseconds(
+            std::max<long>(1, static_cast<long>(std::min(seconds, kPollSliceSeconds) * 1e3)));
+        try {
+            zmq::poll(items, 1, ms);
+        } catch (const zmq::error_t& error) {
+            if (error.num() == EINTR) {
+                return std::nullopt;
+            }
+            throw;
+        }
+        if ((items[0].revents & ZMQ_POLLIN) == 0) {
+            return std::nullopt;
+        }
+        zmq::message_t identity;
+        zmq::message_t payload;
+        if (!socket.recv(identity, zmq::recv_flags::dontwait)) {
+            return std::nullopt;
+        }
+        while (identity.more()) {
+            (void)socket.recv(payload, zmq::recv_flags::none);
+            if (!payload.more()) {
+                break;
+            }
+        }
+        return std::make_pair(identity.to_string(), payload.to_string());
+    }
+
+    Peer* find_peer(const std::string& identity) {
+        for (Peer& p : peers) {
+            if (p.connected && p.identity == identity) {
+                return &p;
+            }
+        }
+        return nullptr;
+    }
+
+    // ---- handshake ------------------------------------------------------------------
+
+    // Reason to refuse a Hello, or empty.
+    std::string check_hello(const Envelope& envelope, const coupling::Hello& hello,
+                            const std::string& name) {
+        std::ostringstream reason;
+        if (envelope.protocol_version != coupling::kProtocolVersion ||
+            hello.protocol_version != coupling::kProtocolVersion) {
+            reason << "protocol version mismatch: " << name << " speaks fsi.v1 protocol version "
+                   << hello.protocol_version << ", the coupler speaks version "
+                   << coupling::kProtocolVersion << " (rebuild both from the same sources)";
+        } else if (hello.dim != core::kDim) {
+            reason << "dimension mismatch: " << name << " was built for " << hello.dim
+                   << "D, the coupler for " << core::kDim << "D (FSI_DIM)";
+        } else if (peer(hello.role).connected) {
+            reason << "a " << coupling::to_string(hello.role) << " participant ("
+                   << peer(hello.role).name << ") is already connected";
+        } else if (hello.role == Role::solid && hello.interface.size() == 0) {
+            reason << name << " announced no interface particles (nothing to couple)";
+        } else if (hello.role == Role::fluid && hello.interface.size() != 0) {
+            reason << name << " announced interface particles; only the solid describes the "
+                   << "interface";
+        }
+        return reason.str();
+    }
+
+    void handshake() {
+        const Clock::time_point started = Clock::now();
+        while (!peer(Role::fluid).connected || !peer(Role::solid).connected) {
+            check_stop();
+            if (seconds_since(started) > settings.timeout) {
+                std::ostringstream what;
+                what << "coupler: no Hello from ";
+                if (!peer(Role::fluid).connected && !peer(Role::solid).connected) {
+                    what << "either participant";
+                } else {
+                    what << missing_name(peer(Role::fluid).connected ? Role::solid : Role::fluid);
+                }
+                what << " within " << settings.timeout << " s on " << options.bind_endpoint
+                     << " (were the solvers started with --coupler pointing here?)";
+                throw CouplingError(what.str());
+            }
+            send_heartbeats();
+            auto message = poll_once(settings.heartbeat_interval);
+            if (!message) {
+                continue;
+            }
+            const auto& [identity, bytes] = *message;
+            if (Peer* known = find_peer(identity)) {
+                Envelope envelope = coupling::decode(bytes, known->name);
+                known->last_heard = Clock::now();
+                if (auto* abort = std::get_if<coupling::Abort>(&envelope.body)) {
+                    throw PeerAborted("coupler: " + known->name +
+                                          " gave up during the handshake: " + abort->reason,
+                                      known->hello.role);
+                }
+                continue; // heartbeats while the other one connects
+            }
+            Envelope envelope = coupling::decode(bytes, "a new participant");
+            auto* hello = std::get_if<coupling::Hello>(&envelope.body);
+            if (hello == nullptr) {
+                log_warning("ignoring a " + std::string(coupling::body_name(envelope.body)) +
+                            " from an unknown peer (not a Hello)");
+                continue;
+            }
+            const std::string name =
+                std::string(coupling::to_string(hello->role)) + " '" + hello->solver_name + "'";
+            const std::string reason = check_hello(envelope, *hello, name);
+            if (!reason.empty()) {
+                Peer rejected;
+                rejected.identity = identity;
+                rejected.name = name;
+                send_to(rejected,
+                        Envelope{coupling::kProtocolVersion, 0, 0, coupling::Reject{reason}});
+                throw CouplingError("coupler: rejected " + name + ": " + reason);
+            }
+            Peer& p = peer(hello->role);
+            p.connected = true;
+            p.identity = identity;
+            p.name = name;
+            p.hello = std::move(*hello);
+            p.last_heard = Clock::now();
+            p.last_sent = Clock::now() - std::chrono::hours(1);
+            if (!options.quiet) {
+                log_info(name + " connected" +
+                         (p.hello.role == Role::solid
+                              ? " with " + std::to_string(p.hello.interface.size()) +
+                                    " interface particles"
+                              : std::string()));
+            }
+        }
+        for (Role role : {Role::fluid, Role::solid}) {
+            coupling::Welcome welcome;
+            welcome.t_begin = settings.t_begin;
+            welcome.t_end = settings.t_end;
+            welcome.window_size = settings.window;
+            welcome.window_count = schedule.count();
+            welcome.scheme = settings.scheme;
+            welcome.output_interval = settings.output_interval;
+            welcome.probe_interval = settings.probe_interval;
+            welcome.timeout = settings.timeout;
+            welcome.heartbeat_interval = settings.heartbeat_interval;
+            welcome.case_name = settings.case_name;
+            if (role == Role::fluid) {
+                welcome.solid_interface = peer(Role::solid).hello.interface;
+            }
+            send(role, 0, std::move(welcome));
+        }
+    }
+
+    // ---- windows --------------------------------------------------------------------
+
+    // Wait for `role`'s Advanced of window `window_index`; messages of the other peer are
+    // kept for later. Deadlines apply to every connected peer.
+    Advanced receive_advanced(Role role, std::int64_t window_index) {
+        Peer& expected = peer(role);
+        for (;;) {
+            if (expected.pending) {
+                Envelope envelope = std::move(*expected.pending);
+                expected.pending.reset();
+                return check_advanced(role, std::move(envelope), window_index);
+            }
+            check_stop();
+            for (Peer& p : peers) {
+                if (seconds_since(p.last_heard) > settings.timeout) {
+                    std::ostringstream what;
+                    what << "coupler: no message from " << p.name << " for " << settings.timeout
+                         << " s (" << (&p == &expected ? "waiting for its Advanced" : "idle")
+                         << " in window " << window_index
+                         << ", t = " << schedule.begin(std::max<std::int64_t>(window_index, 1))
+                         << " s): the participant is hung or gone";
+                    throw CouplingError(what.str());
+                }
+            }
+            send_heartbeats();
+            auto message = poll_once(settings.heartbeat_interval);
+            if (!message) {
+                continue;
+            }
+            const auto& [identity, bytes] = *message;
+            Peer* from = find_peer(identity);
+            if (from == nullptr) {
+                // A late participant: refuse it, the run is in progress.
+                Peer stranger;
+                stranger.identity = identity;
+                stranger.name = "a new participant";
+                try {
+                    send_to(stranger, Envelope{coupling::kProtocolVersion, 0, 0,
+                                               coupling::Reject{"a coupled run is already in "
+                                                                "progress on this endpoint"}});
+                } catch (const CouplingError&) {
+                }
+                continue;
+            }
+            Envelope envelope = coupling::decode(bytes, from->name);
+            coupling::check_protocol_version(envelope, from->name);
+            from->last_heard = Clock::now();
+            if (std::holds_alternative<coupling::Heartbeat>(envelope.body)) {
+                continue;
+            }
+            if (auto* abort = std::get_if<coupling::Abort>(&envelope.body)) {
+                throw PeerAborted("coupler: " + from->name + " failed in window " +
+                                      std::to_string(envelope.window) + ": " + abort->reason,
+                                  from->hello.role);
+            }
+            if (from != &expected) {
+                if (from->pending) {
+                    throw CouplingError("coupler: protocol error: " + from->name + " sent " +
+                                        std::string(coupling::body_name(envelope.body)) +
+                                        " for window " + std::to_string(envelope.window) +
+                                        " before its previous message was used");
+                }
+                from->pending = std::move(envelope);
+                continue;
+            }
+            return check_advanced(role, std::move(envelope), window_index);
+        }
+    }
+
+    Advanced check_advanced(Role role, Envelope envelope, std::int64_t window_index) {
+        Peer& p = peer(role);
+        auto* advanced = std::get_if<Advanced>(&envelope.body);
+        if (advanced == nullptr || envelope.window != window_index) {
+            throw CouplingError("coupler: protocol error: expected Advanced of window " +
+                                std::to_string(window_index) + " from " + p.name + ", got " +
+                                std::string(coupling::body_name(envelope.body)) + " of window " +
+                                std::to_string(envelope.window));
+        }
+        const std::size_t n = peer(Role::solid).hello.interface.size();
+        const coupling::InterfaceData& data = advanced->data;
+        auto require = [&](std::size_t size, std::string_view field) {
+            if (size != n) {
+                throw CouplingError("coupler: " + p.name + " sent " + std::to_string(size) + " " +
+                                    std::string(field) + " in window " +
+                                    std::to_string(window_index) + ", the interface has " +
+                                    std::to_string(n) + " particles");
+            }
+        };
+        if (role == Role::solid) {
+            require(data.positions.size(), "positions");
+            require(data.velocities.size(), "velocities");
+            require(data.accelerations.size(), "accelerations");
+        } else {
+            require(data.forces.size(), "forces");
+            if (!data.pressures.empty()) {
+                require(data.pressures.size(), "pressures");
+            }
+        }
+        return std::move(*advanced);
+    }
+
+    void open_windows_csv() {
+        if (options.output_dir.empty()) {
+            return;
+        }
+        const auto file = options.output_dir / "windows.csv";
+        windows_csv.open(file);
+        if (!windows_csv) {
+            throw core::Error("coupler: cannot write " + file.string());
+        }
+        windows_csv << "window,t_begin,t_end,fluid_substeps,solid_substeps,fluid_wall_s,"
+                       "solid_wall_s";
+        for (int d = 0; d < core::kDim; ++d) {
+            windows_csv << ",force_sum_"
+                        << "xyz"[d];
+        }
+        windows_csv << "\n" << std::setprecision(17);
+    }
+
+    void log_window(std::int64_t n, const Advanced& fluid, const Advanced& solid) {
+        if (!windows_csv.is_open()) {
+            return;
+        }
+        core::Vec sum = core::Vec::Zero();
+        for (const core::Vec& f : fluid.data.forces) { // fixed order: deterministic
+            sum += f;
+        }
+        windows_csv << n << "," << schedule.begin(n) << "," << schedule.end(n) << ","
+                    << fluid.substeps << "," << solid.substeps << "," << fluid.wall_seconds << ","
+                    << solid.wall_seconds;
+        for (int d = 0; d < core::kDim; ++d) {
+            windows_csv << "," << sum[d];
+        }
+        windows_csv << "\n";
+        windows_csv.flush();
+    }
+
+    CouplerSummary run_windows() {
+        CouplerSummary summary;
+        // Initial data (window 0): solid state and fluid forces at t_begin.
+        Advanced fluid = receive_advanced(Role::fluid, 0);
+        Advanced solid = receive_advanced(Role::solid, 0);
+        core::Progress progress("coupler", settings.t_end, options.quiet);
+        const bool serial = settings.scheme == coupling::Scheme::serial_explicit;
+        for (std::int64_t n = 1; n <= schedule.count(); ++n) {
+            window = n;
+            const double t_begin = schedule.begin(n);
+            const double dt = schedule.size(n);
+            if (serial) {
+                send(Role::fluid, n, AdvanceRequest{t_begin, dt, std::move(solid.data)});
+                fluid = receive_advanced(Role::fluid, n);
+                send(Role::solid, n, AdvanceRequest{t_begin, dt, fluid.data});
+                solid = receive_advanced(Role::solid, n);
+            } else {
+                send(Role::fluid, n, AdvanceRequest{t_begin, dt, std::move(solid.data)});
+                send(Role::solid, n, AdvanceRequest{t_begin, dt, std::move(fluid.data)});
+                fluid = receive_advanced(Role::fluid, n);
+                solid = receive_advanced(Role::solid, n);
+            }
+            log_window(n, fluid, solid);
+            summary.windows = n;
+            summary.fluid_substeps += fluid.substeps;
+            summary.solid_substeps += solid.substeps;
+            progress.update(schedule.end(n), n);
+        }
+        for (Role role : {Role::fluid, Role::solid}) {
+            send(role, schedule.count(), coupling::Finish{settings.t_end});
+        }
+        progress.finish(settings.t_end, schedule.count());
+        return summary;
+    }
+
+    void abort_all(const std::string& reason, std::optional<Role> skip) noexcept {
+        for (Role role : {Role::fluid, Role::solid}) {
+            Peer& p = peer(role);
+            if (!p.connected || (skip && *skip == role)) {
+                continue;
+            }
+            try {
+                send(role, window, coupling::Abort{reason, "the coupler"});
+            } catch (...) {
+                // The peer is gone already.
+            }
+        }
+    }
+
+    void log_info(const std::string& message) const { core::log_info("coupler", message); }
+    void log_warning(const std::string& message) const { core::log_warning("coupler", message); }
+};
+
+Coupler::Coupler(CouplerSettings settings, CouplerOptions options)
+    : impl_(std::make_unique<Impl>(std::move(settings), std::move(options))) {}
+
+Coupler::~Coupler() = default;
+
+CouplerSummary Coupler::run() {
+    try {
+        impl_->bind();
+        impl_->open_windows_csv();
+        if (!impl_->options.quiet) {
+            impl_->log_info("listening on " + impl_->options.bind_endpoint + ": " +
+                            std::to_string(impl_->schedule.count()) + " windows of " +
+                            std::to_string(impl_->settings.window) + " s, " +
+                            std::string(coupling::to_string(impl_->settings.scheme)) + " scheme");
+        }
+        impl_->handshake();
+        return impl_->run_windows();
+    } catch (const PeerAborted& error) {
+        impl_->abort_all(error.what(), error.origin);
+        throw;
+    } catch (const std::exception& error) {
+        impl_->abort_all(error.what(), std::nullopt);
+        throw;
+    }
+}
+
+} // namespace fsi::coupler

@@ -1,0 +1,100 @@
+#include "fsi/coupler/coupler_main.hpp"
+
+#include "fsi/core/output.hpp"
+#include "fsi/coupler/coupler.hpp"
+
+#include <CLI/CLI.hpp>
+
+#include <csignal>
+#include <cstdlib>
+#include <iostream>
+
+namespace fsi::coupler {
+namespace {
+
+volatile std::sig_atomic_t g_stop_requested = 0;
+
+extern "C" void request_stop(int) {
+    g_stop_requested = 1;
+}
+
+struct CouplerCommandLine {
+    std::string bind_endpoint;
+    std::filesystem::path case_file;
+    std::filesystem::path output_dir;
+    std::vector<std::string> overrides;
+    bool force = false;
+    bool quiet = false;
+};
+
+CouplerCommandLine parse(int argc, const char* const* argv) {
+    CouplerCommandLine line;
+    std::string case_file;
+    std::string output_dir;
+    CLI::App app{"Coupler of a partitioned fluid-structure run: owns the clock, routes the "
+                 "interface data between fluid_solver and solid_solver (docs/coupling.md)",
+                 "coupler"};
+    app.add_option("--bind", line.bind_endpoint,
+                   "endpoint to listen on, e.g. tcp://*:5555 or ipc:///tmp/run/coupler.ipc")
+        ->required()
+        ->type_name("ENDPOINT");
+    app.add_option("--case", case_file, "case file (TOML)")
+        ->required()
+        ->check(CLI::ExistingFile)
+        ->type_name("FILE");
+    app.add_option("--output", output_dir,
+                   "output directory (default: output/<case file stem>); refused if it exists "
+                   "and is not empty, unless --force")
+        ->type_name("DIR");
+    app.add_option("--set", line.overrides,
+                   "override a case-file value, e.g. --set coupling.window=1e-3 (repeatable)")
+        ->type_name("KEY=VALUE")
+        ->allow_extra_args(false);
+    app.add_flag("--force", line.force, "write into an existing, non-empty output directory");
+    app.add_flag("--quiet", line.quiet, "no progress lines");
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::CallForHelp&) {
+        std::cout << app.help();
+        std::exit(EXIT_SUCCESS);
+    } catch (const CLI::ParseError& error) {
+        throw core::ConfigError(std::string("coupler: ") + error.what() + " (see coupler --help)");
+    }
+    line.case_file = case_file;
+    line.output_dir = output_dir.empty() ? std::filesystem::path("output") / line.case_file.stem()
+                                         : std::filesystem::path(output_dir);
+    return line;
+}
+
+} // namespace
+
+int run_coupler_program(int argc, const char* const* argv) {
+    try {
+        const CouplerCommandLine line = parse(argc, argv);
+        const core::CaseConfig config = core::CaseConfig::load(line.case_file, line.overrides);
+        CouplerSettings settings = read_coupler_settings(config);
+        config.check_all_keys_used({"fluid", "solid"});
+        core::prepare_output_directory(line.output_dir, line.force);
+        core::write_text_file(line.output_dir / "config.resolved.toml", config.resolved_toml());
+
+        std::signal(SIGINT, request_stop);
+        std::signal(SIGTERM, request_stop);
+        CouplerOptions options;
+        options.bind_endpoint = line.bind_endpoint;
+        options.output_dir = line.output_dir;
+        options.quiet = line.quiet;
+        options.stop_requested = &g_stop_requested;
+        Coupler coupler(std::move(settings), std::move(options));
+        const CouplerSummary summary = coupler.run();
+        core::log_info("coupler", "finished " + std::to_string(summary.windows) +
+                                      " windows (fluid " + std::to_string(summary.fluid_substeps) +
+                                      " substeps, solid " + std::to_string(summary.solid_substeps) +
+                                      " substeps)");
+        return 0;
+    } catch (const std::exception& error) {
+        core::log_error("coupler", error.what());
+        return 1;
+    }
+}
+
+} // namespace fsi::coupler
