@@ -186,9 +186,9 @@ def draw_probes(probe_files, out_dir):
         t = columns["t"]
         prefix = os.path.splitext(os.path.basename(csv_path))[0] + "_" if several else ""
         for probe, quantities in fsiplot.probe_groups(columns).items():
-            fig, axes = fsiplot.new_figure(7.0, 1.0 + 2.0 * len(quantities))
-            fig.clear()
-            axes = fig.subplots(len(quantities), 1, sharex=True, squeeze=False)[:, 0]
+            fig, axes = fsiplot.new_figure(7.0, 1.0 + 2.0 * len(quantities), nrows=len(quantities),
+                                           sharex=True, squeeze=False)
+            axes = axes[:, 0]
             for ax, quantity in zip(axes, quantities):
                 key = f"{probe}.{quantity}" if quantity != probe else probe
                 ax.plot(t, columns[key], linewidth=1.2)

@@ -182,7 +182,8 @@ void Progress::update(double time, std::int64_t step) {
         return;
     }
     const double elapsed = std::chrono::duration<double>(now - first_).count();
-    const double steps_per_second = static_cast<double>(step - last_step_) / since_last;
+    const double steps_per_second =
+        since_last > 0.0 ? static_cast<double>(step - last_step_) / since_last : 0.0;
     const double simulated = time - first_time_;
     const double eta = simulated > 0.0 ? (t_end_ - time) * elapsed / simulated : std::nan("");
     const double percent = t_end_ > 0.0 ? 100.0 * time / t_end_ : 0.0;

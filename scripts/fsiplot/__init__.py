@@ -292,9 +292,9 @@ def plot_reference(ax, reference, x_column=0, y_column=1, label=None, x_scale=1.
                    label=label, **style)
 
 
-def new_figure(width=7.0, height=4.5):
-    """Figure and axes of the project's default size."""
-    return plt.subplots(figsize=(width, height), constrained_layout=True)
+def new_figure(width=7.0, height=4.5, nrows=1, ncols=1, **kwargs):
+    """Figure and axes (plt.subplots) of the project's default size and layout."""
+    return plt.subplots(nrows, ncols, figsize=(width, height), constrained_layout=True, **kwargs)
 
 
 def save_figure(fig, path, dpi=150):
