@@ -1,0 +1,356 @@
+#!/usr/bin/python3
+"""Run one case: start exactly the processes its kind needs, supervise them, stop them together.
+
+    run_case.py --build-dir BUILD CASE.toml [--output DIR] [--set key=value]... [--force] [--quiet]
+
+case.kind (after any --set case.kind=...) decides what runs:
+    fluid -> BUILD/fluid_solver/fluid_solver            writes into DIR
+    solid -> BUILD/solid_solver/solid_solver            writes into DIR
+    fsi   -> BUILD/coupler/coupler + fluid_solver + solid_solver, connected over a private
+             ipc:// endpoint; they write into DIR/coupler, DIR/fluid and DIR/solid
+
+The output directory (default output/<case stem>) is checked once here: refused if it exists
+and is not empty, unless --force; the programs are then started with --force. Every line a
+program prints is shown prefixed with its name and kept in DIR/run.log. If a program fails or
+is killed, the others are stopped (SIGTERM, then SIGKILL after a grace period) and this script
+exits non-zero naming it and its last message. Ctrl-C stops everything the same way.
+
+Exit codes: 0 success, 1 a program failed, 2 usage or case-file error, 130 interrupted.
+"""
+
+import argparse
+import ctypes
+import os
+import signal
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+import tomllib
+from pathlib import Path
+
+KINDS = ("fluid", "solid", "fsi")
+GRACE_SECONDS = 5.0  # after SIGINT/SIGTERM, a program gets this long before SIGKILL
+POLL_SECONDS = 0.05  # supervision cadence
+IPC_PATH_LIMIT = 100  # sockaddr_un path limit (107) with some margin
+
+_stop_signal = None  # set by the signal handler: the signal that asked us to stop
+
+
+class UsageError(Exception):
+    """A problem with the command line or the case file: exit code 2."""
+
+
+def say(message, log=None, quiet=False):
+    line = f"run_case: {message}"
+    if not quiet:
+        print(line, flush=True)
+    if log is not None:
+        log.write(line + "\n")
+        log.flush()
+
+
+def error(message, log=None):
+    line = f"run_case: error: {message}"
+    print(line, file=sys.stderr, flush=True)
+    if log is not None:
+        log.write(line + "\n")
+        log.flush()
+
+
+def parse_arguments(argv):
+    parser = argparse.ArgumentParser(
+        prog="run_case.py",
+        description="Run a case: the solver(s) its case.kind needs, supervised together.",
+    )
+    parser.add_argument("case", metavar="CASE.toml", help="case file")
+    parser.add_argument("--build-dir", required=True, metavar="BUILD",
+                        help="CMake build directory holding the executables")
+    parser.add_argument("--output", metavar="DIR", help="output directory (default output/<case stem>)")
+    parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", dest="overrides",
+                        help="override a case-file value (TOML syntax), repeatable")
+    parser.add_argument("--force", action="store_true", help="write into a non-empty output directory")
+    parser.add_argument("--quiet", action="store_true", help="no progress lines")
+    parser.add_argument("--fluid-solver", metavar="PATH", help="use this fluid executable instead")
+    parser.add_argument("--solid-solver", metavar="PATH", help="use this solid executable instead")
+    parser.add_argument("--coupler", metavar="PATH", help="use this coupler executable instead")
+    parser.add_argument("--endpoint", metavar="ENDPOINT",
+                        help="coupler endpoint for fsi runs (default: a private ipc:// socket)")
+    parser.add_argument("--dry-run", action="store_true", help="print the commands, run nothing")
+    return parser.parse_args(argv)
+
+
+def parse_override(text):
+    """'case.kind=fsi' -> ('case.kind', 'fsi'); the value in TOML syntax or a bare word."""
+    if "=" not in text:
+        raise UsageError(f"--set {text}: expected KEY=VALUE (e.g. --set fluid.density=998)")
+    key, raw = text.split("=", 1)
+    key = key.strip()
+    if not key:
+        raise UsageError(f"--set {text}: empty key")
+    try:
+        value = tomllib.loads(f"v = {raw}")["v"]
+    except tomllib.TOMLDecodeError:
+        value = raw.strip()
+    return key, value
+
+
+def read_kind(case_file, overrides):
+    """case.kind of the case file after the overrides, validated."""
+    try:
+        with open(case_file, "rb") as f:
+            document = tomllib.load(f)
+    except FileNotFoundError:
+        raise UsageError(f"case file '{case_file}' not found")
+    except IsADirectoryError:
+        raise UsageError(f"case file '{case_file}' is a directory")
+    except tomllib.TOMLDecodeError as e:
+        raise UsageError(f"{case_file}: invalid TOML: {e}")
+    kind = document.get("case", {}).get("kind") if isinstance(document.get("case"), dict) else None
+    source = f"{case_file}: case.kind"
+    for text in overrides:
+        key, value = parse_override(text)
+        if key == "case.kind":
+            kind, source = value, f"--set case.kind"
+    expected = " | ".join(f'"{k}"' for k in KINDS)
+    if "case" not in document and kind is None:
+        raise UsageError(f"{case_file}: no [case] table; every case needs [case] with "
+                         f"kind = {expected}")
+    if kind is None:
+        raise UsageError(f"{case_file}: case.kind is missing: expected one of {expected}")
+    if kind not in KINDS:
+        raise UsageError(f"{source} = {kind!r}: expected one of {expected}")
+    return kind
+
+
+def check_output_directory(directory, force):
+    if directory.exists():
+        if not directory.is_dir():
+            raise UsageError(f"output directory '{directory}' exists and is not a directory")
+        if not force and any(directory.iterdir()):
+            raise UsageError(f"output directory '{directory}' exists and is not empty; use "
+                             f"--force to overwrite it or choose another --output")
+
+
+def find_executable(path, what):
+    path = Path(path)
+    if not path.is_file() or not os.access(path, os.X_OK):
+        raise UsageError(f"{what} executable '{path}' not found; build it with ./fsi build")
+    return path
+
+
+def private_endpoint():
+    """A unique ipc:// endpoint in a fresh temporary directory (removed after the run)."""
+    directory = tempfile.mkdtemp(prefix="fsi-run-")
+    socket_path = os.path.join(directory, "coupler.ipc")
+    if len(socket_path) > IPC_PATH_LIMIT:
+        os.rmdir(directory)
+        directory = tempfile.mkdtemp(prefix="fsi-", dir="/tmp")
+        socket_path = os.path.join(directory, "coupler.ipc")
+    return f"ipc://{socket_path}", directory
+
+
+def plan(args):
+    """The list of (name, command) to start, and the endpoint directory to clean up."""
+    case_file = Path(args.case)
+    if not case_file.is_file():
+        raise UsageError(f"case file '{case_file}' not found")
+    kind = read_kind(case_file, args.overrides)
+    output = Path(args.output) if args.output else Path("output") / case_file.stem
+    check_output_directory(output, args.force)
+    build = Path(args.build_dir)
+    common = []
+    for text in args.overrides:
+        parse_override(text)  # validated once here with a clear message
+        common += ["--set", text]
+    if args.quiet:
+        common.append("--quiet")
+
+    def solver(role):
+        override = args.fluid_solver if role == "fluid" else args.solid_solver
+        name = f"{role}_solver"
+        return find_executable(override or build / name / name, f"{role} solver")
+
+    commands = []
+    endpoint_dir = None
+    if kind in ("fluid", "solid"):
+        exe = solver(kind)
+        commands.append((exe.name, [str(exe), "--case", str(case_file), "--output", str(output),
+                                    "--force", *common]))
+    else:
+        coupler = find_executable(args.coupler or build / "coupler" / "coupler", "coupler")
+        fluid, solid = solver("fluid"), solver("solid")
+        if args.endpoint:
+            endpoint = args.endpoint
+        else:
+            endpoint, endpoint_dir = private_endpoint()
+        connect = endpoint.replace("tcp://*:", "tcp://127.0.0.1:")
+        commands.append((coupler.name, [str(coupler), "--bind", endpoint, "--case", str(case_file),
+                                        "--output", str(output / "coupler"), "--force", *common]))
+        for role, exe in (("fluid", fluid), ("solid", solid)):
+            commands.append((exe.name, [str(exe), "--case", str(case_file), "--output",
+                                        str(output / role), "--force", "--coupler", connect,
+                                        *common]))
+    names = [name for name, _ in commands]
+    if len(set(names)) != len(names):  # the same executable twice: keep the names apart
+        commands = [(f"{name}#{i}", cmd) for i, (name, cmd) in enumerate(commands)]
+    return kind, output, commands, endpoint_dir
+
+
+def _die_with_parent():
+    """In the child: get SIGTERM if this script dies (Linux), so nothing is left behind."""
+    try:
+        ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, signal.SIGTERM)  # PR_SET_PDEATHSIG
+    except (OSError, AttributeError):
+        pass
+
+
+class Child:
+    def __init__(self, name, command, sink):
+        self.name = name
+        self.command = command
+        self.last_message = ""
+        self.returncode = None
+        self.process = subprocess.Popen(
+            command, stdin=subprocess.DEVNULL, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+            text=True, errors="replace", bufsize=1, start_new_session=True,
+            preexec_fn=_die_with_parent)
+        self.reader = threading.Thread(target=self._read, args=(sink,), daemon=True)
+        self.reader.start()
+
+    def _read(self, sink):
+        for line in iter(self.process.stdout.readline, ""):
+            text = line.rstrip("\n")
+            if text.strip():
+                self.last_message = text.strip()
+                # Programs already prefixing their lines with their own name are not stuttered.
+                sink(text if text.startswith(f"[{self.name}] ") else f"[{self.name}] {text}")
+        self.process.stdout.close()
+
+    def poll(self):
+        if self.returncode is None:
+            self.returncode = self.process.poll()
+        return self.returncode
+
+    def signal(self, signum):
+        if self.poll() is None:
+            try:
+                self.process.send_signal(signum)
+            except ProcessLookupError:
+                pass
+
+    def describe_exit(self):
+        rc = self.returncode
+        if rc is not None and rc < 0:
+            try:
+                signame = signal.Signals(-rc).name
+            except ValueError:
+                signame = f"signal {-rc}"
+            return f"was killed by signal {-rc} ({signame})"
+        return f"exited with code {rc}"
+
+
+def stop_all(children, signum, log):
+    """Signal every running child, wait up to the grace period, then SIGKILL the rest."""
+    running = [c for c in children if c.poll() is None]
+    for child in running:
+        child.signal(signum)
+    deadline = time.monotonic() + GRACE_SECONDS
+    while time.monotonic() < deadline and any(c.poll() is None for c in running):
+        time.sleep(POLL_SECONDS)
+    for child in running:
+        if child.poll() is None:
+            say(f"{child.name} did not stop within {GRACE_SECONDS:g} s: killing it", log)
+            child.signal(signal.SIGKILL)
+            child.process.wait()
+            child.poll()
+    return [c.name for c in running]
+
+
+def supervise(children, log):
+    """Wait for all children. Returns (exit code, failed child or None)."""
+    while True:
+        if _stop_signal is not None:
+            name = signal.Signals(_stop_signal).name
+            say(f"{name} received: stopping " + ", ".join(c.name for c in children if c.poll() is None),
+                log)
+            stop_all(children, signal.SIGINT, log)
+            return 130, None
+        for child in children:
+            rc = child.poll()
+            if rc is not None and rc != 0:
+                others = [c for c in children if c is not child]
+                stopped = stop_all(others, signal.SIGTERM, log)
+                if stopped:
+                    say("stopped " + ", ".join(stopped), log)
+                return 1, child
+        if all(c.poll() == 0 for c in children):
+            return 0, None
+        time.sleep(POLL_SECONDS)
+
+
+def _on_signal(signum, _frame):
+    global _stop_signal
+    _stop_signal = signum
+
+
+def main(argv):
+    args = parse_arguments(argv)
+    try:
+        kind, output, commands, endpoint_dir = plan(args)
+    except UsageError as e:
+        error(str(e))
+        return 2
+    if args.dry_run:
+        for name, command in commands:
+            print(f"{name}: {' '.join(command)}")
+        if endpoint_dir:
+            os.rmdir(endpoint_dir)
+        return 0
+
+    output.mkdir(parents=True, exist_ok=True)
+    log = open(output / "run.log", "a", encoding="utf-8")
+    lock = threading.Lock()
+
+    def sink(line):
+        with lock:
+            print(line, flush=True)
+            log.write(line + "\n")
+            log.flush()
+
+    signal.signal(signal.SIGINT, _on_signal)
+    signal.signal(signal.SIGTERM, _on_signal)
+    children = []
+    try:
+        for name, command in commands:
+            children.append(Child(name, command, sink))
+            with lock:
+                say(f"started {name} (pid {children[-1].process.pid}): {' '.join(command)}", log,
+                    args.quiet)
+        code, failed = supervise(children, log)
+    except OSError as e:
+        error(f"cannot start {commands[len(children)][0]}: {e}", log)
+        stop_all(children, signal.SIGTERM, log)
+        code, failed = 1, None
+    finally:
+        for child in children:
+            child.reader.join(timeout=2.0)
+        if endpoint_dir:
+            for entry in Path(endpoint_dir).glob("*"):
+                entry.unlink(missing_ok=True)
+            os.rmdir(endpoint_dir)
+
+    if failed is not None:
+        last = f"; last message: {failed.last_message}" if failed.last_message else ""
+        error(f"{failed.name} (pid {failed.process.pid}) {failed.describe_exit()}{last}", log)
+    elif code == 130:
+        error("interrupted", log)
+    else:
+        say(f"{kind} run finished; output in {output}", log, args.quiet)
+    log.close()
+    return code
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))
