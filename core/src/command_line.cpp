@@ -16,9 +16,11 @@ RunOptions parse_command_line(int argc, const char* const* argv, std::string_vie
     std::string output_dir;
 
     CLI::App app{std::string(description), std::string(program)};
+    CLI::Validator existing_file = CLI::ExistingFile;
+    existing_file.description(""); // the help shows "--case FILE", not "FILE:FILE"
     app.add_option("--case", case_file, "case file (TOML)")
         ->required()
-        ->check(CLI::ExistingFile)
+        ->check(existing_file)
         ->type_name("FILE");
     app.add_option("--output", output_dir,
                    "output directory (default: output/<case file stem>); refused if it exists "

@@ -29,6 +29,8 @@ struct ConfigState {
     std::map<std::string, std::string, std::less<>> set_by;
     std::set<std::string, std::less<>> used;     // paths some reader asked for
     std::set<std::string, std::less<>> defaults; // paths filled in from a reader's fallback
+    // Line of the file value an override replaced, so that the resolved output keeps its place.
+    std::map<const Value*, std::uint_least32_t> replaced_line;
 };
 
 namespace {
@@ -95,8 +97,13 @@ std::vector<std::pair<const std::string*, const Value*>> ordered_entries(const C
                                                                          const Value& table) {
     std::vector<std::tuple<bool, std::uint_least32_t, const std::string*, const Value*>> sorted;
     for (const auto& [key, value] : table.as_table()) {
-        const bool added = !from_file(state, value);
-        sorted.emplace_back(added, added ? 0u : value.location().line(), &key, &value);
+        bool added = !from_file(state, value);
+        std::uint_least32_t line = added ? 0u : value.location().line();
+        if (const auto it = state.replaced_line.find(&value); it != state.replaced_line.end()) {
+            added = false;
+            line = it->second;
+        }
+        sorted.emplace_back(added, line, &key, &value);
     }
     std::sort(sorted.begin(), sorted.end(), [](const auto& a, const auto& b) {
         return std::tie(std::get<0>(a), std::get<1>(a), *std::get<2>(a)) <
@@ -519,6 +526,9 @@ void apply_override(ConfigState& state, const std::string& override_text) {
         const std::string name_path = child_path(path, segment.name);
         auto found = entries.find(segment.name);
         if (!segment.index && last) {
+            if (found != entries.end() && from_file(state, found->second)) {
+                state.replaced_line[&found->second] = found->second.location().line();
+            }
             entries[segment.name] = std::move(value);
             state.set_by[name_path] = source;
             return;
@@ -547,6 +557,9 @@ void apply_override(ConfigState& state, const std::string& override_text) {
             next = &next->as_array()[*segment.index];
             path = element_path(name_path, *segment.index);
             if (last) {
+                if (from_file(state, *next)) {
+                    state.replaced_line[next] = next->location().line();
+                }
                 *next = std::move(value);
                 state.set_by[path] = source;
                 return;

@@ -9,6 +9,12 @@
 // as `--set fluid.density=...` instead of file:line. Optional values with a default are
 // recorded, so that resolved_toml() is the complete configuration that ran.
 // After reading, check_all_keys_used() reports every key no reader asked for (typos).
+//
+// Paths: tables and keys are dotted ("fluid.density"); the entries of an array of tables
+// count from 0 ("fluid.probe[1].x"). Numbers: a TOML integer is accepted where a number is
+// expected; nan and inf never are; a float is accepted as an integer only if integral.
+// Overrides "key=value": the key is such a path (an element index must exist; missing
+// tables are created), the value is TOML ("tait" or tait, 1e-4, true, [0.0, -9.81]).
 
 #include "fsi/core/error.hpp"
 #include "fsi/core/types.hpp"
