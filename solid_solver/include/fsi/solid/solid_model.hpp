@@ -1,0 +1,201 @@
+#pragma once
+// NOSB-PD solid (paper §2.2, correspondence model) as a library object: the stand-alone
+// solid_solver and the coupling adapter drive the same SolidModel.
+//
+// Equation of motion (2-32), discretised over the bonds of the reference configuration:
+//   rho0 V_I a_I = V_I sum_J mu_IJ omega V_J (P_I K_I^-1 + P_J K_J^-1) xi_IJ      (2-33)
+//                + V_I sum_J mu_IJ G omega V_J (z_I<xi_IJ> - z_J<xi_JI>)  (stabilisation)
+//                + f_ext,I + rho0 V_I b - c rho0 V_I v_I                    (mass damping)
+// with K (2-34), F (2-36), P from the constitutive law, z_I<xi> = Y<xi> - F_I xi the
+// non-affine part of the bond deformation, Y<xi_IJ> = y_J - y_I. Each pair term is exactly
+// antisymmetric in I and J, so internal forces conserve linear momentum.
+//
+// Zero-energy (hourglass) control, Silling (2017), J. Elasticity 127:269, Eq. (4.14)-type:
+//   T_s<xi> = G omega z<xi>,   G = G_s c_b / delta,   c_b = 12 kappa / (pi delta^3) (2D),
+//                                                     c_b = 18 kappa / (pi delta^4) (3D),
+// kappa the in-plane bulk modulus, c_b the bond-based micromodulus, G_s the dimensionless
+// case coefficient (0 = off). Because sum_J omega V_J z (x) xi = 0, this force state is exactly
+// the gradient of the energy 1/2 sum_I V_I sum_J G omega V_J |z_IJ|^2, which is counted in the
+// strain energy, so an undamped run conserves total energy.
+//
+// Failure: a bond breaks for good when its stretch s = (|Y| - |xi|) / |xi| exceeds s0 (2-37);
+// damage (2-39) phi_I = 1 - sum_J mu V_J / sum_J V_J. A point whose intact bonds no longer
+// give a usable shape tensor (fewer than kDim bonds, or collinear: normalised det K below a
+// threshold) is released: all its bonds are broken and it moves as a free particle under body
+// and external forces only (no stress). Releases are counted.
+//
+// Time integration: velocity Verlet (2-46); the mass-proportional damping -c v is integrated
+// implicitly in the second half kick, v_{n+1} = (v_{n+1/2} + dt/2 a_{n+1}) / (1 + c dt/2).
+// Prescribed-velocity regions (clamps are v = 0) override v at t + dt/2 and t + dt.
+
+#include "fsi/solid/bond_family.hpp"
+#include "fsi/solid/constitutive.hpp"
+
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+namespace fsi::solid {
+
+enum class MaterialModel { linear_elastic, saint_venant_kirchhoff, drucker_prager };
+
+struct SolidParameters {
+    double density = 0.0;        // rho0 [kg/m^3]
+    double youngs_modulus = 0.0; // E [Pa]
+    double poisson_ratio = 0.0;  // nu [-]
+    PlaneModel plane = PlaneModel::plane_strain;
+    MaterialModel model = MaterialModel::linear_elastic;
+    double cohesion = 0.0;        // Drucker-Prager c [Pa]
+    double friction_angle = 0.0;  // [rad]
+    double dilatancy_angle = 0.0; // [rad]
+    double horizon = 0.0;         // delta [m]
+    Influence influence = Influence::constant;
+    double stabilisation = 0.0;           // G_s [-], 0 = off
+    double damping = 0.0;                 // c [1/s], 0 = off
+    double critical_stretch = 0.0;        // s0 [-], 0 = no failure
+    double min_shape_conditioning = 1e-3; // release threshold of normalised det K [-]
+    Vec body_acceleration = Vec::Zero();  // b [m/s^2]
+};
+
+struct SolidEnergies {
+    double strain = 0.0;        // sum V W(F) (+ stabilisation energy) [J per m thickness]
+    double stabilisation = 0.0; // part of `strain` stored in the hourglass control [J/m]
+    double kinetic = 0.0;       // 1/2 sum rho V |v|^2 [J/m]
+    double external_work = 0.0; // work of external + body forces since t = 0 [J/m]
+    double dissipated = 0.0;    // work of the damping force (>= 0) [J/m]
+};
+
+class SolidModel {
+  public:
+    // Particles at reference positions X with volumes V (area per unit thickness in 2D);
+    // dx is the lattice spacing (time step estimate). Throws core::ConfigError for
+    // inconsistent parameters.
+    SolidModel(std::vector<Vec> reference_positions, std::vector<double> volumes, double dx,
+               const SolidParameters& parameters);
+
+    // ---- Set-up --------------------------------------------------------------------------
+    // Prescribed velocity v(t) = velocity * min(t / ramp_time, 1) on `particles` (a clamp is
+    // velocity zero). A particle in two regions keeps the last one.
+    void add_velocity_region(std::span<const Index> particles, const Vec& velocity,
+                             double ramp_time);
+    // External load: force vector per particle [N/m in 2D], scaled by min(t / ramp_time, 1).
+    void add_load(std::span<const Index> particles, std::span<const Vec> forces, double ramp_time);
+    // Pre-notch: break all bonds crossing the segment [a, b] (before the first step).
+    std::size_t add_notch(const Vec& a, const Vec& b);
+    // Initial velocity of every particle (before the first step).
+    void set_initial_velocities(std::span<const Vec> velocities);
+
+    // ---- Coupling interface --------------------------------------------------------------
+    // Replace the externally supplied forces [N/m] on `particles` (all others: zero). They act
+    // in every step until replaced.
+    void set_external_forces(std::span<const Index> particles, std::span<const Vec> forces);
+    void clear_external_forces();
+    // Gather a subset of particle data (out spans sized like `particles`).
+    void gather_positions(std::span<const Index> particles, std::span<Vec> out) const;
+    void gather_velocities(std::span<const Index> particles, std::span<Vec> out) const;
+    void gather_accelerations(std::span<const Index> particles, std::span<Vec> out) const;
+    void gather_volumes(std::span<const Index> particles, std::span<double> out) const;
+
+    // Complete dynamic state (for implicit coupling: checkpoint at the start of a window,
+    // restore to repeat it).
+    struct State {
+        double time = 0.0;
+        std::int64_t step = 0;
+        std::vector<Vec> displacement, velocity, acceleration, internal_force;
+        std::vector<std::uint8_t> intact, released;
+        std::vector<Mat3> plastic_strain;
+        SolidEnergies energies;
+        std::int64_t released_count = 0;
+    };
+    State checkpoint() const;
+    void restore(const State& state);
+
+    // ---- Time stepping -------------------------------------------------------------------
+    // Stability limit [s]: dt_crit = 1 / sqrt(c_p^2 / dx^2 + 4 G sum_J omega V_J / rho0),
+    // c_p = sqrt((lambda + 2 mu) / rho0) the P-wave speed; the nonlocal model with a horizon
+    // of ~3 dx is stable up to a little above this (C = 1 in dt = C dx / c_p).
+    double stable_time_step() const { return stable_time_step_; }
+    // One velocity-Verlet step. Throws core::SimulationError if a NaN appears.
+    void step(double dt);
+
+    // ---- State ---------------------------------------------------------------------------
+    Index size() const { return static_cast<Index>(reference_.size()); }
+    double time() const { return time_; }
+    std::int64_t step_count() const { return step_; }
+    double dx() const { return dx_; }
+    const SolidParameters& parameters() const { return parameters_; }
+    const ElasticConstants& elastic() const { return elastic_; }
+    const BondFamily& bonds() const { return bonds_; }
+    std::span<const Vec> reference_positions() const { return reference_; }
+    std::span<const Vec> positions() const { return current_; }
+    std::span<const Vec> displacements() const { return displacement_; }
+    std::span<const Vec> velocities() const { return velocity_; }
+    std::span<const Vec> accelerations() const { return acceleration_; }
+    std::span<const double> volumes() const { return volume_; }
+    // Internal (bond) force on each particle [N/m], excluding external and body forces.
+    std::span<const Vec> internal_forces() const { return internal_force_; }
+    std::span<const Mat> deformation_gradients() const { return deformation_gradient_; }
+    std::span<const Mat> cauchy_stresses() const { return cauchy_; }
+    std::span<const std::uint8_t> released() const { return released_; }
+    std::int64_t released_count() const { return released_count_; }
+    // phi (2-39) of every particle, into `out` (size n).
+    void damage(std::span<double> out) const;
+    std::size_t broken_bond_count() const; // bonds broken in either direction, counted once
+    SolidEnergies energies() const;
+    // Hourglass indicator: sqrt(sum |Y - F xi|^2 / sum |Y - xi|^2) over intact bonds of
+    // stressed particles (0 for an affine field, O(1) for a zero-energy mode).
+    double hourglass_indicator() const;
+    // Net force of the supports on `particles`: -sum (internal + external) force [N/m].
+    Vec reaction(std::span<const Index> particles) const;
+
+    // Recompute F, stresses and internal forces for the current positions (after the caller
+    // has imposed displacements, e.g. in tests); does not advance time.
+    void update_internal_forces();
+    // Impose displacements (tests, initial conditions); follow with update_internal_forces().
+    void set_displacements(std::span<const Vec> displacements);
+
+  private:
+    void update_shape_tensors();
+    bool break_overstretched_bonds();
+    void compute_stress();
+    void compute_forces();
+    Vec prescribed_velocity(Index i, double t) const;
+
+    SolidParameters parameters_;
+    ElasticConstants elastic_;
+    DruckerPragerParameters drucker_prager_;
+    double dx_;
+    double stabilisation_modulus_ = 0.0; // G [N/m^(2 kDim + 1)... per length]
+    double stable_time_step_ = 0.0;
+    BondFamily bonds_;
+
+    std::vector<Vec> reference_, current_, displacement_, velocity_, acceleration_;
+    std::vector<Vec> internal_force_, load_force_, coupling_force_;
+    std::vector<double> volume_, mass_;
+    std::vector<Mat> shape_inverse_, deformation_gradient_, stress_term_, cauchy_;
+    std::vector<double> energy_density_;
+    std::vector<Mat3> plastic_strain_, plastic_strain_trial_;
+    std::vector<Index> intact_count_;
+    std::vector<std::uint8_t> released_;
+    std::int64_t released_count_ = 0;
+
+    struct VelocityRegion {
+        Vec velocity;
+        double ramp_time;
+    };
+    std::vector<VelocityRegion> velocity_regions_;
+    std::vector<Index> velocity_region_of_; // -1 = free
+    struct Load {
+        std::vector<Index> particles;
+        std::vector<Vec> forces;
+        double ramp_time;
+    };
+    std::vector<Load> loads_;
+
+    double time_ = 0.0;
+    std::int64_t step_ = 0;
+    SolidEnergies work_; // external_work and dissipated accumulate here
+};
+
+} // namespace fsi::solid

@@ -1,0 +1,299 @@
+// NOSB-PD correspondence model: patch tests, momentum, objectivity, zero-energy control,
+// failure and checkpointing.
+#include "fsi/solid/solid_model.hpp"
+
+#include "fsi/core/error.hpp"
+#include "fsi/core/geometry.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+using namespace fsi::solid;
+using fsi::core::Index;
+
+namespace {
+constexpr double kDx = 0.01;
+
+SolidParameters concrete(MaterialModel model = MaterialModel::linear_elastic) {
+    SolidParameters p;
+    p.density = 2400.0;
+    p.youngs_modulus = 22e9;
+    p.poisson_ratio = 0.3;
+    p.plane = PlaneModel::plane_stress;
+    p.model = model;
+    p.horizon = 3.015 * kDx;
+    p.influence = Influence::gaussian;
+    return p;
+}
+
+SolidModel block(const SolidParameters& p, double length = 0.2, double depth = 0.1) {
+    std::vector<Vec> x = fsi::core::fill_box(Vec(0.0, 0.0), Vec(length, depth), kDx);
+    std::vector<double> v(x.size(), kDx * kDx);
+    return SolidModel(std::move(x), std::move(v), kDx, p);
+}
+
+// Distance of x to the boundary of the box [0, L] x [0, D].
+double distance_to_edge(const Vec& x, double length, double depth) {
+    return std::min({x[0], length - x[0], x[1], depth - x[1]});
+}
+
+Mat gradient_sample() {
+    Mat A;
+    A << 2e-4, -1e-4, 3e-4, 1e-4;
+    return A;
+}
+} // namespace
+
+TEST(SolidKinematics, LinearFieldGivesExactDeformationGradient) {
+    SolidModel model = block(concrete());
+    const Mat A = gradient_sample();
+    std::vector<Vec> u(model.size());
+    for (Index i = 0; i < model.size(); ++i) {
+        u[i] = A * model.reference_positions()[i] + Vec(1e-3, -2e-3);
+    }
+    model.set_displacements(u);
+    model.update_internal_forces();
+    // Every particle, boundary ones included: K and F use the same bonds. Round-off of sums
+    // of ~30 terms of size 1.
+    constexpr double kRoundOff = 1e-12;
+    for (Index i = 0; i < model.size(); ++i) {
+        EXPECT_LT((model.deformation_gradients()[i] - (Mat::Identity() + A)).norm(), kRoundOff)
+            << "particle " << i;
+    }
+}
+
+TEST(SolidModel, LinearFieldGivesZeroInteriorForce) {
+    for (double stabilisation : {0.0, 1.0}) {
+        SolidParameters p = concrete();
+        p.stabilisation = stabilisation;
+        SolidModel model = block(p, 0.3, 0.3);
+        const Mat A = gradient_sample();
+        std::vector<Vec> u(model.size());
+        for (Index i = 0; i < model.size(); ++i) {
+            u[i] = A * model.reference_positions()[i];
+        }
+        model.set_displacements(u);
+        model.update_internal_forces();
+        // Scale of one bond's force contribution: stress * V * (sum omega V xi) / K ~ sigma dx.
+        const double sigma = model.cauchy_stresses()[0].norm();
+        const double scale = sigma * kDx;
+        double max_boundary = 0.0;
+        int interior = 0;
+        for (Index i = 0; i < model.size(); ++i) {
+            const double d = distance_to_edge(model.reference_positions()[i], 0.3, 0.3);
+            const double f = model.internal_forces()[i].norm();
+            if (d > 2.0 * p.horizon) {
+                ++interior;
+                EXPECT_LT(f, 1e-10 * scale) << "interior particle " << i;
+            } else {
+                max_boundary = std::max(max_boundary, f);
+            }
+        }
+        EXPECT_GT(interior, 0);
+        // The boundary particles carry the surface traction: not zero (the test can fail).
+        EXPECT_GT(max_boundary, 0.1 * scale);
+    }
+}
+
+TEST(SolidModel, PairForcesConserveLinearMomentum) {
+    SolidParameters p = concrete(MaterialModel::saint_venant_kirchhoff);
+    p.stabilisation = 0.5;
+    SolidModel model = block(p);
+    std::mt19937 rng(42);
+    std::uniform_real_distribution<double> noise(-1e-4, 1e-4);
+    std::vector<Vec> u(model.size());
+    for (Vec& ui : u) {
+        ui = Vec(noise(rng), noise(rng));
+    }
+    model.set_displacements(u);
+    model.update_internal_forces();
+    Vec total = Vec::Zero();
+    double magnitude = 0.0;
+    for (const Vec& f : model.internal_forces()) {
+        total += f;
+        magnitude += f.norm();
+    }
+    ASSERT_GT(magnitude, 0.0);
+    // Pairwise antisymmetric terms cancel to the round-off of the sum (n ~ 200 terms).
+    EXPECT_LT(total.norm(), 1e-12 * magnitude);
+}
+
+TEST(SolidModel, RigidRotationGivesZeroStressWithSaintVenantKirchhoff) {
+    SolidParameters p = concrete(MaterialModel::saint_venant_kirchhoff);
+    p.stabilisation = 1.0;
+    SolidModel model = block(p);
+    const double angle = 0.6; // 34 degrees: far outside the small-strain range
+    Mat R;
+    R << std::cos(angle), -std::sin(angle), std::sin(angle), std::cos(angle);
+    std::vector<Vec> u(model.size());
+    for (Index i = 0; i < model.size(); ++i) {
+        const Vec& X = model.reference_positions()[i];
+        u[i] = R * X - X + Vec(0.3, 0.1);
+    }
+    model.set_displacements(u);
+    model.update_internal_forces();
+    const double E = p.youngs_modulus;
+    for (Index i = 0; i < model.size(); ++i) {
+        // F = R to round-off, so stresses are round-off of E * 1e-15.
+        EXPECT_LT(model.cauchy_stresses()[i].norm(), 1e-11 * E) << i;
+        EXPECT_LT(model.internal_forces()[i].norm(), 1e-11 * E * kDx) << i;
+    }
+    EXPECT_LT(model.energies().strain, 1e-20 * E);
+}
+
+namespace {
+// Cantilever block, clamped over its first three columns, a point load on the top corner at
+// the free end, no damping: the concentrated load excites the zero-energy modes of the
+// correspondence model. Returns the hourglass indicator after `steps` steps.
+double hourglass_after_point_load(double stabilisation, int steps) {
+    SolidParameters p = concrete();
+    p.influence = Influence::constant;
+    p.stabilisation = stabilisation;
+    std::vector<Vec> x = fsi::core::fill_box(Vec(0.0, 0.0), Vec(0.3, 0.1), kDx);
+    std::vector<double> v(x.size(), kDx * kDx);
+    SolidModel model(x, v, kDx, p);
+    const std::vector<Index> clamp = fsi::core::select_in_box(x, Vec(-1.0, -1.0), Vec(0.03, 1.0));
+    model.add_velocity_region(clamp, Vec::Zero(), 0.0);
+    Index tip = 0;
+    for (Index i = 0; i < model.size(); ++i) {
+        if ((x[i] - Vec(0.295, 0.095)).norm() < 1e-9) {
+            tip = i;
+        }
+    }
+    const std::vector<Index> loaded{tip};
+    const std::vector<Vec> force{Vec(0.0, -2e5)};
+    model.add_load(loaded, force, 0.0);
+    const double dt = 0.5 * model.stable_time_step();
+    for (int s = 0; s < steps; ++s) {
+        model.step(dt);
+    }
+    return model.hourglass_indicator();
+}
+} // namespace
+
+TEST(SolidModel, ZeroEnergyModeGrowsWithoutControlAndStaysSmallWithIt) {
+    const int steps = 1500; // ~ 2 periods of the block's first bending mode
+    const double without = hourglass_after_point_load(0.0, steps);
+    const double with = hourglass_after_point_load(1.0, steps);
+    std::cout << "hourglass indicator: control off " << without << ", on " << with << "\n";
+    // A smooth field has |Y - F xi| of second order (~ xi / L relative); a zero-energy mode
+    // makes it comparable to the bond deformation itself.
+    EXPECT_GT(without, 0.5);
+    EXPECT_LT(with, 0.25);
+    EXPECT_GT(without, 3.0 * with);
+}
+
+TEST(SolidModel, OverstretchedBondsBreakSymmetricallyAndIsolatedPointIsReleased) {
+    SolidParameters p = concrete();
+    p.critical_stretch = 1e-3;
+    p.stabilisation = 0.5;
+    SolidModel model = block(p, 0.1, 0.1);
+    // Pull one interior particle far out: every bond of it exceeds s0.
+    const Index moved = model.size() / 2 + 5;
+    std::vector<Vec> u(model.size(), Vec::Zero());
+    u[moved] = Vec(0.05, 0.05);
+    model.set_displacements(u);
+    model.update_internal_forces();
+    const BondFamily& bonds = model.bonds();
+    for (std::size_t b = 0; b < bonds.bond_count(); ++b) {
+        EXPECT_EQ(bonds.intact[b], bonds.intact[bonds.mirror[b]]) << "bond " << b;
+    }
+    EXPECT_EQ(model.released_count(), 1);
+    EXPECT_EQ(model.released()[moved], 1);
+    std::vector<double> phi(model.size());
+    model.damage(phi);
+    EXPECT_DOUBLE_EQ(phi[moved], 1.0);
+    EXPECT_GT(phi[moved + 1], 0.0);
+    EXPECT_LT(phi[moved + 1], 0.2);
+    EXPECT_EQ(model.broken_bond_count(),
+              static_cast<std::size_t>(bonds.end(moved) - bonds.begin(moved)));
+    // The released point moves on, stress-free and finite.
+    for (int s = 0; s < 10; ++s) {
+        model.step(0.5 * model.stable_time_step());
+    }
+    EXPECT_TRUE(model.cauchy_stresses()[moved].isZero());
+    for (Index i = 0; i < model.size(); ++i) {
+        ASSERT_TRUE(model.positions()[i].allFinite());
+        ASSERT_TRUE(model.cauchy_stresses()[i].allFinite());
+    }
+}
+
+TEST(SolidModel, NotchBreaksOnlyBondsCrossingIt) {
+    SolidModel model = block(concrete(), 0.1, 0.1);
+    const std::size_t broken = model.add_notch(Vec(-0.01, 0.05), Vec(0.032, 0.05));
+    EXPECT_GT(broken, 0u);
+    const BondFamily& bonds = model.bonds();
+    const auto X = model.reference_positions();
+    for (Index i = 0; i < model.size(); ++i) {
+        for (Index b = bonds.begin(i); b < bonds.end(i); ++b) {
+            const Vec& a = X[i];
+            const Vec c = X[bonds.neighbour[b]];
+            const bool crosses = (a[1] - 0.05) * (c[1] - 0.05) < 0.0 &&
+
+                                 // x at which the bond crosses y = 0.05
+                                 a[0] + (c[0] - a[0]) * (0.05 - a[1]) / (c[1] - a[1]) <= 0.032;
+            EXPECT_EQ(bonds.intact[b] == 0, crosses) << i << " -> " << bonds.neighbour[b];
+        }
+    }
+}
+
+TEST(SolidModel, CheckpointRestoreRepeatsStepsBitForBit) {
+    SolidParameters p = concrete(MaterialModel::saint_venant_kirchhoff);
+    p.stabilisation = 0.3;
+    p.damping = 100.0;
+    SolidModel model = block(p);
+    const std::vector<Index> loaded{5, 6, 7};
+    const std::vector<Vec> forces(3, Vec(1e4, -3e4));
+    model.add_load(loaded, forces, 1e-4);
+    const double dt = 0.5 * model.stable_time_step();
+    for (int s = 0; s < 20; ++s) {
+        model.step(dt);
+    }
+    const SolidModel::State saved = model.checkpoint();
+    for (int s = 0; s < 20; ++s) {
+        model.step(dt);
+    }
+    const std::vector<Vec> first(model.displacements().begin(), model.displacements().end());
+    model.restore(saved);
+    for (int s = 0; s < 20; ++s) {
+        model.step(dt);
+    }
+    for (Index i = 0; i < model.size(); ++i) {
+        ASSERT_EQ(first[i], model.displacements()[i]) << i;
+    }
+}
+
+TEST(SolidModel, UndampedRunConservesEnergy) {
+    SolidParameters p = concrete(MaterialModel::saint_venant_kirchhoff);
+    p.stabilisation = 0.5;
+    SolidModel model = block(p);
+    std::vector<Vec> v(model.size());
+    for (Index i = 0; i < model.size(); ++i) {
+        const Vec& X = model.reference_positions()[i];
+        v[i] = Vec(0.0, 0.5 * std::sin(3.14159 * X[0] / 0.2)); // bending-like velocity field
+    }
+    model.set_initial_velocities(v);
+    const double e0 = model.energies().kinetic;
+    const double dt = 0.5 * model.stable_time_step();
+    double worst = 0.0;
+    double max_strain = 0.0;
+    for (int s = 0; s < 1000; ++s) {
+        model.step(dt);
+        if (s % 25 == 0) {
+            const SolidEnergies e = model.energies();
+            worst = std::max(worst, std::abs(e.kinetic + e.strain - e0) / e0);
+            max_strain = std::max(max_strain, e.strain);
+        }
+    }
+    EXPECT_GT(max_strain, 0.1 * e0); // energy really moved into strain and back
+    // Velocity Verlet with dt = dt_crit / 2: energy error O(dt^2), well under 1 %.
+    EXPECT_LT(worst, 1e-2);
+}
+
+TEST(SolidModel, RejectsHorizonNotLargerThanSpacing) {
+    SolidParameters p = concrete();
+    p.horizon = 0.5 * kDx;
+    EXPECT_THROW(block(p), fsi::core::ConfigError);
+}
