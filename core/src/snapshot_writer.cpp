@@ -277,6 +277,8 @@ SnapshotWriter::SnapshotWriter(const std::filesystem::path& directory, const std
 }
 
 SnapshotWriter::~SnapshotWriter() = default;
+SnapshotWriter::SnapshotWriter(SnapshotWriter&&) noexcept = default;
+SnapshotWriter& SnapshotWriter::operator=(SnapshotWriter&&) noexcept = default;
 
 void SnapshotWriter::write(double time, std::int64_t step, std::span<const ParticleId> ids,
                            std::span<const Vec> positions, std::span<const FieldView> fields) {
@@ -312,37 +314,46 @@ void SnapshotWriter::write(double time, std::int64_t step, std::span<const Parti
                                          H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
                               "cannot create group " + group_path),
                    H5Gclose);
-    impl.write_scalar_attribute(group.get(), "time", H5T_NATIVE_DOUBLE, &time, group_path);
-    impl.write_scalar_attribute(group.get(), "step", H5T_NATIVE_INT64, &step, group_path);
-
-    static_assert(sizeof(ParticleId) == sizeof(std::int64_t));
-    impl.write_dataset(group.get(), "id", H5T_STD_I64LE, H5T_NATIVE_INT64, ids.data(), count, 0,
-                       group_path + "/id");
-    // Eigen fixed-size vectors of doubles are stored contiguously (no padding for 2 or 3).
-    static_assert(sizeof(Vec) == kDim * sizeof(double));
-    impl.write_dataset(group.get(), "position", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE,
-                       positions.empty() ? nullptr : positions.data()->data(), count, kDim,
-                       group_path + "/position");
-
     SnapshotRecord record{group_name, time, count, {}};
-    record.fields.reserve(fields.size());
-    for (const auto& field : fields) {
-        const std::string where = group_path + "/" + field.name;
-        const int stored = stored_components(field.components);
-        const double* data = field.data.data();
-        if (stored != field.components) {
-            impl.padded.assign(count * static_cast<std::size_t>(stored), 0.0);
-            for (std::size_t i = 0; i < count; ++i) {
-                for (int c = 0; c < field.components; ++c) {
-                    impl.padded[i * stored + c] = field.data[i * field.components + c];
+    try {
+        impl.write_scalar_attribute(group.get(), "time", H5T_NATIVE_DOUBLE, &time, group_path);
+        impl.write_scalar_attribute(group.get(), "step", H5T_NATIVE_INT64, &step, group_path);
+
+        static_assert(sizeof(ParticleId) == sizeof(std::int64_t));
+        impl.write_dataset(group.get(), "id", H5T_STD_I64LE, H5T_NATIVE_INT64, ids.data(), count, 0,
+                           group_path + "/id");
+        // Eigen fixed-size vectors of doubles are stored contiguously (no padding for 2 or 3).
+        static_assert(sizeof(Vec) == kDim * sizeof(double));
+        impl.write_dataset(group.get(), "position", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE,
+                           positions.empty() ? nullptr : positions.data()->data(), count, kDim,
+                           group_path + "/position");
+
+        record.fields.reserve(fields.size());
+        for (const auto& field : fields) {
+            const std::string where = group_path + "/" + field.name;
+            const int stored = stored_components(field.components);
+            const double* data = field.data.data();
+            if (stored != field.components) {
+                impl.padded.assign(count * static_cast<std::size_t>(stored), 0.0);
+                for (std::size_t i = 0; i < count; ++i) {
+                    for (int c = 0; c < field.components; ++c) {
+                        impl.padded[i * stored + c] = field.data[i * field.components + c];
+                    }
                 }
+                data = impl.padded.data();
             }
-            data = impl.padded.data();
+            impl.write_dataset(group.get(), field.name, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, data,
+                               count, stored == 1 ? 0 : static_cast<std::size_t>(stored), where);
+            impl.write_field_attributes(group.get(), field.name, field.components, field.unit,
+                                        where);
+            record.fields.push_back({field.name, stored});
         }
-        impl.write_dataset(group.get(), field.name, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, data, count,
-                           stored == 1 ? 0 : static_cast<std::size_t>(stored), where);
-        impl.write_field_attributes(group.get(), field.name, field.components, field.unit, where);
-        record.fields.push_back({field.name, stored});
+    } catch (const Error&) {
+        // Unlink the half-written snapshot, so the file lists only complete ones and the next
+        // write can reuse the name.
+        group.reset();
+        H5Ldelete(impl.snapshots_group.get(), group_name.c_str(), H5P_DEFAULT);
+        throw;
     }
     group.reset();
     impl.check_status(H5Fflush(impl.file.get(), H5F_SCOPE_GLOBAL),

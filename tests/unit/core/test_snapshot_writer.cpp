@@ -343,6 +343,20 @@ TEST(CoreSnapshotWriter, FileReadableAfterWriterDestroyedMidRun) {
     EXPECT_FALSE(fs::exists(xmf.string() + ".tmp"));
 }
 
+TEST(CoreSnapshotWriter, MovedWriterContinuesTheSameFiles) {
+    ScratchDirectory scratch;
+    const Sample sample(2);
+    const auto fields = sample.fields();
+    fsi::core::SnapshotWriter first(scratch.path(), "fluid");
+    first.write(0.0, 0, sample.ids, sample.positions, fields);
+    fsi::core::SnapshotWriter second = std::move(first);
+    second.write(0.1, 1, sample.ids, sample.positions, fields);
+    EXPECT_EQ(second.snapshot_count(), 2u);
+    EXPECT_EQ(parse_xdmf_data_items(read_file(second.xdmf_path())).size(), 10u);
+    H5Reader reader(second.h5_path());
+    EXPECT_EQ(reader.shape("/snapshots/000001/id"), (std::vector<hsize_t>{2}));
+}
+
 TEST(CoreSnapshotWriter, MismatchedFieldSizeThrowsNamingField) {
     ScratchDirectory scratch;
     fsi::core::SnapshotWriter writer(scratch.path(), "fluid");

@@ -53,6 +53,8 @@ class SnapshotWriter {
     ~SnapshotWriter();
     SnapshotWriter(const SnapshotWriter&) = delete;
     SnapshotWriter& operator=(const SnapshotWriter&) = delete;
+    SnapshotWriter(SnapshotWriter&&) noexcept; // a moved-from writer may only be destroyed
+    SnapshotWriter& operator=(SnapshotWriter&&) noexcept;
 
     void write(double time, std::int64_t step, std::span<const ParticleId> ids,
                std::span<const Vec> positions, std::span<const FieldView> fields);
