@@ -70,6 +70,7 @@ void set_counters(benchmark::State& state, std::size_t particles, std::size_t pa
 void BM_Build(benchmark::State& state) {
     const Scene scene = lattice(static_cast<Index>(state.range(0)));
     CellList cells(scene.domain, kRadius);
+    cells.build(scene.points); // warm-up: steady state of a time loop (memory allocated)
     for (auto _ : state) {
         cells.build(scene.points);
         benchmark::ClobberMemory();
@@ -82,6 +83,7 @@ void BM_SelfQuery(benchmark::State& state) {
     CellList cells(scene.domain, kRadius);
     cells.build(scene.points);
     NeighbourList list;
+    cells.self_query(kRadius, list); // warm-up
     for (auto _ : state) {
         cells.self_query(kRadius, list);
         benchmark::DoNotOptimize(list.indices.data());
@@ -93,6 +95,8 @@ void BM_BuildAndSelfQuery(benchmark::State& state) {
     const Scene scene = lattice(static_cast<Index>(state.range(0)));
     CellList cells(scene.domain, kRadius);
     NeighbourList list;
+    cells.build(scene.points); // warm-up
+    cells.self_query(kRadius, list);
     for (auto _ : state) {
         cells.build(scene.points);
         cells.self_query(kRadius, list);
@@ -106,6 +110,7 @@ void BM_Query(benchmark::State& state) {
     CellList cells(scene.domain, kRadius);
     cells.build(scene.points);
     NeighbourList list;
+    cells.query(scene.points, kRadius, true, list); // warm-up
     for (auto _ : state) {
         cells.query(scene.points, kRadius, true, list);
         benchmark::DoNotOptimize(list.indices.data());
@@ -130,6 +135,8 @@ void BM_ShuffledBuildAndSelfQuery(benchmark::State& state) {
         scene.points.swap(sorted);
     }
     NeighbourList list;
+    cells.build(scene.points); // warm-up
+    cells.self_query(kRadius, list);
     for (auto _ : state) {
         cells.build(scene.points);
         cells.self_query(kRadius, list);

@@ -9,9 +9,16 @@
 #include <sstream>
 #include <string>
 
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
 namespace fsi::core {
 
 namespace {
+
+// Below this many particles per thread, a parallel region costs more than it saves.
+constexpr Index kParallelGrain = 4096;
 
 std::string format_vec(const Vec& x) {
     std::ostringstream s;
@@ -62,7 +69,7 @@ void check_radius(double radius, double cell_size) {
 Index first_outside(std::span<const Vec> points, const Box& domain) {
     const Index n = static_cast<Index>(points.size());
     Index bad = std::numeric_limits<Index>::max();
-#pragma omp parallel for schedule(static) reduction(min : bad)
+#pragma omp parallel for schedule(static) reduction(min : bad) if (n >= kParallelGrain)
     for (Index i = 0; i < n; ++i) {
         // contains() is false for NaN coordinates as well.
         if (!domain.contains(points[i])) {
@@ -189,7 +196,7 @@ void CellList::build(std::span<const Vec> sources) {
     sorted_index_.resize(n);
     sorted_position_.resize(n);
 
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n >= kParallelGrain)
     for (Index i = 0; i < n; ++i) {
         cell_of_[i] = linear_cell(cell_coords(sources[i]));
     }
@@ -210,9 +217,90 @@ void CellList::build(std::span<const Vec> sources) {
         cell_start_[c] = cell_start_[c - 1];
     }
     cell_start_[0] = 0;
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n >= kParallelGrain)
     for (Index k = 0; k < n; ++k) {
         sorted_position_[k] = sources[sorted_index_[k]];
+    }
+}
+
+namespace {
+
+struct Target {
+    const Vec& position;
+    Index self; // source index to skip, or -1
+    Index slot; // row of the output list
+};
+
+} // namespace
+
+template <class TargetAt>
+void CellList::gather(Index n, TargetAt&& target_at, double radius, NeighbourList& out) const {
+    const double r2 = radius * radius;
+    out.offsets.resize(static_cast<std::size_t>(n) + 1);
+    out.offsets[0] = 0;
+#ifdef _OPENMP
+    const int blocks = std::max(1, std::min(omp_get_max_threads(), n / kParallelGrain + 1));
+#else
+    const int blocks = 1;
+#endif
+    if (out.scratch.size() < static_cast<std::size_t>(blocks)) {
+        out.scratch.resize(static_cast<std::size_t>(blocks));
+    }
+    auto block_begin = [&](int b) {
+        return static_cast<Index>(static_cast<std::int64_t>(n) * b / blocks);
+    };
+
+    // Pass 1: each block gathers its targets' lists into its own buffer. Candidates are
+    // appended unconditionally and kept by advancing the cursor (no branch on the distance).
+    bool failed = false;
+#pragma omp parallel for schedule(static, 1) num_threads(blocks) reduction(|| : failed)
+    for (int b = 0; b < blocks; ++b) {
+        try {
+            std::vector<Index>& buffer = out.scratch[b];
+            std::size_t used = 0;
+            for (Index k = block_begin(b); k < block_begin(b + 1); ++k) {
+                const Target t = target_at(k);
+                const CellCoords c = cell_coords(t.position);
+                std::size_t candidates = 0;
+                visit_cell_ranges(c, [&](Index begin, Index end) { candidates += end - begin; });
+                if (buffer.size() < used + candidates) {
+                    buffer.resize(std::max(2 * buffer.size(), used + candidates + 1024));
+                }
+                Index* const first = buffer.data() + used;
+                Index* cursor = first;
+                visit_cell_ranges(c, [&](Index begin, Index end) {
+                    for (Index m = begin; m < end; ++m) {
+                        const Index j = sorted_index_[m];
+                        *cursor = j;
+                        cursor += (squared_distance(sorted_position_[m], t.position) < r2) &
+                                  (j != t.self);
+                    }
+                });
+                if (!std::is_sorted(first, cursor)) {
+                    std::sort(first, cursor);
+                }
+                out.offsets[t.slot + 1] = static_cast<Index>(cursor - first);
+                used += static_cast<std::size_t>(cursor - first);
+            }
+        } catch (...) {
+            failed = true;
+        }
+    }
+    if (failed) {
+        throw SimulationError("neighbour search: out of memory while gathering neighbour lists");
+    }
+    out.indices.resize(exclusive_scan_counts(out.offsets));
+
+    // Pass 2: copy each block's lists to their CSR rows.
+#pragma omp parallel for schedule(static, 1) num_threads(blocks)
+    for (int b = 0; b < blocks; ++b) {
+        const Index* from = out.scratch[b].data();
+        for (Index k = block_begin(b); k < block_begin(b + 1); ++k) {
+            const Index slot = target_at(k).slot;
+            const Index count = out.offsets[slot + 1] - out.offsets[slot];
+            std::copy(from, from + count, out.indices.data() + out.offsets[slot]);
+            from += count;
+        }
     }
 }
 
@@ -226,79 +314,23 @@ void CellList::query(std::span<const Vec> targets, double radius, bool exclude_s
     if (const Index bad = first_outside(targets, domain_); bad >= 0) {
         throw_outside("target", bad, targets[bad], domain_);
     }
-    const double r2 = radius * radius;
-    out.offsets.resize(static_cast<std::size_t>(n) + 1);
-
-    // Pass 1: count.
-#pragma omp parallel for schedule(static)
-    for (Index i = 0; i < n; ++i) {
-        const Vec& x = targets[i];
-        const Index self = exclude_self ? i : Index{-1};
-        Index count = 0;
-        visit_cell_ranges(cell_coords(x), [&](Index begin, Index end) {
-            for (Index k = begin; k < end; ++k) {
-                count +=
-                    (squared_distance(sorted_position_[k], x) < r2) && (sorted_index_[k] != self);
-            }
-        });
-        out.offsets[i + 1] = count;
-    }
-    out.indices.resize(exclusive_scan_counts(out.offsets));
-
-    // Pass 2: fill, then sort each list (candidates come cell by cell).
-#pragma omp parallel for schedule(static)
-    for (Index i = 0; i < n; ++i) {
-        const Vec& x = targets[i];
-        const Index self = exclude_self ? i : Index{-1};
-        Index* first = out.indices.data() + out.offsets[i];
-        Index* cursor = first;
-        visit_cell_ranges(cell_coords(x), [&](Index begin, Index end) {
-            for (Index k = begin; k < end; ++k) {
-                if (squared_distance(sorted_position_[k], x) < r2 && sorted_index_[k] != self) {
-                    *cursor++ = sorted_index_[k];
-                }
-            }
-        });
-        std::sort(first, cursor);
-    }
+    gather(
+        n,
+        [&](Index k) {
+            return Target{targets[k], exclude_self ? k : Index{-1}, k};
+        },
+        radius, out);
 }
 
 void CellList::self_query(double radius, NeighbourList& out) const {
     check_radius(radius, cell_size_);
-    const Index n = static_cast<Index>(sources_.size());
-    const double r2 = radius * radius;
-    out.offsets.resize(static_cast<std::size_t>(n) + 1);
-
-    // Targets visited in cell order (k), written to their own slot (i = sorted_index_[k]).
-#pragma omp parallel for schedule(static)
-    for (Index k = 0; k < n; ++k) {
-        const Vec& x = sorted_position_[k];
-        const Index self = sorted_index_[k];
-        Index count = 0;
-        visit_cell_ranges(cell_coords(x), [&](Index begin, Index end) {
-            for (Index m = begin; m < end; ++m) {
-                count += (squared_distance(sorted_position_[m], x) < r2) && (m != k);
-            }
-        });
-        out.offsets[self + 1] = count;
-    }
-    out.indices.resize(exclusive_scan_counts(out.offsets));
-
-#pragma omp parallel for schedule(static)
-    for (Index k = 0; k < n; ++k) {
-        const Vec& x = sorted_position_[k];
-        const Index self = sorted_index_[k];
-        Index* first = out.indices.data() + out.offsets[self];
-        Index* cursor = first;
-        visit_cell_ranges(cell_coords(x), [&](Index begin, Index end) {
-            for (Index m = begin; m < end; ++m) {
-                if (squared_distance(sorted_position_[m], x) < r2 && m != k) {
-                    *cursor++ = sorted_index_[m];
-                }
-            }
-        });
-        std::sort(first, cursor);
-    }
+    // Targets visited in cell order (k), each written to its own row (sorted_index_[k]).
+    gather(
+        static_cast<Index>(sources_.size()),
+        [&](Index k) {
+            return Target{sorted_position_[k], sorted_index_[k], sorted_index_[k]};
+        },
+        radius, out);
 }
 
 std::vector<Index> spatial_sort_permutation(std::span<const Vec> positions, double cell_size,

@@ -342,7 +342,7 @@ TEST(CoreCellList, RebuildAfterMotionMatchesBruteForce) {
 
 TEST(CoreCellList, ResultIndependentOfThreadCount) {
     const Box box = unit_box();
-    const auto points = random_points(5000, box, 9);
+    const auto points = random_points(20000, box, 9); // several thread blocks
     CellList cells(box, 0.04);
     cells.build(points);
     NeighbourList parallel;

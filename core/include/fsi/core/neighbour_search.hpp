@@ -13,7 +13,10 @@
 //
 // Cost: build is a counting sort of the sources by cell (O(N + cells)); query loops over the
 // 3^d cells around each target, reading positions stored contiguously in cell order. The
-// result does not depend on the number of OpenMP threads (two passes: count, then fill).
+// result does not depend on the number of OpenMP threads: each thread gathers the lists of a
+// contiguous block of targets into its own buffer, then the blocks are copied to their CSR
+// offsets. Buffers live in the NeighbourList, so repeated queries into the same list do not
+// allocate once it has reached its size, and concurrent queries into different lists are safe.
 //
 // Locality: solvers whose particles drift apart in memory as they move can reorder their
 // arrays with spatial_order() (or spatial_sort_permutation) every few hundred steps, so that
@@ -34,6 +37,9 @@ struct NeighbourList {
         return {indices.data() + offsets[i], static_cast<std::size_t>(count(i))};
     }
     std::size_t pair_count() const { return indices.size(); }
+
+    // Working memory of CellList::query (one buffer per thread block); not part of the result.
+    std::vector<std::vector<Index>> scratch;
 };
 
 // |a - b|^2, the one distance expression used by every neighbour test.
@@ -85,6 +91,9 @@ class CellList {
     // Calls visit(begin, end) for the ranges of sorted_position_ covering the 3^d cells
     // around cell c (in 2D three ranges: one per row of cells).
     template <class Visitor> void visit_cell_ranges(const CellCoords& c, Visitor&& visit) const;
+    // Lists of n targets; target(k) gives {position, own source index or -1, output row}.
+    template <class TargetAt>
+    void gather(Index n, TargetAt&& target, double radius, NeighbourList& out) const;
 
     Box domain_;
     double cell_size_;
