@@ -9,7 +9,9 @@ different colormaps) and every *probes*.csv. Writes into --out (default OUTPUT_D
   snapshot_NN_t<time>.png   one per chosen time
   probe_<probe>.png         one per probe, a panel per quantity against t
 Colour field per file: --field if that file has it, else pressure, else |displacement|,
-else the first scalar field. A vector field is drawn as its magnitude.
+else the first scalar field. A vector field is drawn as its magnitude. If a file has a
+scalar field `kind`, particles with kind != 0 (wall/ghost particles) are drawn light grey
+and left out of the colour range (--all-particles colours them too).
 """
 
 import argparse
@@ -39,6 +41,8 @@ def parse_arguments(argv):
                         help="number of snapshots spread over the run when --times is not "
                              "given (default 5)")
     parser.add_argument("--out", default=None, help="figure directory (default OUTPUT_DIR/plots)")
+    parser.add_argument("--all-particles", action="store_true",
+                        help="colour particles with kind != 0 (walls, ghosts) as well")
     return parser.parse_args(argv)
 
 
@@ -52,6 +56,15 @@ def choose_field(snapshot, requested):
         if np.asarray(snapshot[name]).ndim == 1:
             return name
     return None
+
+
+def real_mask(snapshot, all_particles):
+    """True for the particles to colour: kind == 0 if the file has a `kind` field."""
+    n = len(snapshot["position"])
+    kind = snapshot.get("kind")
+    if all_particles or kind is None or np.asarray(kind).ndim != 1 or len(kind) != n:
+        return np.ones(n, dtype=bool)
+    return np.asarray(kind) == 0
 
 
 def pick_colormap(field, used):
@@ -82,7 +95,7 @@ def spread_times(all_times, count):
 class SnapshotSeries:
     """One .h5 file: its chosen snapshots, colour field, colormap, limits and spacing."""
 
-    def __init__(self, path, times, requested_field, used_colormaps):
+    def __init__(self, path, times, requested_field, used_colormaps, all_particles=False):
         self.path = path
         self.name = os.path.splitext(os.path.basename(path))[0]
         self.index = fsiplot.snapshot_index(path)
@@ -101,6 +114,7 @@ class SnapshotSeries:
         first = next((s for s in self.snapshots.values() if len(s.get("id", []))), None)
         self.field = choose_field(first, requested_field) if first is not None else None
         self.vector = False
+        self.all_particles = all_particles
         self.unit = ""
         self.norm = None
         self.cmap = None
@@ -115,8 +129,10 @@ class SnapshotSeries:
         data = first.get(self.field)
         self.vector = data is not None and np.asarray(data).ndim == 2
         self.unit = fsiplot.unit_of(self.field, first)
-        values = [fsiplot.field_values(s, self.field) for s in self.snapshots.values()]
-        values = np.concatenate([v for v in values if v is not None and len(v)] or [[0.0]])
+        self.all_particles = all_particles
+        values = [fsiplot.field_values(s, self.field)[real_mask(s, all_particles)]
+                  for s in self.snapshots.values() if fsiplot.field_values(s, self.field) is not None]
+        values = np.concatenate([v for v in values if len(v)] or [[0.0]])
         values = values[np.isfinite(values)]
         low, high = (np.percentile(values, [0.5, 99.5]) if len(values) else (0.0, 1.0))
         if high <= low:
@@ -161,8 +177,14 @@ def draw_snapshots(series, times, out_dir, run_name):
             if snapshot is None:
                 continue
             values = fsiplot.field_values(snapshot, s.field) if s.field else None
-            artist = fsiplot.particle_scatter(ax, snapshot["position"], values, cmap=s.cmap,
-                                              norm=s.norm)
+            positions = np.asarray(snapshot["position"])
+            if values is not None:
+                real = real_mask(snapshot, s.all_particles)
+                if not real.all():
+                    walls = fsiplot.particle_scatter(ax, positions[~real], None, color="0.8")
+                    artists.append((walls, s.spacing))
+                positions, values = positions[real], values[real]
+            artist = fsiplot.particle_scatter(ax, positions, values, cmap=s.cmap, norm=s.norm)
             artists.append((artist, s.spacing))
             if values is not None:
                 bar = fig.colorbar(artist, ax=ax, shrink=0.9, pad=0.02)
@@ -227,7 +249,8 @@ def main(argv):
         else:
             times = spread_times(all_times, args.count) if all_times else []
         used = set()
-        series = [SnapshotSeries(path, times, args.field, used) for path in h5_files]
+        series = [SnapshotSeries(path, times, args.field, used, args.all_particles)
+                  for path in h5_files]
         if args.times and all_times:
             # Snap the requested times to the nearest snapshot of any file for the titles.
             stamps = np.unique(all_times)

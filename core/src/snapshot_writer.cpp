@@ -65,19 +65,29 @@ int stored_components(int components) {
     return (kDim == 2 && components == 2) ? 3 : components;
 }
 
+// XDMF attribute type from the number of components the caller gave: Scalar (1), Vector
+// (kDim), Tensor6 / Tensor (6 / 9 in 3D, symmetric / full); anything else (e.g. a 2D stress
+// in Voigt order, 3 components) is a Matrix, which ParaView reads with its own column count.
 const char* xdmf_attribute_type(int components) {
     if (components == 1) {
         return "Scalar";
     }
-    if (components == kDim || components == 3) {
+    if (components == kDim) {
         return "Vector";
+    }
+    if (kDim == 3 && components == 6) {
+        return "Tensor6";
+    }
+    if (kDim == 3 && components == 9) {
+        return "Tensor";
     }
     return "Matrix";
 }
 
 struct FieldRecord {
     std::string name;
-    int stored_components;
+    int components;        // as given by the caller
+    int stored_components; // as stored (2D vectors padded to 3)
 };
 
 struct SnapshotRecord {
@@ -198,7 +208,7 @@ struct SnapshotWriter::Impl {
                                              ? n
                                              : n + " " + std::to_string(field.stored_components);
                 xml << "        <Attribute Name=\"" << field.name << "\" AttributeType=\""
-                    << xdmf_attribute_type(field.stored_components) << "\" Center=\"Node\">\n"
+                    << xdmf_attribute_type(field.components) << "\" Center=\"Node\">\n"
                     << "          <DataItem Dimensions=\"" << dims
                     << "\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">" << path
                     << field.name << "</DataItem>\n"
@@ -346,7 +356,7 @@ void SnapshotWriter::write(double time, std::int64_t step, std::span<const Parti
                                count, stored == 1 ? 0 : static_cast<std::size_t>(stored), where);
             impl.write_field_attributes(group.get(), field.name, field.components, field.unit,
                                         where);
-            record.fields.push_back({field.name, stored});
+            record.fields.push_back({field.name, field.components, stored});
         }
     } catch (const Error&) {
         // Unlink the half-written snapshot, so the file lists only complete ones and the next

@@ -248,6 +248,25 @@ TEST(CoreSnapshotWriter, XdmfDeclaresVectorsWithThreeComponentsAndTimes) {
         << xml;
 }
 
+TEST(CoreSnapshotWriter, NonVectorFieldsKeepTheirColumnsAsMatrix) {
+    ScratchDirectory scratch;
+    fsi::core::SnapshotWriter writer(scratch.path(), "solid");
+    const Sample sample(2);
+    // A symmetric stress in Voigt order (xx, yy, xy in 2D; 6 components in 3D).
+    const int voigt_components = kDim == 2 ? 3 : 6;
+    const std::vector<double> voigt(2 * voigt_components, 1.5);
+    const std::vector<FieldView> fields = {FieldView{"stress", voigt, voigt_components, "Pa"}};
+    writer.write(0.0, 0, sample.ids, sample.positions, fields);
+    const std::string xml = read_file(writer.xdmf_path());
+    EXPECT_NE(xml.find(kDim == 2 ? "Name=\"stress\" AttributeType=\"Matrix\""
+                                 : "Name=\"stress\" AttributeType=\"Tensor6\""),
+              std::string::npos)
+        << xml;
+    H5Reader reader(writer.h5_path());
+    EXPECT_EQ(reader.shape("/snapshots/000000/stress"),
+              (std::vector<hsize_t>{2, hsize_t(voigt_components)}));
+}
+
 TEST(CoreSnapshotWriter, HdfContentRoundTrips) {
     ScratchDirectory scratch;
     const Sample first(6, 0.5);

@@ -11,8 +11,9 @@
 //    the padding (scripts/fsiplot does). The root group has int attribute `dimension`.
 //  - <dir>/<stem>.xmf : XDMF 3 sidecar describing every snapshot as a Polyvertex grid of a
 //    temporal collection; ParaView opens it as a time series. Rewritten (temp file + rename)
-//    after each snapshot. Fields with 1 component are Scalar attributes, vectors (kDim or 3
-//    components) are Vector attributes, any other component count is a Matrix attribute.
+//    after each snapshot. Attribute types by the components given: 1 Scalar, kDim Vector,
+//    6 / 9 in 3D Tensor6 / Tensor, anything else Matrix (ParaView then keeps the column
+//    count, e.g. a 2D Voigt stress xx, yy, xy stays 3 components).
 //  - <dir>/probes.csv : header `t,<probe>.<quantity>,...` (SI units), one row per probe
 //    interval, flushed row by row.
 //  - <dir>/config.resolved.toml : the configuration that ran (written by the solver).
