@@ -33,6 +33,7 @@ from pathlib import Path
 KINDS = ("fluid", "solid", "fsi")
 GRACE_SECONDS = 5.0  # after SIGINT/SIGTERM, a program gets this long before SIGKILL
 POLL_SECONDS = 0.05  # supervision cadence
+SETTLE_SECONDS = 2.0  # after a failure, the others get this long to stop by themselves
 IPC_PATH_LIMIT = 100  # sockaddr_un path limit (107) with some margin
 
 _stop_signal = None  # set by the signal handler: the signal that asked us to stop
@@ -268,8 +269,16 @@ def stop_all(children, signum, log):
     return [c.name for c in running]
 
 
+def root_cause(failed):
+    """Of the children that failed, the one to blame: killed by a signal first (the others
+    usually fail because it vanished), else the first one seen to fail."""
+    killed = [c for c in failed if c.returncode is not None and c.returncode < 0]
+    return (killed or failed)[0]
+
+
 def supervise(children, log):
     """Wait for all children. Returns (exit code, failed child or None)."""
+    failed = []  # in the order their failure was seen
     while True:
         if _stop_signal is not None:
             name = signal.Signals(_stop_signal).name
@@ -279,12 +288,20 @@ def supervise(children, log):
             return 130, None
         for child in children:
             rc = child.poll()
-            if rc is not None and rc != 0:
-                others = [c for c in children if c is not child]
-                stopped = stop_all(others, signal.SIGTERM, log)
-                if stopped:
-                    say("stopped " + ", ".join(stopped), log)
-                return 1, child
+            if rc is not None and rc != 0 and child not in failed:
+                failed.append(child)
+        if failed:
+            # The others usually stop by themselves within moments (the coupler propagates an
+            # Abort): give them that chance, so that their own last words are shown, then stop
+            # whoever is left.
+            deadline = time.monotonic() + SETTLE_SECONDS
+            while time.monotonic() < deadline and any(c.poll() is None for c in children):
+                time.sleep(POLL_SECONDS)
+            failed += [c for c in children if c.poll() not in (None, 0) and c not in failed]
+            stopped = stop_all(children, signal.SIGTERM, log)
+            if stopped:
+                say("stopped " + ", ".join(stopped), log)
+            return 1, root_cause(failed)
         if all(c.poll() == 0 for c in children):
             return 0, None
         time.sleep(POLL_SECONDS)

@@ -24,7 +24,7 @@ using coupling::Envelope;
 using coupling::Role;
 using Clock = std::chrono::steady_clock;
 
-constexpr int kLingerMilliseconds = 2000;
+constexpr int kLingerMilliseconds = 1000;
 // Longest poll slice [s]: bounds the reaction time to a stop request.
 constexpr double kPollSliceSeconds = 0.2;
 
@@ -93,8 +93,11 @@ struct Coupler::Impl {
             socket.send(zmq::buffer(target.identity), zmq::send_flags::sndmore);
             socket.send(zmq::buffer(bytes), zmq::send_flags::none);
         } catch (const zmq::error_t& error) {
+            const std::string reason = error.num() == EHOSTUNREACH
+                                           ? "it has disconnected (process gone?)"
+                                           : std::string(error.what());
             throw CouplingError("coupler: cannot reach " + target.name + " (window " +
-                                std::to_string(envelope.window) + "): " + error.what());
+                                std::to_string(envelope.window) + "): " + reason);
         }
         target.last_sent = Clock::now();
     }

@@ -15,7 +15,7 @@ double seconds_since(Clock::time_point t) {
 }
 
 // How long (ms) queued messages may still be delivered when the socket closes.
-constexpr int kLingerMilliseconds = 2000;
+constexpr int kLingerMilliseconds = 1000;
 // Heartbeat cadence before the Welcome told us the run's own.
 constexpr double kHandshakeHeartbeatSeconds = 1.0;
 

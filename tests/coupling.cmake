@@ -1,0 +1,17 @@
+# Integration tests of the coupling (label integration): coupler + fake participants started
+# by scripts/run_case.py, exactly as a user's run. Each scenario takes a few seconds.
+set(FSI_COUPLING_DRIVER ${CMAKE_CURRENT_SOURCE_DIR}/integration/coupling/coupling_runs.py)
+set(FSI_COUPLING_SCENARIOS
+  serial parallel version_mismatch dimension_mismatch participant_failure
+  silent_fluid silent_solid silent_coupler kill_coupler kill_fluid kill_solid sigint
+  run_script_errors)
+foreach(scenario ${FSI_COUPLING_SCENARIOS})
+  add_test(NAME coupling_integration_${scenario}
+    COMMAND /usr/bin/python3 ${FSI_COUPLING_DRIVER} ${scenario}
+      --build-dir ${PROJECT_BINARY_DIR}
+      --source-dir ${PROJECT_SOURCE_DIR}
+      --work-dir ${CMAKE_CURRENT_BINARY_DIR}/coupling_runs/${scenario})
+  set_tests_properties(coupling_integration_${scenario} PROPERTIES
+    LABELS integration TIMEOUT 90
+    REQUIRED_FILES "${PROJECT_BINARY_DIR}/coupler/coupler;${PROJECT_BINARY_DIR}/coupler/fake_fluid;${PROJECT_BINARY_DIR}/coupler/fake_solid")
+endforeach()

@@ -1,0 +1,241 @@
+// Message codec: every field survives encode/decode bit for bit, arrays travel packed, and
+// malformed or foreign messages are refused with the sender named.
+#include "fsi/coupling/messages.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+using fsi::core::Vec;
+using namespace fsi::coupling;
+
+namespace {
+
+// Values that a lossy encoding (float, text) would change.
+std::vector<Vec> awkward_vectors(std::size_t n, double offset) {
+    std::vector<Vec> out(n);
+    for (std::size_t i = 0; i < n; ++i) {
+        for (int d = 0; d < fsi::core::kDim; ++d) {
+            out[i][d] = offset + 0.1 * static_cast<double>(i) + 1e-17 * d -
+                        std::numeric_limits<double>::denorm_min() * static_cast<double>(i % 2);
+        }
+    }
+    if (n > 0) {
+        out[0][0] = -0.0;
+    }
+    return out;
+}
+
+InterfaceDescription description(std::size_t n) {
+    InterfaceDescription d;
+    for (std::size_t i = 0; i < n; ++i) {
+        d.ids.push_back(static_cast<fsi::core::ParticleId>(1'000'000'000'000 + i));
+        d.volumes.push_back(1e-6 / 3.0 * static_cast<double>(i + 1));
+    }
+    d.reference_positions = awkward_vectors(n, 0.3);
+    return d;
+}
+
+void expect_bitwise_equal(const std::vector<Vec>& a, const std::vector<Vec>& b) {
+    ASSERT_EQ(a.size(), b.size());
+    for (std::size_t i = 0; i < a.size(); ++i) {
+        for (int d = 0; d < fsi::core::kDim; ++d) {
+            EXPECT_EQ(std::signbit(a[i][d]), std::signbit(b[i][d]));
+            EXPECT_EQ(a[i][d], b[i][d]) << "particle " << i << " component " << d;
+        }
+    }
+}
+
+Envelope round_trip(const Envelope& envelope) {
+    return decode(encode(envelope), "the test peer");
+}
+
+} // namespace
+
+TEST(CouplingMessages, HelloRoundTripKeepsEveryField) {
+    Hello hello;
+    hello.role = Role::solid;
+    hello.solver_name = "solid_solver";
+    hello.dim = fsi::core::kDim;
+    hello.can_checkpoint = true;
+    hello.interface = description(7);
+    const Envelope out = round_trip(Envelope{kProtocolVersion, 0, 0, hello});
+    const auto& back = std::get<Hello>(out.body);
+    EXPECT_EQ(back.role, Role::solid);
+    EXPECT_EQ(back.solver_name, "solid_solver");
+    EXPECT_EQ(back.protocol_version, kProtocolVersion);
+    EXPECT_EQ(back.dim, fsi::core::kDim);
+    EXPECT_TRUE(back.can_checkpoint);
+    EXPECT_EQ(back.interface.ids, hello.interface.ids);
+    EXPECT_EQ(back.interface.volumes, hello.interface.volumes);
+    expect_bitwise_equal(back.interface.reference_positions, hello.interface.reference_positions);
+}
+
+TEST(CouplingMessages, WelcomeRoundTripKeepsSettingsAndSolidInterface) {
+    Welcome welcome;
+    welcome.t_begin = 0.0;
+    welcome.t_end = 1.5;
+    welcome.window_size = 1e-3 / 3.0;
+    welcome.window_count = 4501;
+    welcome.scheme = Scheme::parallel_explicit;
+    welcome.output_interval = 0.01;
+    welcome.probe_interval = 1e-4;
+    welcome.timeout = 12.5;
+    welcome.heartbeat_interval = 0.75;
+    welcome.case_name = "dam_break_plate";
+    welcome.solid_interface = description(3);
+    const Envelope out = round_trip(Envelope{kProtocolVersion, 0, 0, welcome});
+    const auto& back = std::get<Welcome>(out.body);
+    EXPECT_EQ(back.t_end, 1.5);
+    EXPECT_EQ(back.window_size, 1e-3 / 3.0);
+    EXPECT_EQ(back.window_count, 4501);
+    EXPECT_EQ(back.scheme, Scheme::parallel_explicit);
+    EXPECT_EQ(back.output_interval, 0.01);
+    EXPECT_EQ(back.probe_interval, 1e-4);
+    EXPECT_EQ(back.timeout, 12.5);
+    EXPECT_EQ(back.heartbeat_interval, 0.75);
+    EXPECT_EQ(back.case_name, "dam_break_plate");
+    EXPECT_EQ(back.solid_interface.ids, welcome.solid_interface.ids);
+    expect_bitwise_equal(back.solid_interface.reference_positions,
+                         welcome.solid_interface.reference_positions);
+}
+
+TEST(CouplingMessages, AdvanceRequestRoundTripKeepsSolidStateAndEnvelope) {
+    AdvanceRequest request;
+    request.t_begin = 0.123456789012345678;
+    request.dt_window = 2.5e-4;
+    request.data.positions = awkward_vectors(11, 1.0);
+    request.data.velocities = awkward_vectors(11, -2.0);
+    request.data.accelerations = awkward_vectors(11, 9.81);
+    const Envelope out = round_trip(Envelope{kProtocolVersion, 42, 3, request});
+    EXPECT_EQ(out.protocol_version, kProtocolVersion);
+    EXPECT_EQ(out.window, 42);
+    EXPECT_EQ(out.iteration, 3);
+    const auto& back = std::get<AdvanceRequest>(out.body);
+    EXPECT_EQ(back.t_begin, request.t_begin);
+    EXPECT_EQ(back.dt_window, request.dt_window);
+    expect_bitwise_equal(back.data.positions, request.data.positions);
+    expect_bitwise_equal(back.data.velocities, request.data.velocities);
+    expect_bitwise_equal(back.data.accelerations, request.data.accelerations);
+    EXPECT_TRUE(back.data.forces.empty());
+    EXPECT_TRUE(back.data.pressures.empty());
+}
+
+TEST(CouplingMessages, AdvancedRoundTripKeepsForcesPressuresAndCounters) {
+    Advanced advanced;
+    advanced.t = 0.5;
+    advanced.substeps = 17;
+    advanced.wall_seconds = 0.25;
+    advanced.data.forces = awkward_vectors(5, -1e5);
+    advanced.data.pressures = {1.0, -2.0, 3.5e4, 0.1, 1e-300};
+    const Envelope out = round_trip(Envelope{kProtocolVersion, 7, 0, advanced});
+    const auto& back = std::get<Advanced>(out.body);
+    EXPECT_EQ(back.t, 0.5);
+    EXPECT_EQ(back.substeps, 17);
+    EXPECT_EQ(back.wall_seconds, 0.25);
+    expect_bitwise_equal(back.data.forces, advanced.data.forces);
+    EXPECT_EQ(back.data.pressures, advanced.data.pressures);
+}
+
+TEST(CouplingMessages, SmallMessagesRoundTrip) {
+    EXPECT_EQ(
+        std::get<Reject>(round_trip(Envelope{kProtocolVersion, 0, 0, Reject{"why"}}).body).reason,
+        "why");
+    const auto abort =
+        std::get<Abort>(round_trip(Envelope{kProtocolVersion, 9, 0, Abort{"NaN", "fluid"}}).body);
+    EXPECT_EQ(abort.reason, "NaN");
+    EXPECT_EQ(abort.origin, "fluid");
+    EXPECT_EQ(std::get<Checkpoint>(round_trip(Envelope{kProtocolVersion, 1, 0,
+                                                       Checkpoint{Checkpoint::Action::restore}})
+                                       .body)
+                  .action,
+              Checkpoint::Action::restore);
+    EXPECT_EQ(std::get<Finish>(round_trip(Envelope{kProtocolVersion, 1, 0, Finish{2.0}}).body).t,
+              2.0);
+    EXPECT_TRUE(std::holds_alternative<Heartbeat>(
+        round_trip(Envelope{kProtocolVersion, 1, 0, Heartbeat{}}).body));
+    EXPECT_EQ(body_name(Body{AdvanceRequest{}}), "AdvanceRequest");
+}
+
+TEST(CouplingMessages, VectorArraysTravelPackedNotPerValue) {
+    // Packed repeated double costs 8 bytes per value; unpacked would cost 9 (tag + value).
+    constexpr std::size_t n = 1000;
+    Advanced advanced;
+    advanced.data.forces = awkward_vectors(n, 1.0);
+    const std::size_t payload = 8 * n * fsi::core::kDim;
+    const std::size_t overhead = 64; // envelope, tags and lengths: a few bytes each
+    EXPECT_LE(encode(Envelope{kProtocolVersion, 1, 0, advanced}).size(), payload + overhead);
+}
+
+TEST(CouplingMessages, GarbageIsRefusedNamingTheSender) {
+    try {
+        decode(std::string("\xff\xff\xff\xff", 4), "fluid 'fluid_solver'");
+        FAIL() << "garbage was accepted";
+    } catch (const CouplingError& error) {
+        EXPECT_NE(std::string(error.what()).find("fluid 'fluid_solver'"), std::string::npos);
+    }
+}
+
+TEST(CouplingMessages, EnvelopeWithoutBodyIsRefused) {
+    EXPECT_THROW(decode("", "solid 'x'"), CouplingError);
+}
+
+TEST(CouplingMessages, InconsistentArrayLengthsAreRefusedOnDecode) {
+    // Concatenated protobuf messages merge (repeated fields append): 3 forces + 2 pressures.
+    Advanced forces;
+    forces.data.forces = awkward_vectors(3, 0.0);
+    Advanced pressures;
+    pressures.data.pressures = {1.0, 2.0};
+    const std::string bytes = encode(Envelope{kProtocolVersion, 1, 0, forces}) +
+                              encode(Envelope{kProtocolVersion, 1, 0, pressures});
+    try {
+        decode(bytes, "fluid 'f'");
+        FAIL() << "inconsistent arrays were accepted";
+    } catch (const CouplingError& error) {
+        EXPECT_NE(std::string(error.what()).find("pressures"), std::string::npos) << error.what();
+    }
+}
+
+TEST(CouplingMessages, InconsistentArrayLengthsAreRefusedOnEncode) {
+    InterfaceData data;
+    data.positions = awkward_vectors(3, 0.0);
+    data.velocities = awkward_vectors(2, 0.0);
+    EXPECT_THROW(encode(Envelope{kProtocolVersion, 1, 0, Advanced{0.0, data, 0, 0.0}}),
+                 CouplingError);
+    InterfaceDescription bad = description(2);
+    bad.volumes.pop_back();
+    Hello hello;
+    hello.role = Role::solid;
+    hello.interface = bad;
+    EXPECT_THROW(encode(Envelope{kProtocolVersion, 0, 0, hello}), CouplingError);
+}
+
+TEST(CouplingMessages, HelloOfAnotherDimensionKeepsItsDimensionButNoArrays) {
+    Hello hello;
+    hello.role = Role::solid;
+    hello.dim = fsi::core::kDim;
+    hello.interface = description(4);
+    const std::string bytes = encode(Envelope{kProtocolVersion, 0, 0, hello});
+    const int other_dim = fsi::core::kDim == 2 ? 3 : 2;
+    // The receiver is told it expects other_dim: the arrays cannot be laid out, only reported.
+    const auto back = std::get<Hello>(decode(bytes, "solid 's'", other_dim).body);
+    EXPECT_EQ(back.dim, fsi::core::kDim);
+    EXPECT_EQ(back.interface.size(), 0u);
+}
+
+TEST(CouplingProtocolVersion, MatchingVersionIsAccepted) {
+    EXPECT_NO_THROW(check_protocol_version(Envelope{kProtocolVersion, 0, 0, Heartbeat{}}, "x"));
+}
+
+TEST(CouplingProtocolVersion, MismatchNamesSenderAndBothVersions) {
+    try {
+        check_protocol_version(Envelope{kProtocolVersion + 1, 0, 0, Heartbeat{}}, "fluid 'old'");
+        FAIL() << "a foreign protocol version was accepted";
+    } catch (const CouplingError& error) {
+        const std::string what = error.what();
+        EXPECT_NE(what.find("fluid 'old'"), std::string::npos) << what;
+        EXPECT_NE(what.find(std::to_string(kProtocolVersion + 1)), std::string::npos) << what;
+        EXPECT_NE(what.find(std::to_string(kProtocolVersion)), std::string::npos) << what;
+    }
+}
