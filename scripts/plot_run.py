@@ -208,13 +208,23 @@ def draw_probes(probe_files, out_dir):
         t = columns["t"]
         prefix = os.path.splitext(os.path.basename(csv_path))[0] + "_" if several else ""
         for probe, quantities in fsiplot.probe_groups(columns).items():
-            fig, axes = fsiplot.new_figure(7.0, 1.0 + 2.0 * len(quantities), nrows=len(quantities),
-                                           sharex=True, squeeze=False)
+            # Energy terms share one panel (their balance is the point); other quantities
+            # get a panel each, as their scales differ (u_x and u_y of a tip, say).
+            energy = "energy" in probe.lower() and len(quantities) > 1
+            panels = [quantities] if energy else [[q] for q in quantities]
+            height = float(np.clip(1.0 + 1.9 * len(panels), 3.0, 16.0))
+            fig, axes = fsiplot.new_figure(7.0, height, nrows=len(panels), sharex=True,
+                                           squeeze=False)
             axes = axes[:, 0]
-            for ax, quantity in zip(axes, quantities):
-                key = f"{probe}.{quantity}" if quantity != probe else probe
-                ax.plot(t, columns[key], linewidth=1.2)
-                ax.set_ylabel(fsiplot.axis_label(quantity, fsiplot.unit_of(quantity)))
+            for ax, panel in zip(axes, panels):
+                for quantity in panel:
+                    key = f"{probe}.{quantity}" if quantity != probe else probe
+                    ax.plot(t, columns[key], linewidth=1.2, label=quantity)
+                if energy:
+                    ax.set_ylabel("energy [J] (per m of thickness in 2D)")
+                    ax.legend(fontsize="small")
+                else:
+                    ax.set_ylabel(fsiplot.axis_label(panel[0], fsiplot.unit_of(panel[0])))
                 ax.grid(True, alpha=0.3)
             axes[-1].set_xlabel("t [s]")
             axes[0].set_title(f"probe {probe}  ({os.path.basename(csv_path)})")
