@@ -367,7 +367,11 @@ Vec read_vector(const ConfigState& state, std::string_view path, const Value& va
 
 std::string annotation(const ConfigState& state, const std::string& path) {
     if (const auto it = state.set_by.find(path); it != state.set_by.end()) {
-        return "  # " + it->second;
+        std::string comment = "  # " + it->second;
+        for (std::size_t at; (at = comment.find('\n')) != std::string::npos;) {
+            comment.replace(at, 1, "\\n"); // a multi-line override must not end the comment
+        }
+        return comment;
     }
     if (state.defaults.contains(path)) {
         return "  # default";

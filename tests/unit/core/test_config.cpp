@@ -266,6 +266,13 @@ TEST(CoreConfig, ResolvedTomlMarksDefaultsAndOverrides) {
     EXPECT_LT(resolved.find("density ="), resolved.find("eos =")) << "an override keeps its place";
 }
 
+TEST(CoreConfig, ResolvedTomlStaysValidWithAMultiLineOverride) {
+    const CaseConfig config = parse(kFluidCase, {"case.description=\"\"\"two\nlines\"\"\""});
+    const CaseConfig again = CaseConfig::parse(config.resolved_toml(), "config.resolved.toml");
+    EXPECT_EQ(again.root().table("case").string("description"), "two\nlines");
+    EXPECT_EQ(again.root().table("case").string("name"), "dam");
+}
+
 // ---- bad case files ----------------------------------------------------------------------
 
 TEST(CoreConfig, UnknownKeyIsReportedWithFileAndLine) {
