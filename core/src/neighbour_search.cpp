@@ -110,9 +110,10 @@ CellList::CellList(const Box& domain, double cell_size) : domain_(domain), cell_
           << " must be finite with upper > lower on every axis";
         throw ConfigError(s.str());
     }
-    // Cells at least cell_size wide (slightly more, so that rounding in the cell index of a
-    // point never puts two points closer than cell_size into non-adjacent cells).
-    const double width = cell_size * (1.0 + 1e-10);
+    // Grid cells at least cell_size / kSubdivision wide (slightly more, so that rounding in
+    // the cell index of a point never puts two points closer than cell_size more than
+    // kSubdivision cells apart).
+    const double width = cell_size / kSubdivision * (1.0 + 1e-10);
     std::int64_t total = 1;
     for (int a = 0; a < kDim; ++a) {
         const double extent = domain.upper[a] - domain.lower[a];
@@ -159,21 +160,22 @@ Index CellList::linear_cell(const CellCoords& c) const {
 
 template <class Visitor>
 void CellList::visit_cell_ranges(const CellCoords& c, Visitor&& visit) const {
-    // Cells are numbered x-fastest, so the three cells (cx-1..cx+1) of a row are one
-    // contiguous range of the sorted arrays.
+    // Cells are numbered x-fastest, so the cells cx-s..cx+s of a row (s = kSubdivision) are
+    // one contiguous range of the sorted arrays.
+    constexpr Index s = kSubdivision;
     const Index nx = cells_per_axis_[0];
-    const Index x_lo = std::max(c[0] - 1, Index{0});
-    const Index x_hi = std::min(c[0] + 1, nx - 1);
-    const Index y_lo = std::max(c[1] - 1, Index{0});
-    const Index y_hi = std::min(c[1] + 1, cells_per_axis_[1] - 1);
+    const Index x_lo = std::max(c[0] - s, Index{0});
+    const Index x_hi = std::min(c[0] + s, nx - 1);
+    const Index y_lo = std::max(c[1] - s, Index{0});
+    const Index y_hi = std::min(c[1] + s, cells_per_axis_[1] - 1);
     if constexpr (kDim == 2) {
         for (Index y = y_lo; y <= y_hi; ++y) {
             const Index row = y * nx;
             visit(cell_start_[row + x_lo], cell_start_[row + x_hi + 1]);
         }
     } else {
-        const Index z_lo = std::max(c[2] - 1, Index{0});
-        const Index z_hi = std::min(c[2] + 1, cells_per_axis_[2] - 1);
+        const Index z_lo = std::max(c[2] - s, Index{0});
+        const Index z_hi = std::min(c[2] + s, cells_per_axis_[2] - 1);
         for (Index z = z_lo; z <= z_hi; ++z) {
             for (Index y = y_lo; y <= y_hi; ++y) {
                 const Index row = (z * cells_per_axis_[1] + y) * nx;

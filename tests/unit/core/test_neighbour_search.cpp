@@ -372,7 +372,8 @@ TEST(CoreCellList, SpatialOrderIsPermutationSortedByCell) {
     EXPECT_EQ(sorted, identity);
     // Consecutive particles in the order are in non-decreasing cells (row-major, x fastest).
     CellList cells(box, cell);
-    const int n_axis = static_cast<int>(std::floor(1.0 / (cell * (1.0 + 1e-10))));
+    const int n_axis =
+        static_cast<int>(std::floor(1.0 / (cell / CellList::kSubdivision * (1.0 + 1e-10))));
     auto cell_of = [&](const Vec& x) {
         long c = 0;
         for (int a = kDim - 1; a >= 0; --a) {

@@ -12,11 +12,11 @@
 // bit for bit even for pairs at exactly the radius (regular lattices).
 //
 // Cost: build is a counting sort of the sources by cell (O(N + cells)); query loops over the
-// 3^d cells around each target, reading positions stored contiguously in cell order. The
-// result does not depend on the number of OpenMP threads: each thread gathers the lists of a
-// contiguous block of targets into its own buffer, then the blocks are copied to their CSR
-// offsets. Buffers live in the NeighbourList, so repeated queries into the same list do not
-// allocate once it has reached its size, and concurrent queries into different lists are safe.
+// 5^d grid cells (of half the cell size) around each target, reading positions stored contiguously
+// in cell order. The result does not depend on the number of OpenMP threads: each thread gathers
+// the lists of a contiguous block of targets into its own buffer, then the blocks are copied to
+// their CSR offsets. Buffers live in the NeighbourList, so repeated queries into the same list do
+// not allocate once it has reached its size, and concurrent queries into different lists are safe.
 //
 // Locality: solvers whose particles drift apart in memory as they move can reorder their
 // arrays with spatial_order() (or spatial_sort_permutation) every few hundred steps, so that
@@ -83,13 +83,17 @@ class CellList {
 
     // Upper bound on the number of cells of one grid (memory guard: 4 bytes per cell).
     static constexpr Index kMaxCells = Index{1} << 27;
+    // The grid cells are cell_size / kSubdivision wide and a query visits the (2 kSubdivision
+    // + 1)^d cells around the target: with 2, the candidates cover (5/2)^d cell_size^d instead
+    // of 3^d cell_size^d, i.e. 30 % fewer distance tests in 2D than plain 3 x 3 cells.
+    static constexpr Index kSubdivision = 2;
 
   private:
     using CellCoords = Eigen::Matrix<Index, kDim, 1>;
     CellCoords cell_coords(const Vec& x) const;
     Index linear_cell(const CellCoords& c) const;
-    // Calls visit(begin, end) for the ranges of sorted_position_ covering the 3^d cells
-    // around cell c (in 2D three ranges: one per row of cells).
+    // Calls visit(begin, end) for the ranges of sorted_position_ covering the (2 kSubdivision +
+    // 1)^d cells around cell c (in 2D three ranges: one per row of cells).
     template <class Visitor> void visit_cell_ranges(const CellCoords& c, Visitor&& visit) const;
     // Lists of n targets; target(k) gives {position, own source index or -1, output row}.
     template <class TargetAt>
