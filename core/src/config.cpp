@@ -842,6 +842,10 @@ void ConfigTable::fail(std::string_view key, std::string_view what) const {
     const std::string key_path = child_path(path_, key);
     const auto& entries = value_of(node_).as_table();
     if (const auto it = entries.find(std::string(key)); it != entries.end()) {
+        if (state_->defaults.contains(key_path)) { // no line of its own: name the table's
+            throw ConfigError(origin(*state_, path_, &value_of(node_)) + ": " + key_path + " = " +
+                              shown(*state_, it->second) + " (default): " + std::string(what));
+        }
         throw ConfigError(origin(*state_, key_path, &it->second) + ": " + key_path + " = " +
                           shown(*state_, it->second) + ": " + std::string(what));
     }

@@ -445,6 +445,9 @@ TEST(CoreConfig, FailHelperNamesKeyValueAndLine) {
               "case.toml:2: fluid.dx = 0.5: must be smaller than the body (0.1 m)");
     EXPECT_EQ(error_of([&] { fluid.fail("tank", "is required when kind = \"fsi\""); }),
               "case.toml:1: fluid.tank: is required when kind = \"fsi\"");
+    fluid.number_or("time_step", 1e-3, fsi::core::positive("s"));
+    EXPECT_EQ(error_of([&] { fluid.fail("time_step", "exceeds the CFL limit"); }),
+              "case.toml:1: fluid.time_step = 0.001 (default): exceeds the CFL limit");
 }
 
 // ---- bad overrides -----------------------------------------------------------------------
