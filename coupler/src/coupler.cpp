@@ -115,13 +115,10 @@ struct Coupler::Impl {
 
     void send_heartbeats() {
         for (Peer& p : peers) {
+            // A peer whose connection is gone (process killed) fails here, within one
+            // heartbeat interval, instead of at its deadline.
             if (p.connected && seconds_since(p.last_sent) >= settings.heartbeat_interval) {
-                try {
-                    send_to(p,
-                            Envelope{coupling::kProtocolVersion, window, 0, coupling::Heartbeat{}});
-                } catch (const CouplingError&) {
-                    // A peer that cannot be reached is caught by its deadline.
-                }
+                send_to(p, Envelope{coupling::kProtocolVersion, window, 0, coupling::Heartbeat{}});
             }
         }
     }
