@@ -2,6 +2,8 @@
 
 #include "fsi/core/error.hpp"
 
+#include <Eigen/Eigenvalues>
+
 #include <algorithm>
 #include <cmath>
 #include <numbers>
@@ -71,9 +73,11 @@ SolidModel::SolidModel(std::vector<Vec> reference_positions, std::vector<double>
     for (Index i = 0; i < n; ++i) {
         mass_[i] = p.density * volume_[i];
     }
-    shape_inverse_.assign(n, Mat::Zero());
+    dual_.assign(bonds_.bond_count(), Basis::Zero());
+    fit_.assign(n, Coefficients::Zero());
+    order_.assign(n, 0);
     deformation_gradient_.assign(n, Mat::Identity());
-    stress_term_.assign(n, Mat::Zero());
+    piola_.assign(n, Mat::Zero());
     cauchy_.assign(n, Mat::Zero());
     energy_density_.assign(n, 0.0);
     plastic_strain_.assign(n, Mat3::Zero());
@@ -222,6 +226,11 @@ Vec SolidModel::prescribed_velocity(Index i, double t) const {
 void SolidModel::update_shape_tensors() {
     const Index n = size();
     const double threshold = parameters_.min_shape_conditioning;
+    const double delta = parameters_.horizon;
+    const bool second = parameters_.kinematics == Kinematics::second_order;
+    // Eigenvalue ratio below which the quadratic fit is considered ill-posed (the point then
+    // uses the first-order model).
+    constexpr double kMinQuadraticConditioning = 1e-8;
     for (;;) {
         int unusable = 0;
 #pragma omp parallel for schedule(static) reduction(+ : unusable) if (n >= kParallelMinParticles)
@@ -229,17 +238,38 @@ void SolidModel::update_shape_tensors() {
             if (released_[i]) {
                 continue;
             }
-            const Mat K = shape_tensor(bonds_, i);
             Index count = 0;
+            BasisMatrix M = BasisMatrix::Zero();
             for (Index b = bonds_.begin(i); b < bonds_.end(i); ++b) {
-                count += bonds_.intact[b];
+                if (bonds_.intact[b]) {
+                    ++count;
+                    const Basis p = taylor_basis(bonds_.xi[b], delta);
+                    M.noalias() += bonds_.weighted_volume[b] * p * p.transpose();
+                }
             }
             intact_count_[i] = count;
-            if (shape_tensor_usable(K, count, threshold)) {
-                shape_inverse_[i] = K.inverse();
-            } else {
-                shape_inverse_[i] = Mat::Zero();
+            const Mat K = M.topLeftCorner<kDim, kDim>(); // (2-34) / delta^2
+            if (!shape_tensor_usable(K, count, threshold)) {
+                order_[i] = 0;
                 ++unusable;
+                continue;
+            }
+            order_[i] = 1;
+            BasisMatrix inverse = BasisMatrix::Zero();
+            if (second && count >= kBasis) {
+                const Eigen::SelfAdjointEigenSolver<BasisMatrix> eigen(M);
+                const auto& values = eigen.eigenvalues();
+                if (values[0] > kMinQuadraticConditioning * values[kBasis - 1]) {
+                    inverse = eigen.eigenvectors() * values.cwiseInverse().asDiagonal() *
+                              eigen.eigenvectors().transpose();
+                    order_[i] = 2;
+                }
+            }
+            if (order_[i] == 1) {
+                inverse.topLeftCorner<kDim, kDim>() = K.inverse();
+            }
+            for (Index b = bonds_.begin(i); b < bonds_.end(i); ++b) {
+                dual_[b] = inverse * taylor_basis(bonds_.xi[b], delta);
             }
         }
         if (unusable == 0) {
@@ -248,7 +278,7 @@ void SolidModel::update_shape_tensors() {
         // Release the points whose shape tensor is singular: break all their bonds (both
         // directions), then re-check their former neighbours.
         for (Index i = 0; i < n; ++i) {
-            if (released_[i] || shape_inverse_[i] != Mat::Zero()) {
+            if (released_[i] || order_[i] != 0) {
                 continue;
             }
             released_[i] = 1;
@@ -256,9 +286,11 @@ void SolidModel::update_shape_tensors() {
             for (Index b = bonds_.begin(i); b < bonds_.end(i); ++b) {
                 bonds_.intact[b] = 0;
                 bonds_.intact[bonds_.mirror[b]] = 0;
+                dual_[b] = Basis::Zero();
             }
+            fit_[i] = Coefficients::Zero();
             deformation_gradient_[i] = Mat::Identity();
-            stress_term_[i] = Mat::Zero();
+            piola_[i] = Mat::Zero();
             cauchy_[i] = Mat::Zero();
             energy_density_[i] = 0.0;
         }
@@ -293,12 +325,22 @@ bool SolidModel::break_overstretched_bonds() {
 void SolidModel::compute_stress() {
     const Index n = size();
     const MaterialModel model = parameters_.model;
+    const double delta = parameters_.horizon;
 #pragma omp parallel for schedule(static) if (n >= kParallelMinParticles)
     for (Index i = 0; i < n; ++i) {
         if (released_[i]) {
             continue;
         }
-        const Mat F = deformation_gradient(bonds_, i, current_, shape_inverse_[i]);
+        Coefficients C = Coefficients::Zero();
+        const Vec yi = current_[i];
+        for (Index b = bonds_.begin(i); b < bonds_.end(i); ++b) {
+            if (bonds_.intact[b]) {
+                const Vec Y = current_[bonds_.neighbour[b]] - yi;
+                C.noalias() += bonds_.weighted_volume[b] * Y * dual_[b].transpose();
+            }
+        }
+        fit_[i] = C;
+        const Mat F = C.leftCols<kDim>() / delta; // (2-36)
         deformation_gradient_[i] = F;
         Mat P;
         switch (model) {
@@ -322,31 +364,36 @@ void SolidModel::compute_stress() {
             break;
         }
         }
-        stress_term_[i] = P * shape_inverse_[i];
+        piola_[i] = P;
     }
 }
 
 void SolidModel::compute_forces() {
     const Index n = size();
     const double G = stabilisation_modulus_;
+    const double inverse_delta = 1.0 / parameters_.horizon;
 #pragma omp parallel for schedule(static) if (n >= kParallelMinParticles)
     for (Index i = 0; i < n; ++i) {
         Vec force = Vec::Zero();
-        const Mat& Ai = stress_term_[i];
-        const Mat& Fi = deformation_gradient_[i];
+        const Mat& Pi = piola_[i];
+        const Coefficients& Ci = fit_[i];
         const Vec yi = current_[i];
         for (Index b = bonds_.begin(i); b < bonds_.end(i); ++b) {
             if (!bonds_.intact[b]) {
                 continue;
             }
             const Index j = bonds_.neighbour[b];
-            const Vec& xi = bonds_.xi[b];
-            // (T_I<xi_IJ> - T_J<xi_JI>) V_J with T = omega P K^-1 xi (2-33).
-            Vec pair = (Ai + stress_term_[j]) * xi;
+            // (T_I<xi_IJ> - T_J<xi_JI>) V_J with T<xi> = omega P g (2-33).
+            const Vec gi = dual_[b].head<kDim>() * inverse_delta;
+            const Vec gj = dual_[bonds_.mirror[b]].head<kDim>() * inverse_delta;
+            Vec pair = Pi * gi - piola_[j] * gj;
             if (G > 0.0) {
-                // z_I<xi_IJ> - z_J<xi_JI> = 2 Y - (F_I + F_J) xi.
+                // z_I<xi_IJ> - z_J<xi_JI> = 2 Y - C_I p(xi) + C_J p(-xi).
                 const Vec Y = current_[j] - yi;
-                pair += G * (2.0 * Y - (Fi + deformation_gradient_[j]) * xi);
+                const Basis p = taylor_basis(bonds_.xi[b], parameters_.horizon);
+                Basis p_back = p;
+                p_back.head<kDim>() = -p.head<kDim>();
+                pair += G * (2.0 * Y - Ci * p + fit_[j] * p_back);
             }
             force.noalias() += bonds_.weighted_volume[b] * pair;
         }
@@ -496,10 +543,11 @@ SolidEnergies SolidModel::energies() const {
         e.strain += volume_[i] * energy_density_[i];
         if (G > 0.0) {
             double w = 0.0;
-            const Mat& F = deformation_gradient_[i];
+            const Coefficients& C = fit_[i];
             for (Index b = bonds_.begin(i); b < bonds_.end(i); ++b) {
                 if (bonds_.intact[b]) {
-                    const Vec z = current_[bonds_.neighbour[b]] - current_[i] - F * bonds_.xi[b];
+                    const Vec z = current_[bonds_.neighbour[b]] - current_[i] -
+                                  C * taylor_basis(bonds_.xi[b], parameters_.horizon);
                     w += bonds_.weighted_volume[b] * z.squaredNorm();
                 }
             }
@@ -517,13 +565,13 @@ double SolidModel::hourglass_indicator() const {
         if (released_[i]) {
             continue;
         }
-        const Mat& F = deformation_gradient_[i];
+        const Coefficients& C = fit_[i];
         for (Index b = bonds_.begin(i); b < bonds_.end(i); ++b) {
             if (!bonds_.intact[b]) {
                 continue;
             }
             const Vec Y = current_[bonds_.neighbour[b]] - current_[i];
-            non_affine += (Y - F * bonds_.xi[b]).squaredNorm();
+            non_affine += (Y - C * taylor_basis(bonds_.xi[b], parameters_.horizon)).squaredNorm();
             relative += (Y - bonds_.xi[b]).squaredNorm();
         }
     }

@@ -31,6 +31,32 @@ using core::Vec;
 
 enum class Influence { constant, gaussian };
 
+// Order of the nonlocal Taylor fit behind F:
+//   first_order:  F from (2-34)/(2-36), exact for linear displacement fields;
+//   second_order: weighted least-squares fit of Y<xi> = F xi + 1/2 H : (xi (x) xi) over the
+//                 family (higher-order correspondence, cf. Yaghoobi & Chorzepa 2017, Comput.
+//                 Struct. 188:63), exact for quadratic fields, which removes the O(delta)
+//                 softening of the first-order model near free surfaces under bending.
+enum class Kinematics { first_order, second_order };
+
+// Scaled Taylor basis p(xi) = [xi / delta, (xi_a xi_b, a <= b) / delta^2] (kBasis entries).
+inline constexpr int kBasis = kDim + kDim * (kDim + 1) / 2;
+using Basis = Eigen::Matrix<double, kBasis, 1>;
+using BasisMatrix = Eigen::Matrix<double, kBasis, kBasis>;
+using Coefficients = Eigen::Matrix<double, kDim, kBasis>;
+inline Basis taylor_basis(const Vec& xi, double horizon) {
+    Basis p;
+    const Vec s = xi / horizon;
+    p.head<kDim>() = s;
+    int k = kDim;
+    for (int a = 0; a < kDim; ++a) {
+        for (int b = a; b < kDim; ++b) {
+            p[k++] = s[a] * s[b];
+        }
+    }
+    return p;
+}
+
 // omega(r) for a horizon delta [m] (see above).
 double influence_weight(Influence influence, double distance, double horizon);
 

@@ -3,12 +3,15 @@
 // solid_solver and the coupling adapter drive the same SolidModel.
 //
 // Equation of motion (2-32), discretised over the bonds of the reference configuration:
-//   rho0 V_I a_I = V_I sum_J mu_IJ omega V_J (P_I K_I^-1 + P_J K_J^-1) xi_IJ      (2-33)
+//   rho0 V_I a_I = V_I sum_J mu_IJ omega V_J (P_I g_IJ - P_J g_JI)                (2-33)
 //                + V_I sum_J mu_IJ G omega V_J (z_I<xi_IJ> - z_J<xi_JI>)  (stabilisation)
 //                + f_ext,I + rho0 V_I b - c rho0 V_I v_I                    (mass damping)
-// with K (2-34), F (2-36), P from the constitutive law, z_I<xi> = Y<xi> - F_I xi the
-// non-affine part of the bond deformation, Y<xi_IJ> = y_J - y_I. Each pair term is exactly
-// antisymmetric in I and J, so internal forces conserve linear momentum.
+// with F_I = sum_J omega V_J Y<xi_IJ> (x) g_IJ and, for the first-order model of the paper,
+// g_IJ = K_I^-1 xi_IJ, K (2-34), F (2-36), so the pair term is (P_I K_I^-1 + P_J K_J^-1) xi_IJ.
+// The second-order option replaces g by the dual vector of a quadratic Taylor fit (see
+// Kinematics). z_I<xi> = Y<xi> - C_I p(xi) is the residual of the fit (Y - F xi at first
+// order), Y<xi_IJ> = y_J - y_I. Each pair term is exactly antisymmetric in I and J, so internal
+// forces conserve linear momentum, and the forces are the exact gradient of sum V W(F).
 //
 // Zero-energy (hourglass) control, Silling (2017), J. Elasticity 127:269, Eq. (4.14)-type:
 //   T_s<xi> = G omega z<xi>,   G = G_s c_b / delta,   c_b = 12 kappa / (pi delta^3) (2D),
@@ -51,6 +54,7 @@ struct SolidParameters {
     double dilatancy_angle = 0.0; // [rad]
     double horizon = 0.0;         // delta [m]
     Influence influence = Influence::constant;
+    Kinematics kinematics = Kinematics::first_order;
     double stabilisation = 0.0;           // G_s [-], 0 = off
     double damping = 0.0;                 // c [1/s], 0 = off
     double critical_stretch = 0.0;        // s0 [-], 0 = no failure
@@ -143,8 +147,9 @@ class SolidModel {
     void damage(std::span<double> out) const;
     std::size_t broken_bond_count() const; // bonds broken in either direction, counted once
     SolidEnergies energies() const;
-    // Hourglass indicator: sqrt(sum |Y - F xi|^2 / sum |Y - xi|^2) over intact bonds of
-    // stressed particles (0 for an affine field, O(1) for a zero-energy mode).
+    // Hourglass indicator: sqrt(sum |z|^2 / sum |Y - xi|^2) over intact bonds of stressed
+    // particles, z = Y - F xi (first order) or the quadratic-fit residual (second order):
+    // 0 for an affine (quadratic) field, O(1) for a zero-energy mode.
     double hourglass_indicator() const;
     // Net force of the supports on `particles`: -sum (internal + external) force [N/m].
     Vec reaction(std::span<const Index> particles) const;
@@ -173,7 +178,12 @@ class SolidModel {
     std::vector<Vec> reference_, current_, displacement_, velocity_, acceleration_;
     std::vector<Vec> internal_force_, load_force_, coupling_force_;
     std::vector<double> volume_, mass_;
-    std::vector<Mat> shape_inverse_, deformation_gradient_, stress_term_, cauchy_;
+    // Per bond: dual basis vector q_b = M_I^-1 p(xi_b) (quadratic part zero for a
+    // first-order particle); F_I = sum_b omega V Y_b g_b^T with g_b = q_b.head / delta.
+    std::vector<Basis> dual_;
+    std::vector<Coefficients> fit_; // C_I = sum_b omega V Y_b q_b^T: Y ~ C_I p(xi)
+    std::vector<std::uint8_t> order_; // 2 or 1 per particle (second order falls back to 1)
+    std::vector<Mat> deformation_gradient_, piola_, cauchy_;
     std::vector<double> energy_density_;
     std::vector<Mat3> plastic_strain_, plastic_strain_trial_;
     std::vector<Index> intact_count_;
