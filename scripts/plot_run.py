@@ -218,7 +218,8 @@ def draw_probes(probe_files, out_dir):
             axes = axes[:, 0]
             for ax, panel in zip(axes, panels):
                 for quantity in panel:
-                    key = f"{probe}.{quantity}" if quantity != probe else probe
+                    key = f"{probe}.{quantity}"
+                    key = key if key in columns else probe  # a column without a '.'
                     ax.plot(t, columns[key], linewidth=1.2, label=quantity)
                 if energy:
                     ax.set_ylabel("energy [J] (per m of thickness in 2D)")

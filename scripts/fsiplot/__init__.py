@@ -45,7 +45,7 @@ KNOWN_UNITS = {
     "x": "m", "y": "m", "z": "m", "h": "m", "height": "m", "front": "m", "elevation": "m",
     "force": "N", "fx": "N", "fy": "N", "fz": "N", "mass": "kg", "volume": "m^3",
     "stress": "Pa", "von_mises": "Pa", "sxx": "Pa", "syy": "Pa", "sxy": "Pa",
-    "damage": "-", "energy": "J", "kinetic_energy": "J", "t": "s", "time": "s",
+    "damage": "-", "energy": "J", "kinetic_energy": "J", "t": "s", "time": "s", "dt": "s",
 }
 
 

@@ -434,7 +434,8 @@ template <class WhileOpen> void write_synthetic_fsi_run(const fs::path& dir, Whi
     const double solid_dx = 0.002;
     fsi::core::SnapshotWriter fluid(dir, "fluid");
     fsi::core::SnapshotWriter solid(dir, "solid");
-    fsi::core::ProbeWriter probes(dir / "probes.csv", {"tip.ux", "tip.uy", "gauge1.h"});
+    fsi::core::ProbeWriter probes(dir / "probes.csv",
+                                  {"tip.ux", "tip.uy", "gauge1.h", "energy.energy", "cfl"});
     for (int k = 0; k <= 4; ++k) {
         const double t = 0.05 * k;
         const double stretch = 1.0 + 4.0 * t; // column spreads, height falls
@@ -483,7 +484,7 @@ template <class WhileOpen> void write_synthetic_fsi_run(const fs::path& dir, Whi
     for (int n = 0; n <= 200; ++n) {
         const double t = 0.001 * n;
         const std::vector<double> row = {0.045 * std::sin(3.0 * t), -1e-4 * t,
-                                         column_height / (1.0 + 4.0 * t)};
+                                         column_height / (1.0 + 4.0 * t), 0.5 * t * t, 0.3};
         probes.write(t, row);
     }
     while_open();
@@ -516,7 +517,7 @@ TEST(CorePlotRun, DrawsSnapshotAndProbeFiguresFromWriterOutput) {
         probe_figures += name.rfind("probe_", 0) == 0 ? 1 : 0;
     }
     EXPECT_EQ(snapshots, 3u);
-    EXPECT_EQ(probe_figures, 2u); // probes "tip" and "gauge1"
+    EXPECT_EQ(probe_figures, 4u); // probes "tip", "gauge1", "energy" and the bare "cfl"
 }
 
 } // namespace
