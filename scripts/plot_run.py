@@ -7,7 +7,9 @@
 Reads every *.h5 below OUTPUT_DIR (fluid, solid or both, drawn in the same axes with
 different colormaps) and every *probes*.csv. Writes into --out (default OUTPUT_DIR/plots):
   snapshot_NN_t<time>.png   one per chosen time
-  probe_<probe>.png         one per probe, a panel per quantity against t
+  probe_<probe>.png         one per probe, a panel per quantity against t (with several
+                            probe files, e.g. fluid/ and solid/ of an FSI run:
+                            probe_<dir>_probes_<probe>.png)
 Colour field per file: --field if that file has it, else pressure, else |displacement|,
 else the first scalar field. A vector field is drawn as its magnitude. If a file has a
 scalar field `kind`, particles with kind != 0 (wall/ghost particles) are drawn light grey
@@ -200,13 +202,15 @@ def draw_snapshots(series, times, out_dir, run_name):
     return written
 
 
-def draw_probes(probe_files, out_dir):
+def draw_probes(probe_files, out_dir, run_dir):
     written = []
     several = len(probe_files) > 1
     for csv_path in probe_files:
         columns = fsiplot.load_probes(csv_path)
         t = columns["t"]
-        prefix = os.path.splitext(os.path.basename(csv_path))[0] + "_" if several else ""
+        # An FSI run has fluid/probes.csv and solid/probes.csv: name figures after the path.
+        relative = os.path.relpath(csv_path, run_dir)
+        prefix = os.path.splitext(relative)[0].replace(os.sep, "_") + "_" if several else ""
         for probe, quantities in fsiplot.probe_groups(columns).items():
             # Energy terms share one panel (their balance is the point); other quantities
             # get a panel each, as their scales differ (u_x and u_y of a tip, say).
@@ -228,7 +232,7 @@ def draw_probes(probe_files, out_dir):
                     ax.set_ylabel(fsiplot.axis_label(panel[0], fsiplot.unit_of(panel[0])))
                 ax.grid(True, alpha=0.3)
             axes[-1].set_xlabel("t [s]")
-            axes[0].set_title(f"probe {probe}  ({os.path.basename(csv_path)})")
+            axes[0].set_title(f"probe {probe}  ({relative})")
             safe = "".join(c if c.isalnum() or c in "-_." else "_" for c in probe)
             path = os.path.join(out_dir, f"probe_{prefix}{safe}.png")
             written.append(fsiplot.save_figure(fig, path))
@@ -273,7 +277,7 @@ def main(argv):
             print(f"plot_run: warning: no snapshot file has field '{args.field}'; "
                   "using each file's default", file=sys.stderr)
         written = draw_snapshots(series, times, out_dir, run_name)
-        written += draw_probes(probe_files, out_dir)
+        written += draw_probes(probe_files, out_dir, run_dir)
     except (OSError, ValueError, KeyError) as error:
         print(f"plot_run: error: {error}", file=sys.stderr)
         return 1
