@@ -2,7 +2,8 @@
 // fluid's support radius 3h, h = 1.2 dx (DESIGN.md §4), i.e. 36 neighbours per particle in 2D.
 // Counter ns_per_particle = wall time of one iteration / number of particles.
 //
-//   bench_neighbour_search --benchmark_min_time=0.2
+//   bench_neighbour_search --benchmark_min_time=0.2 --benchmark_repetitions=5
+//       --benchmark_report_aggregates_only=true      (see bench/README.md)
 //
 // Variants: build (bin sources), self_query (CSR lists), build+self_query (one time step),
 // query (targets given explicitly), and the self query on a randomly shuffled particle order
@@ -145,8 +146,15 @@ void BM_ShuffledBuildAndSelfQuery(benchmark::State& state) {
     set_counters(state, scene.points.size(), list.pair_count());
 }
 
+// Minimum over repetitions (--benchmark_repetitions=N): on a shared machine the fastest run
+// is the one least disturbed by other processes.
+double minimum(const std::vector<double>& v) {
+    return *std::min_element(v.begin(), v.end());
+}
+
 void sizes(benchmark::internal::Benchmark* b) {
     b->Arg(10'000)->Arg(100'000)->Arg(1'000'000)->Unit(benchmark::kMillisecond)->UseRealTime();
+    b->ComputeStatistics("min", minimum);
 }
 
 void shuffled_sizes(benchmark::internal::Benchmark* b) {
@@ -156,6 +164,7 @@ void shuffled_sizes(benchmark::internal::Benchmark* b) {
         }
     }
     b->ArgNames({"n", "spatially_sorted"})->Unit(benchmark::kMillisecond)->UseRealTime();
+    b->ComputeStatistics("min", minimum);
 }
 
 } // namespace
