@@ -15,3 +15,8 @@ foreach(scenario ${FSI_COUPLING_SCENARIOS})
     LABELS integration TIMEOUT 90
     REQUIRED_FILES "${PROJECT_BINARY_DIR}/coupler/coupler;${PROJECT_BINARY_DIR}/coupler/fake_fluid;${PROJECT_BINARY_DIR}/coupler/fake_solid")
 endforeach()
+
+# Unit tests of the coupler library (the generic rule links fsi_coupling only).
+if(TARGET coupling_test_coupler_settings)
+  target_link_libraries(coupling_test_coupler_settings PRIVATE fsi_coupler)
+endif()

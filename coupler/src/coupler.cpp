@@ -7,6 +7,7 @@
 
 #include <array>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <iomanip>
@@ -349,6 +350,17 @@ struct Coupler::Impl {
                                 std::to_string(window_index) + " from " + p.name + ", got " +
                                 std::string(coupling::body_name(envelope.body)) + " of window " +
                                 std::to_string(envelope.window));
+        }
+        if (window_index > 0) {
+            // Both sides land on the window end exactly (equal substeps); allow round-off.
+            const double t_expected = schedule.end(window_index);
+            if (std::abs(advanced->t - t_expected) > 1e-9 * schedule.size(window_index)) {
+                std::ostringstream what;
+                what << std::setprecision(17) << "coupler: " << p.name
+                     << " reports t = " << advanced->t << " s at the end of window " << window_index
+                     << ", expected t = " << t_expected << " s";
+                throw CouplingError(what.str());
+            }
         }
         const std::size_t n = peer(Role::solid).hello.interface.size();
         const coupling::InterfaceData& data = advanced->data;
