@@ -81,6 +81,7 @@ FluidSolver::FluidSolver(const FluidParameters& parameters, const FluidInit& flu
         p_[i] = tait_pressure(rho_[i], params_.rest_density, params_.sound_speed, params_.gamma);
     }
     dvdt_.assign(nf_, Vec::Zero());
+    tau_.assign(nf_, Mat::Zero());
     drhodt_.assign(nf_, 0.0);
     x_start_ = x_;
     v_start_ = v_;
@@ -231,10 +232,18 @@ void FluidSolver::find_neighbours() {
     cells_->build(all_x_);
     cells_->query(std::span<const Vec>(all_x_.data(), static_cast<std::size_t>(n)), support_, true,
                   neighbours_);
+    // Kernel weight of every listed pair, computed once per search.
+    pair_w_.resize(neighbours_.indices.size());
+#pragma omp parallel for schedule(static)
+    for (Index i = 0; i < n; ++i) {
+        for (Index q = neighbours_.offsets[i]; q < neighbours_.offsets[i + 1]; ++q) {
+            pair_w_[q] =
+                kernel_.value_squared((all_x_[neighbours_.indices[q]] - all_x_[i]).squaredNorm());
+        }
+    }
 }
 
-Vec FluidSolver::pair_force(Index a, Index b, const Vec& xab) const {
-    const double w = kernel_.value_squared(xab.squaredNorm());
+Vec FluidSolver::pair_force(Index a, Index b, const Vec& xab, double w) const {
     Vec f = (sigma_minv_[a] + sigma_minv_[b]) * xab;
     if (params_.artificial_viscosity > 0.0) {
         const double pi = artificial_viscosity_pi(visc_v_[b] - visc_v_[a], xab, h_);
@@ -271,14 +280,14 @@ void FluidSolver::evaluate_at(double t) {
 #pragma omp parallel for schedule(static) reduction(+ : fallbacks)
     for (Index i = 0; i < nf_; ++i) {
         Mat shape = Mat::Zero();
-        const auto list = neighbours_.of(i);
-        for (const Index k : list) {
+        const Index count = neighbours_.count(i);
+        for (Index q = neighbours_.offsets[i]; q < neighbours_.offsets[i + 1]; ++q) {
+            const Index k = neighbours_.indices[q];
             const Vec xij = all_x_[k] - all_x_[i];
-            shape += (kernel_.value_squared(xij.squaredNorm()) * vol_[origin_[k]]) *
-                     (xij * xij.transpose());
+            shape += (pair_w_[q] * vol_[origin_[k]]) * (xij * xij.transpose());
         }
         const ShapeInverse inv = invert_shape_tensor(
-            shape, static_cast<int>(list.size()), params_.min_neighbours, params_.rcond_min, m0_);
+            shape, static_cast<int>(count), params_.min_neighbours, params_.rcond_min, m0_);
         minv_[i] = inv.inverse;
         fallbacks += inv.fallback ? 1 : 0;
     }
@@ -298,14 +307,14 @@ void FluidSolver::evaluate_at(double t) {
         }
         Mat shape = Mat::Zero();
         int count = 0;
-        for (const Index k : neighbours_.of(i)) {
+        for (Index q = neighbours_.offsets[i]; q < neighbours_.offsets[i + 1]; ++q) {
+            const Index k = neighbours_.indices[q];
             const Index o = origin_[k];
             if (o < nf_ || ggroup_[o - nf_] != ggroup_[s]) {
                 continue;
             }
             const Vec xij = all_x_[k] - all_x_[i];
-            shape += (kernel_.value_squared(xij.squaredNorm()) * gvol_[o - nf_]) *
-                     (xij * xij.transpose());
+            shape += (pair_w_[q] * gvol_[o - nf_]) * (xij * xij.transpose());
             ++count;
         }
         minv_[i] = invert_shape_tensor(shape, count, params_.min_neighbours, params_.rcond_min, m0_)
@@ -322,13 +331,14 @@ void FluidSolver::evaluate_at(double t) {
         double sum_pw = 0.0;
         Vec sum_rho_xw = Vec::Zero();
         Vec sum_vw = Vec::Zero();
-        for (const Index k : neighbours_.of(i)) {
+        for (Index q = neighbours_.offsets[i]; q < neighbours_.offsets[i + 1]; ++q) {
+            const Index k = neighbours_.indices[q];
             const Index o = origin_[k];
             if (o >= nf_) {
                 continue;
             }
             const Vec xsf = all_x_[k] - all_x_[i];
-            const double w = kernel_.value_squared(xsf.squaredNorm());
+            const double w = pair_w_[q];
             sum_w += w;
             sum_pw += p_[o] * w;
             sum_rho_xw += (rho_[o] * w) * xsf;
@@ -352,25 +362,55 @@ void FluidSolver::evaluate_at(double t) {
     for (Index i = 0; i < nf_; ++i) {
         Mat grad_v = Mat::Zero();
         double div_v = 0.0;
-        for (const Index k : neighbours_.of(i)) {
+        for (Index q = neighbours_.offsets[i]; q < neighbours_.offsets[i + 1]; ++q) {
+            const Index k = neighbours_.indices[q];
             const Index o = origin_[k];
             const Vec xij = all_x_[k] - all_x_[i];
-            const double wv = kernel_.value_squared(xij.squaredNorm()) * vol_[o];
+            const double wv = pair_w_[q] * vol_[o];
             const Vec mx = minv_[i] * xij;
             grad_v += (wv * (visc_v_[o] - v_[i])) * mx.transpose();
             div_v += wv * (cont_v_[o] - v_[i]).dot(mx);
         }
         drhodt_[i] = -rho_[i] * div_v;
-        const Mat sigma = newtonian_stress(p_[i], mu, strain_rate(grad_v));
-        sigma_minv_[i] = sigma * minv_[i];
+        tau_[i] = 2.0 * mu * strain_rate(grad_v);
+        sigma_minv_[i] = newtonian_stress(p_[i], mu, strain_rate(grad_v)) * minv_[i];
+    }
+
+    // No-slip ghosts carry the wall shear stress: Shepard average of the fluid viscous
+    // stress (without it the stress would jump to zero at the wall and the divergence in
+    // (2-28) would see no wall friction). Free-slip ghosts keep sigma_s = -p_s I.
+    if (mu > 0.0) {
+#pragma omp parallel for schedule(static)
+        for (Index s = 0; s < ng_; ++s) {
+            if (!gno_slip_[s]) {
+                continue;
+            }
+            const Index i = nf_ + s;
+            double sum_w = 0.0;
+            Mat sum_tau = Mat::Zero();
+            for (Index q = neighbours_.offsets[i]; q < neighbours_.offsets[i + 1]; ++q) {
+                const Index k = neighbours_.indices[q];
+                const Index o = origin_[k];
+                if (o >= nf_) {
+                    continue;
+                }
+                const double w = pair_w_[q];
+                sum_w += w;
+                sum_tau += w * tau_[o];
+            }
+            if (sum_w > 0.0) {
+                sigma_minv_[i] = (sum_tau / sum_w - gp_[s] * Mat::Identity()) * minv_[i];
+            }
+        }
     }
 
     // Momentum (2-28) as a sum of antisymmetric pair forces.
 #pragma omp parallel for schedule(static)
     for (Index i = 0; i < nf_; ++i) {
         Vec force = Vec::Zero();
-        for (const Index k : neighbours_.of(i)) {
-            force += pair_force(i, origin_[k], all_x_[k] - all_x_[i]);
+        for (Index q = neighbours_.offsets[i]; q < neighbours_.offsets[i + 1]; ++q) {
+            const Index k = neighbours_.indices[q];
+            force += pair_force(i, origin_[k], all_x_[k] - all_x_[i], pair_w_[q]);
         }
         dvdt_[i] = force / m_[i] + g;
     }
@@ -380,10 +420,11 @@ void FluidSolver::evaluate_at(double t) {
     for (Index s = 0; s < ng_; ++s) {
         const Index i = nf_ + s;
         Vec force = Vec::Zero();
-        for (const Index k : neighbours_.of(i)) {
+        for (Index q = neighbours_.offsets[i]; q < neighbours_.offsets[i + 1]; ++q) {
+            const Index k = neighbours_.indices[q];
             const Index o = origin_[k];
             if (o < nf_) {
-                force += pair_force(i, o, all_x_[k] - all_x_[i]);
+                force += pair_force(i, o, all_x_[k] - all_x_[i], pair_w_[q]);
             }
         }
         greaction_[s] = force;
@@ -517,9 +558,10 @@ void FluidSolver::apply_density_filter() {
     for (Index i = 0; i < nf_; ++i) {
         double sum_m = w0 * mass_all_[i];
         double sum_v = w0 * vol_[i];
-        for (const Index k : neighbours_.of(i)) {
+        for (Index q = neighbours_.offsets[i]; q < neighbours_.offsets[i + 1]; ++q) {
+            const Index k = neighbours_.indices[q];
             const Index o = origin_[k];
-            const double w = kernel_.value_squared((all_x_[k] - all_x_[i]).squaredNorm());
+            const double w = pair_w_[q];
             sum_m += w * mass_all_[o];
             sum_v += w * vol_[o];
         }
@@ -563,12 +605,11 @@ std::vector<Vec> FluidSolver::gradient(std::span<const double> f_fluid,
     std::vector<Vec> out(nf_, Vec::Zero());
     auto value = [&](Index o) { return o < nf_ ? f_fluid[o] : f_ghost[o - nf_]; };
     for (Index i = 0; i < nf_; ++i) {
-        for (const Index k : neighbours_.of(i)) {
+        for (Index q = neighbours_.offsets[i]; q < neighbours_.offsets[i + 1]; ++q) {
+            const Index k = neighbours_.indices[q];
             const Index o = origin_[k];
             const Vec xij = all_x_[k] - all_x_[i];
-            out[i] +=
-                (kernel_.value_squared(xij.squaredNorm()) * vol_[o] * (value(o) - f_fluid[i])) *
-                (minv_[i] * xij);
+            out[i] += (pair_w_[q] * vol_[o] * (value(o) - f_fluid[i])) * (minv_[i] * xij);
         }
     }
     return out;
@@ -579,11 +620,11 @@ std::vector<double> FluidSolver::divergence(std::span<const Vec> f_fluid,
     std::vector<double> out(nf_, 0.0);
     auto value = [&](Index o) { return o < nf_ ? f_fluid[o] : f_ghost[o - nf_]; };
     for (Index i = 0; i < nf_; ++i) {
-        for (const Index k : neighbours_.of(i)) {
+        for (Index q = neighbours_.offsets[i]; q < neighbours_.offsets[i + 1]; ++q) {
+            const Index k = neighbours_.indices[q];
             const Index o = origin_[k];
             const Vec xij = all_x_[k] - all_x_[i];
-            out[i] += kernel_.value_squared(xij.squaredNorm()) * vol_[o] *
-                      (value(o) - f_fluid[i]).dot(minv_[i] * xij);
+            out[i] += pair_w_[q] * vol_[o] * (value(o) - f_fluid[i]).dot(minv_[i] * xij);
         }
     }
     return out;

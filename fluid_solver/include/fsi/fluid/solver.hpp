@@ -19,10 +19,11 @@
 // symmetrised here with 1/2 (M_I^-1 + M_J^-1). m_I dv_I/dt = sum_J f_IJ + m_I g (2-28).
 //
 // Ghost particles: pressure by (2-42) (with the wall acceleration), density by the exact
-// inverse of the Tait EOS, mass rho V0 (2-45), stress sigma_s = -p_s I (the wall's viscous
-// effect enters through the fluid particle's own strain rate, evaluated with the ghost
-// velocity v_s = 2 v_wall - v_tilde (no-slip, 2-40/2-41) or v_s = v_tilde (free-slip:
-// no shear from the wall)). The continuity equation uses the prescribed wall velocity.
+// inverse of the Tait EOS, mass rho V0 (2-45). The fluid strain rate near a wall uses the
+// ghost velocity v_s = 2 v_wall - v_tilde (no-slip, 2-40/2-41) or v_s = v_tilde (free-slip:
+// no shear from the wall); the continuity equation uses the prescribed wall velocity.
+// Ghost stress: free-slip sigma_s = -p_s I; no-slip sigma_s = -p_s I + Shepard average of
+// the neighbouring fluid viscous stress (the wall shear stress).
 // Ghost shape tensors are computed from ghosts of the same group only (DESIGN.md §4).
 //
 // Deterministic: every loop is a per-particle gather over a sorted neighbour list.
@@ -191,7 +192,8 @@ class FluidSolver {
     void update_pressure();
     Index find_failure() const;
     std::string describe_failure(Index i, double t) const;
-    Vec pair_force(Index i, Index j, const Vec& xij) const; // force on all-index i from j
+    // Force on point i from j (origin indices), x_ij = x_j - x_i, w = w(|x_ij|).
+    Vec pair_force(Index i, Index j, const Vec& xij, double w) const;
 
     FluidParameters params_;
     core::GaussianKernel kernel_;
@@ -210,6 +212,7 @@ class FluidSolver {
     Index nf_ = 0;
     std::vector<Vec> x_, v_, dvdt_, x_start_, v_start_;
     std::vector<double> rho_, p_, m_, drhodt_, rho_start_;
+    std::vector<Mat> tau_; // viscous stress 2 mu eps_dot
 
     // Ghosts (ng_ = n_wall_ + external).
     Index ng_ = 0;
@@ -233,6 +236,7 @@ class FluidSolver {
     std::vector<Mat> sigma_minv_;
     std::unique_ptr<core::CellList> cells_;
     core::NeighbourList neighbours_;
+    std::vector<double> pair_w_; // kernel weight per listed pair
 };
 
 } // namespace fsi::fluid

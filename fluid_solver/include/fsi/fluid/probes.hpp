@@ -1,0 +1,38 @@
+#pragma once
+// Probe time series of the fluid (columns "<probe>.<quantity>" of probes.csv):
+//   wave_gauge     <name>.elevation  highest fluid particle with |x_p - x| < dx, plus dx/2 [m]
+//                                    (the tank floor height if the gauge is dry)
+//   pressure       <name>.pressure   fluid pressure at a point, interpolated like a wall ghost
+//                                    (2-42): Shepard average + hydrostatic correction [Pa]
+//   surge_front    <name>.x          rightmost fluid particle within 2 dx of the floor, plus
+//                                    dx/2 (its outer edge) [m]
+//   column_height  <name>.height     highest fluid particle within 2 dx of x (a wall), plus
+//                                    dx/2 [m]
+//   kinetic_energy <name>.energy     sum 1/2 m |v|^2 [J/m in 2D]
+// plus diagnostics.shape_fallbacks (fluid particles on the shape-tensor fallback at the last
+// evaluation) and diagnostics.dt (last time step [s]). Coordinates of a probe with
+// frame = "tank" (default) move with the tank.
+
+#include "fsi/fluid/scene.hpp"
+#include "fsi/fluid/solver.hpp"
+
+#include <string>
+#include <vector>
+
+namespace fsi::fluid {
+
+class FluidProbes {
+  public:
+    FluidProbes(std::vector<ProbeSpec> probes, const Box& tank_inner, const WallMotion& motion);
+    const std::vector<std::string>& columns() const { return columns_; }
+    // Evaluate every column for the current solver state; dt = last time step.
+    void evaluate(const FluidSolver& solver, double dt, std::vector<double>& values) const;
+
+  private:
+    std::vector<ProbeSpec> probes_;
+    Box tank_inner_;
+    WallMotion motion_;
+    std::vector<std::string> columns_;
+};
+
+} // namespace fsi::fluid

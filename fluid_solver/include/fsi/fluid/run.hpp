@@ -1,0 +1,27 @@
+#pragma once
+// A complete standalone fluid run: case file -> scene -> time loop -> output directory
+// (fluid.h5/.xmf snapshots, probes.csv, config.resolved.toml). Used by fluid_solver's main
+// and by the tests, so both run the same code.
+
+#include "fsi/core/config.hpp"
+
+#include <cstdint>
+#include <string>
+
+namespace fsi::fluid {
+
+struct RunSummary {
+    std::int64_t steps = 0;
+    double time = 0.0;
+    std::int64_t fluid_particles = 0;
+    std::int64_t ghost_particles = 0;
+    double wall_seconds = 0.0;
+    std::int64_t total_fallbacks = 0;
+    std::string line() const; // one-line summary
+};
+
+// Throws core::ConfigError for a bad case, core::SimulationError (after writing the last good
+// snapshot) when the run becomes unstable.
+RunSummary run_fluid_case(const core::RunOptions& options);
+
+} // namespace fsi::fluid

@@ -1,0 +1,254 @@
+#include "fsi/fluid/scene.hpp"
+
+#include "fsi/core/error.hpp"
+#include "fsi/core/geometry.hpp"
+#include "fsi/core/output.hpp"
+
+#include <cmath>
+#include <sstream>
+
+namespace fsi::fluid {
+
+namespace {
+
+std::string str(double value) {
+    std::ostringstream s;
+    s.precision(6);
+    s << value;
+    return s.str();
+}
+
+ProbeSpec read_probe(const core::ConfigTable& table) {
+    ProbeSpec probe;
+    probe.name = table.string("name");
+    const std::string type = table.choice(
+        "type", {"wave_gauge", "pressure", "surge_front", "column_height", "kinetic_energy"});
+    probe.tank_frame = table.choice_or("frame", "tank", {"tank", "fixed"}) == "tank";
+    if (type == "wave_gauge" || type == "column_height") {
+        probe.type = type == "wave_gauge" ? ProbeType::wave_gauge : ProbeType::column_height;
+        probe.x = table.number("x", core::any_number("m"));
+    } else if (type == "pressure") {
+        probe.type = ProbeType::pressure;
+        probe.position = table.vector("position");
+    } else if (type == "surge_front") {
+        probe.type = ProbeType::surge_front;
+    } else {
+        probe.type = ProbeType::kinetic_energy;
+    }
+    return probe;
+}
+
+} // namespace
+
+FluidScene build_scene(const core::CaseConfig& config) {
+    const core::ConfigTable root = config.root();
+    const core::ConfigTable case_table = root.table("case");
+    FluidScene scene;
+    scene.name = case_table.string("name");
+    case_table.choice("kind", {"fluid", "solid", "fsi"});
+    case_table.string_or("description", "");
+    scene.t_end = case_table.number("t_end", core::positive("s"));
+    scene.output_interval = case_table.number("output_interval", core::positive("s"));
+    scene.probe_interval = case_table.number("probe_interval", core::positive("s"));
+
+    const core::ConfigTable fluid = root.table("fluid");
+    FluidParameters& p = scene.parameters;
+    p.dx = fluid.number("dx", core::positive("m"));
+    p.rest_density = fluid.number_or("density", 1000.0, core::positive("kg/m^3"));
+    p.sound_speed = fluid.number("sound_speed", core::positive("m/s"));
+    p.gamma = fluid.number_or("gamma", 7.0, core::in_range(1.0, 20.0));
+    p.artificial_viscosity = fluid.number_or("artificial_viscosity", 0.0, core::in_range(0, 10));
+    p.density_filter_interval =
+        static_cast<int>(fluid.integer_or("density_filter_interval", 20, 0, 1000000));
+    p.cfl = fluid.number_or("cfl", 0.25, core::in_range(1e-6, 1.0));
+    p.viscous_number = fluid.number_or("viscous_number", 0.125, core::in_range(1e-6, 1.0));
+    p.force_number = fluid.number_or("force_number", 0.25, core::in_range(1e-6, 1.0));
+    p.gravity = fluid.vector_or("gravity", Vec(0.0, -9.81));
+    p.h_over_dx = fluid.number_or("h_over_dx", 1.2, core::in_range(0.5, 3.0));
+    p.support_over_h = fluid.number_or("support_over_h", 3.0, core::in_range(1.5, 5.0));
+    p.min_neighbours =
+        static_cast<int>(fluid.integer_or("shape_tensor_min_neighbours", 5, 0, 1000));
+    p.rcond_min = fluid.number_or("shape_tensor_rcond_min", 0.05, core::in_range(0.0, 1.0));
+    p.min_density_ratio = fluid.number_or("min_density_ratio", 0.5, core::in_range(0.0, 1.0));
+    p.max_density_ratio = fluid.number_or("max_density_ratio", 1.5, core::in_range(1.0, 100.0));
+    p.ghost_shape =
+        fluid.choice_or("ghost_shape_tensor", "lattice", {"lattice", "own_kind"}) == "lattice"
+            ? GhostShape::lattice
+            : GhostShape::own_kind;
+    scene.fixed_time_step = fluid.number_or("time_step", 0.0, core::non_negative("s"));
+    const bool hydrostatic = fluid.choice_or("initial_pressure", "hydrostatic",
+                                             {"hydrostatic", "zero"}) == "hydrostatic";
+
+    // Tank.
+    const core::ConfigTable tank = fluid.table("tank");
+    scene.tank_inner.lower = tank.vector("lower");
+    scene.tank_inner.upper = tank.vector("upper");
+    for (int d = 0; d < core::kDim; ++d) {
+        if (scene.tank_inner.upper(d) - scene.tank_inner.lower(d) < 4.0 * p.dx) {
+            tank.fail("upper", "the tank must be at least 4 dx = " + str(4.0 * p.dx) +
+                                   " m wide in every direction (fluid.dx = " + str(p.dx) + ")");
+        }
+    }
+    const int layers = static_cast<int>(tank.integer_or("wall_layers", 4, 1, 20));
+    const double support = p.support_radius();
+    if (layers * p.dx < support - 0.5 * p.dx) {
+        core::log_warning(
+            "fluid", "fluid.tank.wall_layers = " + std::to_string(layers) +
+                         " truncates the kernel support " + str(support) + " m; use at least " +
+                         std::to_string(static_cast<int>(std::ceil(support / p.dx - 0.5))) +
+                         " layers");
+    }
+    const bool no_slip = tank.choice_or("slip", "free", {"free", "no"}) == "no";
+    const bool closed_top = tank.boolean_or("closed_top", false);
+    p.periodic_x = tank.boolean_or("periodic_x", false);
+    const Vec& lo = scene.tank_inner.lower;
+    const Vec& hi = scene.tank_inner.upper;
+    if (p.periodic_x) {
+        // Channel: walls below and above only, periodic in x.
+        if (!closed_top) {
+            tank.fail("periodic_x", "a periodic channel needs closed_top = true");
+        }
+        const double length = hi(0) - lo(0);
+        if (length < 2.0 * support) {
+            tank.fail("upper", "the periodic length " + str(length) +
+                                   " m must be at least two kernel supports (" +
+                                   str(2.0 * support) + " m)");
+        }
+        p.periodic_lower = lo(0);
+        p.periodic_length = length;
+        Vec below_lo = lo;
+        below_lo(1) -= layers * p.dx;
+        Vec below_hi = hi;
+        below_hi(1) = lo(1);
+        Vec above_lo = lo;
+        above_lo(1) = hi(1);
+        Vec above_hi = hi;
+        above_hi(1) += layers * p.dx;
+        scene.walls.position = core::fill_box(below_lo, below_hi, p.dx);
+        const std::vector<Vec> top = core::fill_box(above_lo, above_hi, p.dx);
+        scene.walls.position.insert(scene.walls.position.end(), top.begin(), top.end());
+    } else {
+        scene.walls.position = core::tank_wall_layers(lo, hi, p.dx, layers, closed_top);
+    }
+    scene.walls.no_slip.assign(scene.walls.position.size(), no_slip ? 1 : 0);
+
+    // Motion.
+    if (const auto motion = tank.optional_table("motion")) {
+        const std::string type = motion->choice_or("type", "none", {"none", "sinusoid"});
+        if (type == "sinusoid") {
+            scene.motion.moving = true;
+            scene.motion.sinusoid.amplitude = motion->number("amplitude", core::non_negative("m"));
+            scene.motion.sinusoid.period = motion->number("period", core::positive("s"));
+            Vec direction = motion->vector_or("direction", Vec::UnitX());
+            if (!(direction.norm() > 0.0)) {
+                motion->fail("direction", "must be a non-zero vector");
+            }
+            scene.motion.sinusoid.direction = direction.normalized();
+            if (p.periodic_x) {
+                motion->fail("type", "a periodic channel cannot move");
+            }
+        }
+    }
+    scene.walls.moving = scene.motion.moving;
+
+    // Water blocks.
+    const std::vector<core::ConfigTable> blocks = fluid.tables("block");
+    if (blocks.empty()) {
+        fluid.fail("block", "at least one [[fluid.block]] of water is required");
+    }
+    double top = lo(1);
+    for (const core::ConfigTable& block : blocks) {
+        const Vec lower = block.vector("lower");
+        const Vec upper = block.vector("upper");
+        for (int d = 0; d < core::kDim; ++d) {
+            if (upper(d) - lower(d) < p.dx) {
+                block.fail("upper", "the block " + str(upper(d) - lower(d)) +
+                                        " m is smaller than fluid.dx = " + str(p.dx) +
+                                        " m in direction " + std::to_string(d));
+            }
+            if (lower(d) < lo(d) - 1e-12 || upper(d) > hi(d) + 1e-12) {
+                block.fail("upper", "the block must lie inside the tank [fluid.tank.lower, "
+                                    "fluid.tank.upper]");
+            }
+        }
+        const std::vector<Vec> points = core::fill_box(lower, upper, p.dx);
+        for (const Vec& x : points) {
+            scene.fluid.position.push_back(x);
+            const double pressure =
+                hydrostatic ? p.rest_density * p.gravity.norm() * (upper(1) - x(1)) : 0.0;
+            scene.fluid.density.push_back(
+                tait_density(pressure, p.rest_density, p.sound_speed, p.gamma));
+        }
+        top = std::max(top, upper(1));
+    }
+    scene.fluid_height = top - lo(1);
+
+    // Viscosity: mu directly, or from a Reynolds number with stated reference scales.
+    const double g = p.gravity.norm();
+    if (fluid.has("reynolds")) {
+        if (fluid.has("viscosity")) {
+            fluid.fail("viscosity", "give either fluid.viscosity or fluid.reynolds, not both");
+        }
+        const double reynolds = fluid.number("reynolds", core::positive());
+        const double u_ref = fluid.number_or(
+            "reference_velocity", std::sqrt(g * scene.fluid_height), core::positive("m/s"));
+        const double l_ref =
+            fluid.number_or("reference_length", scene.fluid_height, core::positive("m"));
+        p.viscosity = viscosity_from_reynolds(reynolds, p.rest_density, u_ref, l_ref);
+    } else {
+        p.viscosity = fluid.number_or("viscosity", 1e-3, core::non_negative("Pa s"));
+    }
+
+    // Sound speed rule (2-7).
+    scene.expected_max_velocity =
+        fluid.number_or("expected_max_velocity", std::sqrt(2.0 * g * scene.fluid_height),
+                        core::non_negative("m/s"));
+    const double p_max = p.rest_density * g * scene.fluid_height;
+    const double c_min = minimum_sound_speed(p_max, p.rest_density, scene.expected_max_velocity);
+    if (p.sound_speed < c_min) {
+        core::log_warning("fluid", "fluid.sound_speed = " + str(p.sound_speed) +
+                                       " m/s is below 10 max(sqrt(p_max/rho0), U_max) = " +
+                                       str(c_min) + " m/s (p_max = " + str(p_max) +
+                                       " Pa, U_max = " + str(scene.expected_max_velocity) +
+                                       " m/s, Eq. 2-7): density may vary by more than 1 %");
+    }
+
+    // Domain: the tank with its walls, its motion range, and room above an open top.
+    const double wall = layers * p.dx;
+    p.domain.lower = lo - Vec::Constant(wall + p.dx);
+    p.domain.upper = hi + Vec::Constant(wall + p.dx);
+    if (!closed_top) {
+        p.domain.upper(core::kDim - 1) += hi(1) - lo(1);
+    }
+    if (scene.motion.moving) {
+        const Vec reach =
+            2.0 * scene.motion.sinusoid.amplitude * scene.motion.sinusoid.direction.cwiseAbs();
+        p.domain.lower -= reach;
+        p.domain.upper += reach;
+    }
+    if (p.periodic_x) {
+        p.domain.lower(0) = lo(0) - p.dx;
+        p.domain.upper(0) = hi(0) + p.dx;
+    }
+
+    // Fixed time step: refuse one above the stable limit of the initial state.
+    if (scene.fixed_time_step > 0.0) {
+        const TimeStepLimits limits = fluid::stable_time_step(
+            p.smoothing_length(), p.sound_speed, scene.expected_max_velocity, p.rest_density,
+            p.viscosity, g, p.cfl, p.viscous_number, p.force_number);
+        if (scene.fixed_time_step > limits.value()) {
+            fluid.fail("time_step", "fluid.time_step = " + str(scene.fixed_time_step) +
+                                        " s exceeds the stable limit " + str(limits.value()) +
+                                        " s (acoustic " + str(limits.acoustic) + ", viscous " +
+                                        str(limits.viscous) + ", body force " + str(limits.force) +
+                                        " s)");
+        }
+    }
+
+    for (const core::ConfigTable& probe : fluid.tables("probe")) {
+        scene.probes.push_back(read_probe(probe));
+    }
+    return scene;
+}
+
+} // namespace fsi::fluid
