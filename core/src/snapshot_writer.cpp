@@ -105,6 +105,8 @@ struct SnapshotWriter::Impl {
     std::string stem;
     H5Handle file;
     H5Handle snapshots_group;
+    H5Handle topology_group;
+    std::set<std::size_t> vertex_lists; // particle counts with a /topology/polyvertex_N
     std::vector<SnapshotRecord> records;
     std::vector<double> padded; // reused buffer for padded 2D vectors
 
@@ -177,6 +179,26 @@ struct SnapshotWriter::Impl {
         write_scalar_attribute(dataset.get(), "components", H5T_NATIVE_INT, &components, where);
     }
 
+    // Connectivity of a Polyvertex grid of n particles: 0, 1, ..., n-1, stored once per
+    // distinct n. XDMF 3 readers do not all generate it when it is missing.
+    static std::string vertex_list_path(std::size_t n) {
+        return "/topology/polyvertex_" + std::to_string(n);
+    }
+
+    void ensure_vertex_list(std::size_t n) {
+        if (vertex_lists.count(n) != 0) {
+            return;
+        }
+        std::vector<std::int64_t> vertices(n);
+        for (std::size_t i = 0; i < n; ++i) {
+            vertices[i] = static_cast<std::int64_t>(i);
+        }
+        const std::string name = "polyvertex_" + std::to_string(n);
+        write_dataset(topology_group.get(), name, H5T_STD_I64LE, H5T_NATIVE_INT64, vertices.data(),
+                      n, 0, vertex_list_path(n));
+        vertex_lists.insert(n);
+    }
+
     std::string xdmf_text() const {
         const std::string h5_name = h5_path.filename().string();
         std::ostringstream xml;
@@ -192,7 +214,11 @@ struct SnapshotWriter::Impl {
                 << "\" GridType=\"Uniform\">\n"
                 << "        <Time Value=\"" << format_time(record.time) << "\"/>\n"
                 << "        <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"" << n
-                << "\" NodesPerElement=\"1\"/>\n"
+                << "\" NodesPerElement=\"1\">\n"
+                << "          <DataItem Dimensions=\"" << n
+                << "\" NumberType=\"Int\" Precision=\"8\" Format=\"HDF\">" << h5_name << ":"
+                << vertex_list_path(record.count) << "</DataItem>\n"
+                << "        </Topology>\n"
                 << "        <Geometry GeometryType=\"" << (kDim == 2 ? "XY" : "XYZ") << "\">\n"
                 << "          <DataItem Dimensions=\"" << n << " " << kDim
                 << "\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">" << path
@@ -282,6 +308,10 @@ SnapshotWriter::SnapshotWriter(const std::filesystem::path& directory, const std
                                          H5P_DEFAULT),
                               "cannot create group /snapshots"),
                  H5Gclose);
+    impl_->topology_group = H5Handle(impl_->check(H5Gcreate2(impl_->file.get(), "/topology",
+                                                             H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+                                                  "cannot create group /topology"),
+                                     H5Gclose);
     impl_->check_status(H5Fflush(impl_->file.get(), H5F_SCOPE_GLOBAL), "cannot flush file");
     impl_->write_xdmf();
 }
@@ -320,6 +350,7 @@ void SnapshotWriter::write(double time, std::int64_t step, std::span<const Parti
         }
     }
 
+    impl.ensure_vertex_list(count);
     H5Handle group(impl.check(H5Gcreate2(impl.snapshots_group.get(), group_name.c_str(),
                                          H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
                               "cannot create group " + group_path),

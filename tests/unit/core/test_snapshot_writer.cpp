@@ -219,14 +219,17 @@ TEST(CoreSnapshotWriter, XdmfNamesOnlyDatasetsThatExistWithDeclaredShape) {
     EXPECT_EQ(count_occurrences(xml, "<Time Value="), sizes.size());
 
     const auto items = parse_xdmf_data_items(xml);
-    // Per snapshot: position, id and three fields.
-    ASSERT_EQ(items.size(), 5 * sizes.size()) << xml;
+    // Per snapshot: vertex list, position, id and three fields.
+    ASSERT_EQ(items.size(), 6 * sizes.size()) << xml;
     H5Reader reader(writer.h5_path());
     ASSERT_TRUE(reader.is_open());
     for (const auto& item : items) {
         EXPECT_EQ(item.file, "fluid.h5");
         EXPECT_EQ(reader.shape(item.dataset), item.dims) << item.dataset;
     }
+    // The Polyvertex connectivity of a 5-particle grid is 0..4.
+    EXPECT_EQ(reader.read<std::int64_t>("/topology/polyvertex_5", H5T_NATIVE_INT64),
+              (std::vector<std::int64_t>{0, 1, 2, 3, 4}));
 }
 
 TEST(CoreSnapshotWriter, XdmfDeclaresVectorsWithThreeComponentsAndTimes) {
@@ -358,7 +361,7 @@ TEST(CoreSnapshotWriter, FileReadableAfterWriterDestroyedMidRun) {
     H5Reader reader(h5);
     ASSERT_TRUE(reader.is_open());
     EXPECT_EQ(reader.shape("/snapshots/000000/id"), (std::vector<hsize_t>{4}));
-    EXPECT_EQ(parse_xdmf_data_items(read_file(xmf)).size(), 5u);
+    EXPECT_EQ(parse_xdmf_data_items(read_file(xmf)).size(), 6u);
     EXPECT_FALSE(fs::exists(xmf.string() + ".tmp"));
 }
 
@@ -371,7 +374,7 @@ TEST(CoreSnapshotWriter, MovedWriterContinuesTheSameFiles) {
     fsi::core::SnapshotWriter second = std::move(first);
     second.write(0.1, 1, sample.ids, sample.positions, fields);
     EXPECT_EQ(second.snapshot_count(), 2u);
-    EXPECT_EQ(parse_xdmf_data_items(read_file(second.xdmf_path())).size(), 10u);
+    EXPECT_EQ(parse_xdmf_data_items(read_file(second.xdmf_path())).size(), 12u);
     H5Reader reader(second.h5_path());
     EXPECT_EQ(reader.shape("/snapshots/000001/id"), (std::vector<hsize_t>{2}));
 }
