@@ -124,17 +124,20 @@ class SnapshotSeries:
         if first is None:
             return
         self.spacing = fsiplot.estimate_spacing(first["position"])
-        if "volume" in first and kdim(first) == 2:
+        if "volume" in first and np.asarray(first["position"]).shape[1] == 2:
+            # 2D particle volume is an area dx^2 [m^2]
             self.spacing = float(np.sqrt(np.median(first["volume"]))) or self.spacing
         if self.field is None:
             return
         data = first.get(self.field)
         self.vector = data is not None and np.asarray(data).ndim == 2
         self.unit = fsiplot.unit_of(self.field, first)
-        self.all_particles = all_particles
-        values = [fsiplot.field_values(s, self.field)[real_mask(s, all_particles)]
-                  for s in self.snapshots.values() if fsiplot.field_values(s, self.field) is not None]
-        values = np.concatenate([v for v in values if len(v)] or [[0.0]])
+        values = []
+        for snapshot in self.snapshots.values():
+            field = fsiplot.field_values(snapshot, self.field)
+            if field is not None and len(field):
+                values.append(field[real_mask(snapshot, all_particles)])
+        values = np.concatenate(values or [[0.0]])
         values = values[np.isfinite(values)]
         low, high = (np.percentile(values, [0.5, 99.5]) if len(values) else (0.0, 1.0))
         if high <= low:
@@ -151,10 +154,6 @@ class SnapshotSeries:
         pad = self.spacing or 0.0
         return (np.min([b[0] for b in boxes], axis=0) - pad,
                 np.max([b[1] for b in boxes], axis=0) + pad)
-
-
-def kdim(snapshot):
-    return np.asarray(snapshot["position"]).shape[1] if np.asarray(snapshot["position"]).ndim == 2 else 2
 
 
 def draw_snapshots(series, times, out_dir, run_name):
