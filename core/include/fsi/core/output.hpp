@@ -6,10 +6,11 @@
 //    The file is flushed after every snapshot, so a crash keeps what was written.
 //    Each field dataset carries a string attribute `unit` (SI, may be empty) and an int
 //    attribute `components`. In 2D a 2-component field (a vector) is stored N x 3 with a zero
-//    third column, because ParaView's XDMF 3 reader reads every Vector attribute as 3
-//    components (a 2-column Vector would be misread); `components` = 2 tells readers to drop
-//    the padding (scripts/fsiplot does). The root group has int attribute `dimension`;
-//    /topology/polyvertex_N (int64 0..N-1, one per distinct N) is the XDMF connectivity.
+//    third column, because ParaView (VTK) treats an array as a vector (active vectors,
+//    glyphs, Vector attribute of the XDMF 3 reader) only with 3 components; `components` = 2
+//    tells readers to drop the padding (scripts/fsiplot does). The root group has int attribute
+//    `dimension`; /topology/polyvertex_N (int64 0..N-1, one per distinct N) is the XDMF
+//    connectivity.
 //  - <dir>/<stem>.xmf : XDMF 3 sidecar describing every snapshot as a Polyvertex grid of a
 //    temporal collection; ParaView opens it as a time series. Rewritten (temp file + rename)
 //    after each snapshot. Attribute types by the components given: 1 Scalar, kDim Vector,
