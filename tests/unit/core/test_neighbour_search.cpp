@@ -115,21 +115,28 @@ TEST(CoreCellList, CellLargerThanRadiusGivesSameLists) {
 
 TEST(CoreCellList, LatticeAtExactRadiusAgreesWithBruteForce) {
     // Radii equal to lattice distances (dx, sqrt(2) dx, 2 dx, 3 dx) put many pairs exactly at
-    // the radius (in floating point, or within an ulp of it): both searches evaluate the same
-    // expression, so they must agree pair for pair.
-    const double dx = 0.1;
-    const auto points = lattice(kDim == 2 ? 30 : 10, dx);
-    Box box;
-    box.lower = Vec::Zero();
-    box.upper = Vec::Constant((kDim == 2 ? 30 : 10) * dx);
-    for (double radius : {dx, std::sqrt(2.0) * dx, 2.0 * dx, 3.0 * dx, 3.6 * dx}) {
-        CellList cells(box, radius);
-        cells.build(points);
-        NeighbourList fast;
-        NeighbourList slow;
-        cells.self_query(radius, fast);
-        brute_force_neighbours(points, points, radius, true, slow);
-        expect_equal_lists(fast, slow);
+    // the radius (dx = 0.125: exactly in binary; dx = 0.1: within an ulp of it). Both searches
+    // evaluate the same expression, so they must agree pair for pair.
+    const int side = kDim == 2 ? 30 : 10;
+    for (double dx : {0.125, 0.1}) {
+        const auto points = lattice(side, dx);
+        Box box;
+        box.lower = Vec::Zero();
+        box.upper = Vec::Constant(side * dx);
+        for (double radius : {dx, std::sqrt(2.0) * dx, 2.0 * dx, 3.0 * dx, 3.6 * dx}) {
+            CellList cells(box, radius);
+            cells.build(points);
+            NeighbourList fast;
+            NeighbourList slow;
+            cells.self_query(radius, fast);
+            brute_force_neighbours(points, points, radius, true, slow);
+            expect_equal_lists(fast, slow);
+            if (dx == 0.125 && radius == 2.0 * dx && kDim == 2) {
+                // Exact distances: offsets with i^2 + j^2 < 4 only (the 4 at distance 2 dx
+                // are excluded by the strict rule): 8 neighbours.
+                EXPECT_EQ(fast.count(side / 2 + side * (side / 2)), 8);
+            }
+        }
     }
 }
 
