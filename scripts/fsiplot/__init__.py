@@ -94,7 +94,8 @@ def load_snapshot(path, group):
         arrays, units = {}, {}
         for name, dataset in g.items():
             data = dataset[()]
-            components = int(dataset.attrs.get("components", 1 if data.ndim == 1 else data.shape[1]))
+            columns = 1 if data.ndim == 1 else data.shape[1]
+            components = int(dataset.attrs.get("components", columns))
             if data.ndim == 2 and components < data.shape[1]:
                 data = data[:, :components]  # drop the zero padding of 2D vectors
             arrays[name] = data
