@@ -1,12 +1,12 @@
 #!/usr/bin/python3
 """PNG figures of a run: particle snapshots coloured by a field, and probe time series.
 
-    scripts/plot_run.py OUTPUT_DIR [--field pressure] [--times t1 t2 ...] [--count 5]
-                        [--out DIR]
+    scripts/plot_run.py OUTPUT_DIR [--field pressure] [--times t1 t2 ... | --count 5 | --all]
+                        [--xlim X0 X1] [--ylim Y0 Y1] [--all-particles] [--out DIR]
 
 Reads every *.h5 below OUTPUT_DIR (fluid, solid or both, drawn in the same axes with
 different colormaps) and every *probes*.csv. Writes into --out (default OUTPUT_DIR/plots):
-  snapshot_NN_t<time>.png   one per chosen time
+  snapshot_NNNN_t<time>.png one per chosen time
   probe_<probe>.png         one per probe, a panel per quantity against t (with several
                             probe files, e.g. fluid/ and solid/ of an FSI run:
                             probe_<dir>_probes_<probe>.png)
@@ -42,6 +42,11 @@ def parse_arguments(argv):
     parser.add_argument("--count", type=int, default=5,
                         help="number of snapshots spread over the run when --times is not "
                              "given (default 5)")
+    parser.add_argument("--all", action="store_true", help="draw every snapshot (e.g. for a movie)")
+    parser.add_argument("--xlim", type=float, nargs=2, metavar=("X0", "X1"), default=None,
+                        help="x range [m] of the snapshot figures (default: all particles)")
+    parser.add_argument("--ylim", type=float, nargs=2, metavar=("Y0", "Y1"), default=None,
+                        help="y range [m] of the snapshot figures")
     parser.add_argument("--out", default=None, help="figure directory (default OUTPUT_DIR/plots)")
     parser.add_argument("--all-particles", action="store_true",
                         help="colour particles with kind != 0 (walls, ghosts) as well")
@@ -156,13 +161,17 @@ class SnapshotSeries:
                 np.max([b[1] for b in boxes], axis=0) + pad)
 
 
-def draw_snapshots(series, times, out_dir, run_name):
+def draw_snapshots(series, times, out_dir, run_name, xlim=None, ylim=None):
     written = []
     boxes = [b for b in (s.bounds() for s in series) if b is not None]
     if not boxes:
         return written
     lower = np.min([b[0] for b in boxes], axis=0)
     upper = np.max([b[1] for b in boxes], axis=0)
+    if xlim:
+        lower[0], upper[0] = min(xlim), max(xlim)
+    if ylim:
+        lower[1], upper[1] = min(ylim), max(ylim)
     width, height = upper - lower
     aspect = height / width if width > 0 else 1.0
     bars = sum(1 for s in series if s.field is not None and s.snapshots)
@@ -196,7 +205,7 @@ def draw_snapshots(series, times, out_dir, run_name):
         ax.set_ylabel("y [m]")
         ax.set_title(f"{run_name}   t = {t:.4g} s")
         fsiplot.fit_marker_sizes(fig, ax, artists)
-        path = os.path.join(out_dir, f"snapshot_{number:02d}_t{t:.4f}s.png")
+        path = os.path.join(out_dir, f"snapshot_{number:04d}_t{t:.4f}s.png")
         written.append(fsiplot.save_figure(fig, path))
     return written
 
@@ -260,6 +269,8 @@ def main(argv):
         all_times = [item[1] for path in h5_files for item in fsiplot.snapshot_index(path)]
         if args.times:
             times = list(args.times)
+        elif args.all:
+            times = sorted(set(all_times))
         else:
             times = spread_times(all_times, args.count) if all_times else []
         used = set()
@@ -275,7 +286,7 @@ def main(argv):
         if args.field and not any(s.field == args.field for s in series) and series:
             print(f"plot_run: warning: no snapshot file has field '{args.field}'; "
                   "using each file's default", file=sys.stderr)
-        written = draw_snapshots(series, times, out_dir, run_name)
+        written = draw_snapshots(series, times, out_dir, run_name, args.xlim, args.ylim)
         written += draw_probes(probe_files, out_dir, run_dir)
     except (OSError, ValueError, KeyError) as error:
         print(f"plot_run: error: {error}", file=sys.stderr)
