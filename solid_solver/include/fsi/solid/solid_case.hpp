@@ -17,16 +17,16 @@ struct SolidProbe {
     enum class Type { point, reaction, energy, damage, hourglass };
     Type type = Type::point;
     std::string name;
-    Index particle = -1;           // point: particle nearest to the requested position
-    std::vector<Index> particles;  // reaction: the supported region
+    Index particle = -1;          // point: particle nearest to the requested position
+    std::vector<Index> particles; // reaction: the supported region
 };
 
 struct SolidScene {
     std::unique_ptr<SolidModel> model;
-    double time_step = 0.0;         // [s] used by the run
+    double time_step = 0.0;          // [s] used by the run
     double critical_time_step = 0.0; // [s] stability estimate
     std::vector<SolidProbe> probes;
-    std::size_t notch_bonds = 0;     // bonds broken by pre-notches
+    std::size_t notch_bonds = 0; // bonds broken by pre-notches
 };
 
 // Read the [solid] table (and everything below it) and build the model. Throws

@@ -55,11 +55,11 @@ struct SolidParameters {
     double horizon = 0.0;         // delta [m]
     Influence influence = Influence::constant;
     Kinematics kinematics = Kinematics::first_order;
-    double stabilisation = 0.0;           // G_s [-], 0 = off
-    double damping = 0.0;                 // c [1/s], 0 = off
-    double critical_stretch = 0.0;        // s0 [-], 0 = no failure
-    double min_shape_conditioning = 1e-3; // release threshold of normalised det K [-]
-    Vec body_acceleration = Vec::Zero();  // b [m/s^2]
+    double stabilisation = 0.0;          // G_s [-], 0 = off
+    double damping = 0.0;                // c [1/s], 0 = off
+    double critical_stretch = 0.0;       // s0 [-], 0 = no failure
+    double min_shape_conditioning = 0.1; // release threshold of normalised det K [-]
+    Vec body_acceleration = Vec::Zero(); // b [m/s^2]
 };
 
 struct SolidEnergies {
@@ -181,7 +181,7 @@ class SolidModel {
     // Per bond: dual basis vector q_b = M_I^-1 p(xi_b) (quadratic part zero for a
     // first-order particle); F_I = sum_b omega V Y_b g_b^T with g_b = q_b.head / delta.
     std::vector<Basis> dual_;
-    std::vector<Coefficients> fit_; // C_I = sum_b omega V Y_b q_b^T: Y ~ C_I p(xi)
+    std::vector<Coefficients> fit_;   // C_I = sum_b omega V Y_b q_b^T: Y ~ C_I p(xi)
     std::vector<std::uint8_t> order_; // 2 or 1 per particle (second order falls back to 1)
     std::vector<Mat> deformation_gradient_, piola_, cauchy_;
     std::vector<double> energy_density_;

@@ -1,0 +1,43 @@
+# Verification and validation runs of the NOSB-PD solid (docs/solid.md). Each test runs the
+# real solid_solver on a case file and checks the result with scripts/solid_validation.py.
+# verification: bounded (each well under a minute on 2 cores); slow: the full studies.
+if(TARGET solid_solver)
+  set(_solid_runs ${CMAKE_CURRENT_BINARY_DIR}/solid_runs)
+  set(_solid_check /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/solid_validation.py)
+  set(_solid_bin $<TARGET_FILE:solid_solver>)
+
+  # Cantilever at dx = 0.02 m (520 particles): tip deflection and whole field against the
+  # Timoshenko & Goodier field; the first-order nonlocal boundary error at this resolution is
+  # ~6 %, so the bound is 7 % (tip) and 8 % (field L2).
+  add_test(NAME solid_cantilever_coarse
+    COMMAND /bin/sh -c "${_solid_bin} --case ${PROJECT_SOURCE_DIR}/cases/cantilever.toml --output ${_solid_runs}/cantilever_coarse --force --quiet --set solid.dx=0.02 --set case.t_end=0.032 && ${_solid_check} cantilever ${_solid_runs}/cantilever_coarse --max-tip-error 0.07 --max-field-error 0.08")
+  set_tests_properties(solid_cantilever_coarse PROPERTIES LABELS verification TIMEOUT 120)
+
+  # Free vibration, 10 periods without damping: total energy drift < 1 %.
+  add_test(NAME solid_beam_vibration_energy
+    COMMAND /bin/sh -c "${_solid_bin} --case ${PROJECT_SOURCE_DIR}/cases/beam_vibration.toml --output ${_solid_runs}/beam_vibration --force --quiet && ${_solid_check} vibration ${_solid_runs}/beam_vibration --max-drift 0.01")
+  set_tests_properties(solid_beam_vibration_energy PROPERTIES LABELS verification TIMEOUT 180)
+
+  # Mode I crack from the pre-notch: damage along the notch line, crack through, no NaN.
+  add_test(NAME solid_notched_plate_crack_path
+    COMMAND /bin/sh -c "${_solid_bin} --case ${PROJECT_SOURCE_DIR}/cases/notched_plate.toml --output ${_solid_runs}/notched_plate --force --quiet && ${_solid_check} notch ${_solid_runs}/notched_plate --check")
+  set_tests_properties(solid_notched_plate_crack_path PROPERTIES LABELS verification TIMEOUT 120)
+
+  # A fixed time step above the stability limit is refused with both numbers, exit code 2.
+  add_test(NAME solid_rejects_unstable_time_step
+    COMMAND /bin/sh -c "${_solid_bin} --case ${PROJECT_SOURCE_DIR}/cases/cantilever.toml --output ${_solid_runs}/bad_dt --force --quiet --set solid.time_step=1e-3 2>&1; echo exit=$?")
+  set_tests_properties(solid_rejects_unstable_time_step PROPERTIES LABELS verification
+    PASS_REGULAR_EXPRESSION "solid.time_step = 0.001: exceeds the stability limit dt_crit = [0-9.e-]+ s.*exit=2")
+
+  # A typo in a solid key is reported with file and line (strict reader), exit code 2.
+  add_test(NAME solid_rejects_unknown_key
+    COMMAND /bin/sh -c "${_solid_bin} --case ${PROJECT_SOURCE_DIR}/cases/cantilever.toml --output ${_solid_runs}/bad_key --force --quiet --set solid.horizon_factr=3 2>&1; echo exit=$?")
+  set_tests_properties(solid_rejects_unknown_key PROPERTIES LABELS verification
+    PASS_REGULAR_EXPRESSION "horizon_factr.*exit=2")
+
+  # Slow: convergence of the cantilever over dx = 0.04, 0.02, 0.01 m (error must shrink) and
+  # the PNG figures of the three scenes in ${_solid_runs}.
+  add_test(NAME solid_cantilever_convergence
+    COMMAND ${_solid_check} convergence --solver ${_solid_bin} --case ${PROJECT_SOURCE_DIR}/cases/cantilever.toml --dx 0.04 0.02 0.01 --workdir ${_solid_runs}/convergence --png ${_solid_runs}/cantilever_convergence.png --max-final-error 0.04)
+  set_tests_properties(solid_cantilever_convergence PROPERTIES LABELS slow TIMEOUT 1200)
+endif()
