@@ -6,8 +6,9 @@
 namespace fsi::fluid {
 
 FluidProbes::FluidProbes(std::vector<ProbeSpec> probes, const Box& tank_inner,
-                         const WallMotion& motion)
-    : probes_(std::move(probes)), tank_inner_(tank_inner), motion_(motion) {
+                         const WallMotion& motion, bool closed_top)
+    : probes_(std::move(probes)), tank_inner_(tank_inner), motion_(motion),
+      closed_top_(closed_top) {
     for (const ProbeSpec& probe : probes_) {
         switch (probe.type) {
         case ProbeType::wave_gauge:
@@ -28,6 +29,7 @@ FluidProbes::FluidProbes(std::vector<ProbeSpec> probes, const Box& tank_inner,
         }
     }
     columns_.push_back("diagnostics.shape_fallbacks");
+    columns_.push_back("diagnostics.wall_penetration");
     columns_.push_back("diagnostics.dt");
 }
 
@@ -98,6 +100,22 @@ void FluidProbes::evaluate(const FluidSolver& solver, double dt,
         }
     }
     values.push_back(static_cast<double>(solver.fallback_count()));
+    // Deepest fluid particle beyond the tank's inner faces (the open top excluded) [m].
+    double depth = 0.0;
+    const Vec lower = tank_inner_.lower + tank_offset;
+    const Vec upper = tank_inner_.upper + tank_offset;
+    for (Index i = 0; i < n; ++i) {
+        for (int d = 0; d < core::kDim; ++d) {
+            if (d == 0 && solver.parameters().periodic_x) {
+                continue;
+            }
+            depth = std::max(depth, lower(d) - x[i](d));
+            if (d < core::kDim - 1 || closed_top_) {
+                depth = std::max(depth, x[i](d) - upper(d));
+            }
+        }
+    }
+    values.push_back(depth);
     values.push_back(dt);
 }
 

@@ -79,7 +79,7 @@ RunSummary run_fluid_case(const core::RunOptions& options) {
     core::write_text_file(options.output_dir / "config.resolved.toml", config.resolved_toml());
 
     FluidSolver solver(scene.parameters, scene.fluid, scene.walls, scene.motion);
-    FluidProbes probes(scene.probes, scene.tank_inner, scene.motion);
+    FluidProbes probes(scene.probes, scene.tank_inner, scene.motion, scene.closed_top);
     core::SnapshotWriter snapshots(options.output_dir, "fluid");
     core::ProbeWriter probe_writer(options.output_dir / "probes.csv", probes.columns());
     SnapshotBuffers buffers(solver);

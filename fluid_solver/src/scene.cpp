@@ -5,6 +5,7 @@
 #include "fsi/core/output.hpp"
 
 #include <cmath>
+#include <optional>
 #include <sstream>
 
 namespace fsi::fluid {
@@ -55,7 +56,6 @@ FluidScene build_scene(const core::CaseConfig& config) {
     FluidParameters& p = scene.parameters;
     p.dx = fluid.number("dx", core::positive("m"));
     p.rest_density = fluid.number_or("density", 1000.0, core::positive("kg/m^3"));
-    p.sound_speed = fluid.number("sound_speed", core::positive("m/s"));
     p.gamma = fluid.number_or("gamma", 7.0, core::in_range(1.0, 20.0));
     p.artificial_viscosity = fluid.number_or("artificial_viscosity", 0.0, core::in_range(0, 10));
     p.density_filter_interval =
@@ -75,14 +75,40 @@ FluidScene build_scene(const core::CaseConfig& config) {
         fluid.choice_or("ghost_shape_tensor", "lattice", {"lattice", "own_kind"}) == "lattice"
             ? GhostShape::lattice
             : GhostShape::own_kind;
+    p.clamp_negative_wall_pressure = fluid.boolean_or("clamp_negative_wall_pressure", true);
     scene.fixed_time_step = fluid.number_or("time_step", 0.0, core::non_negative("s"));
     const bool hydrostatic = fluid.choice_or("initial_pressure", "hydrostatic",
                                              {"hydrostatic", "zero"}) == "hydrostatic";
 
-    // Tank.
+    // Tank: given directly, or derived from a [fluid.column] (dam break of width a).
     const core::ConfigTable tank = fluid.table("tank");
-    scene.tank_inner.lower = tank.vector("lower");
-    scene.tank_inner.upper = tank.vector("upper");
+    const std::optional<core::ConfigTable> column = fluid.optional_table("column");
+    Vec column_upper = Vec::Zero();
+    if (column) {
+        const double a = column->number("width", core::positive("m"));
+        const double height = column->number_or("height", 2.0 * a, core::positive("m"));
+        const double length = column->number_or("tank_length", 4.0 * a, core::positive("m"));
+        const double tank_height =
+            column->number_or("tank_height", 1.5 * height, core::positive("m"));
+        if (length < a) {
+            column->fail("tank_length", "the tank (" + str(length) +
+                                            " m) must be at least as long as the column (" +
+                                            str(a) + " m)");
+        }
+        if (tank_height < height) {
+            column->fail("tank_height", "the tank must be at least as high as the column");
+        }
+        scene.tank_inner.lower = Vec::Zero();
+        scene.tank_inner.upper = Vec(length, tank_height);
+        column_upper = Vec(a, height);
+        if (tank.has("lower") || tank.has("upper") || fluid.has("block")) {
+            column->fail("width", "with [fluid.column] the tank corners and the water block are "
+                                  "derived; remove fluid.tank.lower/upper and [[fluid.block]]");
+        }
+    } else {
+        scene.tank_inner.lower = tank.vector("lower");
+        scene.tank_inner.upper = tank.vector("upper");
+    }
     for (int d = 0; d < core::kDim; ++d) {
         if (scene.tank_inner.upper(d) - scene.tank_inner.lower(d) < 4.0 * p.dx) {
             tank.fail("upper", "the tank must be at least 4 dx = " + str(4.0 * p.dx) +
@@ -100,6 +126,7 @@ FluidScene build_scene(const core::CaseConfig& config) {
     }
     const bool no_slip = tank.choice_or("slip", "free", {"free", "no"}) == "no";
     const bool closed_top = tank.boolean_or("closed_top", false);
+    scene.closed_top = closed_top;
     p.periodic_x = tank.boolean_or("periodic_x", false);
     const Vec& lo = scene.tank_inner.lower;
     const Vec& hi = scene.tank_inner.upper;
@@ -152,39 +179,70 @@ FluidScene build_scene(const core::CaseConfig& config) {
     scene.walls.moving = scene.motion.moving;
 
     // Water blocks.
-    const std::vector<core::ConfigTable> blocks = fluid.tables("block");
-    if (blocks.empty()) {
-        fluid.fail("block", "at least one [[fluid.block]] of water is required");
+    struct Block {
+        Vec lower, upper;
+        const core::ConfigTable* table;
+        const char* key; // key named in messages
+    };
+    const std::vector<core::ConfigTable> block_tables = fluid.tables("block");
+    std::vector<Block> blocks;
+    if (column) {
+        blocks.push_back(Block{lo, column_upper, &*column, "width"});
     }
+    for (const core::ConfigTable& block : block_tables) {
+        blocks.push_back(Block{block.vector("lower"), block.vector("upper"), &block, "upper"});
+    }
+    if (blocks.empty()) {
+        fluid.fail("block",
+                   "at least one [[fluid.block]] of water (or a [fluid.column]) is required");
+    }
+    // The EOS needs c0 for the initial hydrostatic density; c0 may default to (2-7), which
+    // needs the water depth: find the depth first.
     double top = lo(1);
-    for (const core::ConfigTable& block : blocks) {
-        const Vec lower = block.vector("lower");
-        const Vec upper = block.vector("upper");
+    for (const Block& b : blocks) {
+        top = std::max(top, b.upper(1));
+    }
+    scene.fluid_height = top - lo(1);
+    const double g = p.gravity.norm();
+    scene.expected_max_velocity =
+        fluid.number_or("expected_max_velocity", std::sqrt(2.0 * g * scene.fluid_height),
+                        core::non_negative("m/s"));
+    const double g_down = std::max(0.0, -p.gravity(core::kDim - 1));
+    const double p_max = p.rest_density * g_down * scene.fluid_height;
+    const double c_min = minimum_sound_speed(p_max, p.rest_density, scene.expected_max_velocity);
+    p.sound_speed = fluid.number_or("sound_speed", c_min, core::positive("m/s"));
+    if (p.sound_speed < c_min * (1.0 - 1e-12)) {
+        core::log_warning("fluid", "fluid.sound_speed = " + str(p.sound_speed) +
+                                       " m/s is below 10 max(sqrt(p_max/rho0), U_max) = " +
+                                       str(c_min) + " m/s (p_max = " + str(p_max) +
+                                       " Pa, U_max = " + str(scene.expected_max_velocity) +
+                                       " m/s, Eq. 2-7): density may vary by more than 1 %");
+    }
+    for (const Block& b : blocks) {
+        const core::ConfigTable& block = *b.table;
+        const Vec& lower = b.lower;
+        const Vec& upper = b.upper;
         for (int d = 0; d < core::kDim; ++d) {
             if (upper(d) - lower(d) < p.dx) {
-                block.fail("upper", "the block " + str(upper(d) - lower(d)) +
-                                        " m is smaller than fluid.dx = " + str(p.dx) +
-                                        " m in direction " + std::to_string(d));
+                block.fail(b.key, "the block " + str(upper(d) - lower(d)) +
+                                      " m is smaller than fluid.dx = " + str(p.dx) +
+                                      " m in direction " + std::to_string(d));
             }
             if (lower(d) < lo(d) - 1e-12 || upper(d) > hi(d) + 1e-12) {
-                block.fail("upper", "the block must lie inside the tank [fluid.tank.lower, "
-                                    "fluid.tank.upper]");
+                block.fail(b.key, "the block must lie inside the tank [fluid.tank.lower, "
+                                  "fluid.tank.upper]");
             }
         }
         const std::vector<Vec> points = core::fill_box(lower, upper, p.dx);
         for (const Vec& x : points) {
             scene.fluid.position.push_back(x);
-            const double pressure =
-                hydrostatic ? p.rest_density * p.gravity.norm() * (upper(1) - x(1)) : 0.0;
+            const double pressure = hydrostatic ? p.rest_density * g_down * (upper(1) - x(1)) : 0.0;
             scene.fluid.density.push_back(
                 tait_density(pressure, p.rest_density, p.sound_speed, p.gamma));
         }
-        top = std::max(top, upper(1));
     }
-    scene.fluid_height = top - lo(1);
 
     // Viscosity: mu directly, or from a Reynolds number with stated reference scales.
-    const double g = p.gravity.norm();
     if (fluid.has("reynolds")) {
         if (fluid.has("viscosity")) {
             fluid.fail("viscosity", "give either fluid.viscosity or fluid.reynolds, not both");
@@ -197,20 +255,6 @@ FluidScene build_scene(const core::CaseConfig& config) {
         p.viscosity = viscosity_from_reynolds(reynolds, p.rest_density, u_ref, l_ref);
     } else {
         p.viscosity = fluid.number_or("viscosity", 1e-3, core::non_negative("Pa s"));
-    }
-
-    // Sound speed rule (2-7).
-    scene.expected_max_velocity =
-        fluid.number_or("expected_max_velocity", std::sqrt(2.0 * g * scene.fluid_height),
-                        core::non_negative("m/s"));
-    const double p_max = p.rest_density * g * scene.fluid_height;
-    const double c_min = minimum_sound_speed(p_max, p.rest_density, scene.expected_max_velocity);
-    if (p.sound_speed < c_min) {
-        core::log_warning("fluid", "fluid.sound_speed = " + str(p.sound_speed) +
-                                       " m/s is below 10 max(sqrt(p_max/rho0), U_max) = " +
-                                       str(c_min) + " m/s (p_max = " + str(p_max) +
-                                       " Pa, U_max = " + str(scene.expected_max_velocity) +
-                                       " m/s, Eq. 2-7): density may vary by more than 1 %");
     }
 
     // Domain: the tank with its walls, its motion range, and room above an open top.

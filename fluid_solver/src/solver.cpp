@@ -246,7 +246,7 @@ void FluidSolver::find_neighbours() {
 Vec FluidSolver::pair_force(Index a, Index b, const Vec& xab, double w) const {
     Vec f = (sigma_minv_[a] + sigma_minv_[b]) * xab;
     if (params_.artificial_viscosity > 0.0) {
-        const double pi = artificial_viscosity_pi(visc_v_[b] - visc_v_[a], xab, h_);
+        const double pi = artificial_viscosity_pi(cont_v_[b] - cont_v_[a], xab, h_);
         if (pi != 0.0) {
             const double coefficient =
                 params_.artificial_viscosity * h_ * params_.sound_speed * params_.rest_density * pi;
@@ -344,7 +344,10 @@ void FluidSolver::evaluate_at(double t) {
             sum_rho_xw += (rho_[o] * w) * xsf;
             sum_vw += w * v_[o];
         }
-        const double p = wall_pressure(sum_pw, sum_rho_xw, sum_w, g, ga_[s]);
+        double p = wall_pressure(sum_pw, sum_rho_xw, sum_w, g, ga_[s]);
+        if (params_.clamp_negative_wall_pressure) {
+            p = std::max(p, 0.0);
+        }
         gp_[s] = p;
         grho_[s] = tait_density(p, rho0, c0, gamma);
         gm_[s] = grho_[s] * gvol_[s];

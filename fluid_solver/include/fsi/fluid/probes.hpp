@@ -10,8 +10,9 @@
 //                                    dx/2 [m]
 //   kinetic_energy <name>.energy     sum 1/2 m |v|^2 [J/m in 2D]
 // plus diagnostics.shape_fallbacks (fluid particles on the shape-tensor fallback at the last
-// evaluation) and diagnostics.dt (last time step [s]). Coordinates of a probe with
-// frame = "tank" (default) move with the tank.
+// evaluation), diagnostics.wall_penetration (deepest fluid particle beyond the tank's inner
+// faces [m], 0 when none crossed) and diagnostics.dt (last time step [s]). Coordinates of a probe
+// with frame = "tank" (default) move with the tank.
 
 #include "fsi/fluid/scene.hpp"
 #include "fsi/fluid/solver.hpp"
@@ -23,7 +24,8 @@ namespace fsi::fluid {
 
 class FluidProbes {
   public:
-    FluidProbes(std::vector<ProbeSpec> probes, const Box& tank_inner, const WallMotion& motion);
+    FluidProbes(std::vector<ProbeSpec> probes, const Box& tank_inner, const WallMotion& motion,
+                bool closed_top);
     const std::vector<std::string>& columns() const { return columns_; }
     // Evaluate every column for the current solver state; dt = last time step.
     void evaluate(const FluidSolver& solver, double dt, std::vector<double>& values) const;
@@ -32,6 +34,7 @@ class FluidProbes {
     std::vector<ProbeSpec> probes_;
     Box tank_inner_;
     WallMotion motion_;
+    bool closed_top_ = false;
     std::vector<std::string> columns_;
 };
 

@@ -26,6 +26,9 @@
 // the neighbouring fluid viscous stress (the wall shear stress).
 // Ghost shape tensors are computed from ghosts of the same group only (DESIGN.md §4).
 //
+// The artificial viscosity uses the prescribed wall velocity of a ghost (as the continuity
+// equation does), so that it resists fluid approaching a wall for either slip condition.
+//
 // Deterministic: every loop is a per-particle gather over a sorted neighbour list.
 
 #include "fsi/core/kernel.hpp"
@@ -75,6 +78,9 @@ struct FluidParameters {
     double min_density_ratio = 0.5;
     double max_density_ratio = 1.5;
     GhostShape ghost_shape = GhostShape::lattice;
+    // Ghost pressures below zero (tension at a wetted wall near the free surface) would pull
+    // fluid into the wall; clamp them to 0 (default) or keep (2-42) as it is.
+    bool clamp_negative_wall_pressure = true;
     Box domain; // particles leaving it stop the run
     // Optional periodicity along x: positions are wrapped into [periodic_lower,
     // periodic_lower + periodic_length) and neighbours are found across the period.
