@@ -6,3 +6,4 @@ target_link_libraries(fsi_fluid PUBLIC fsi_core fsi_project_options)
 
 add_executable(fluid_solver main.cpp)
 target_link_libraries(fluid_solver PRIVATE fsi_fluid fsi_project_options)
+target_link_libraries(fluid_solver PRIVATE fsi_fluid_adapter) # --coupler: adapters/

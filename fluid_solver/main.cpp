@@ -1,4 +1,5 @@
 // fluid_solver: standalone ULPH fluid run of a case file (thin main over fsi_fluid).
+#include "fsi/adapters/fluid_adapter.hpp"
 #include "fsi/core/config.hpp"
 #include "fsi/core/error.hpp"
 #include "fsi/core/output.hpp"
@@ -11,6 +12,9 @@ int main(int argc, char** argv) {
     try {
         const fsi::core::RunOptions options = fsi::core::parse_command_line(
             argc, argv, "fluid_solver", "ULPH fluid solver (weakly compressible, particles)");
+        if (!options.coupler_endpoint.empty()) {
+            return fsi::adapters::run_coupled_fluid(options); // coupled run (docs/fsi.md)
+        }
         const fsi::fluid::RunSummary summary = fsi::fluid::run_fluid_case(options);
         fsi::core::log_info("fluid", summary.line());
         return 0;

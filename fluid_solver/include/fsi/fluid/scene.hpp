@@ -42,6 +42,7 @@ struct FluidScene {
     WallMotion motion;
     Box tank_inner;            // the water region of the tank at t = 0
     double fluid_height = 0.0; // initial water depth H [m]
+    bool closed_top = false;
     double expected_max_velocity = 0.0;
     std::vector<ProbeSpec> probes;
 };
