@@ -4,6 +4,7 @@ set(FSI_COUPLING_DRIVER ${CMAKE_CURRENT_SOURCE_DIR}/integration/coupling/couplin
 set(FSI_COUPLING_SCENARIOS
   serial parallel version_mismatch dimension_mismatch participant_failure
   silent_fluid silent_solid silent_coupler kill_coupler kill_fluid kill_solid sigint
+  coupler_lost_by_hand
   run_script_errors)
 foreach(scenario ${FSI_COUPLING_SCENARIOS})
   add_test(NAME coupling_integration_${scenario}

@@ -3,6 +3,8 @@
 #include <zmq.hpp>
 
 #include <chrono>
+#include <cstdint>
+#include <cstring>
 #include <sstream>
 
 namespace fsi::coupling {
@@ -26,6 +28,10 @@ struct Participant::Impl {
     std::string name;
     zmq::context_t context{1};
     zmq::socket_t socket{context, zmq::socket_type::dealer};
+    // Connection events of `socket`: a DISCONNECTED means the coupler's process is gone
+    // (exited or killed), which is reported at once instead of at the deadline.
+    zmq::socket_t monitor{context, zmq::socket_type::pair};
+    bool coupler_gone = false;
     Welcome welcome;
     bool welcomed = false;
     double timeout = 0.0;
@@ -41,6 +47,23 @@ struct Participant::Impl {
             throw CouplingError(name + ": could not send to the coupler at " + options.endpoint);
         }
         last_sent = Clock::now();
+    }
+
+    // One event of the monitor socket (two frames: event id + value, endpoint).
+    int read_monitor_event() {
+        zmq::message_t event;
+        zmq::message_t address;
+        if (!monitor.recv(event, zmq::recv_flags::dontwait)) {
+            return 0;
+        }
+        if (event.more()) {
+            (void)monitor.recv(address, zmq::recv_flags::dontwait);
+        }
+        std::uint16_t id = 0;
+        if (event.size() >= sizeof(id)) {
+            std::memcpy(&id, event.data(), sizeof(id));
+        }
+        return id;
     }
 
     void send_heartbeat_if_due() {
@@ -63,23 +86,35 @@ struct Participant::Impl {
                 throw CouplingError(what.str());
             }
             const double slice = std::min(heartbeat_interval, timeout - silent);
-            zmq::pollitem_t items[] = {{static_cast<void*>(socket), 0, ZMQ_POLLIN, 0}};
+            zmq::pollitem_t items[] = {{static_cast<void*>(socket), 0, ZMQ_POLLIN, 0},
+                                       {static_cast<void*>(monitor), 0, ZMQ_POLLIN, 0}};
             const auto slice_ms =
                 std::chrono::milliseconds(std::max<long>(1, static_cast<long>(slice * 1000.0)));
             try {
-                zmq::poll(items, 1, slice_ms);
+                // Once the coupler is gone, only drain what it sent before (no waiting).
+                zmq::poll(items, 2, coupler_gone ? std::chrono::milliseconds(0) : slice_ms);
             } catch (const zmq::error_t& error) {
                 if (error.num() == EINTR) {
                     continue;
                 }
                 throw;
             }
-            send_heartbeat_if_due();
-            if ((items[0].revents & ZMQ_POLLIN) == 0) {
-                continue;
+            if ((items[1].revents & ZMQ_POLLIN) != 0) {
+                coupler_gone = coupler_gone || read_monitor_event() == ZMQ_EVENT_DISCONNECTED;
+            }
+            if (!coupler_gone) {
+                send_heartbeat_if_due();
             }
             zmq::message_t message;
-            if (!socket.recv(message, zmq::recv_flags::dontwait)) {
+            if ((items[0].revents & ZMQ_POLLIN) == 0 ||
+                !socket.recv(message, zmq::recv_flags::dontwait)) {
+                if (coupler_gone && (items[0].revents & ZMQ_POLLIN) == 0) {
+                    std::ostringstream what;
+                    what << name << ": lost the connection to the coupler at " << options.endpoint
+                         << " while waiting for " << expecting << " (window " << window
+                         << "): the coupler exited or was killed";
+                    throw CouplingError(what.str());
+                }
                 continue;
             }
             last_heard = Clock::now();
@@ -104,6 +139,15 @@ Participant::Participant(ParticipantOptions options) : impl_(std::make_unique<Im
         std::string(to_string(impl_->options.role)) + " '" + impl_->options.solver_name + "'";
     impl_->timeout = impl_->options.connect_timeout;
     impl_->socket.set(zmq::sockopt::linger, kLingerMilliseconds);
+    impl_->monitor.set(zmq::sockopt::linger, 0);
+    const std::string monitor_endpoint = "inproc://fsi-participant-monitor-" +
+                                         std::to_string(reinterpret_cast<std::uintptr_t>(this));
+    if (zmq_socket_monitor(impl_->socket.handle(), monitor_endpoint.c_str(),
+                           ZMQ_EVENT_DISCONNECTED) != 0) {
+        throw CouplingError(
+            impl_->name + ": cannot monitor the coupler connection: " + zmq_strerror(zmq_errno()));
+    }
+    impl_->monitor.connect(monitor_endpoint);
     try {
         impl_->socket.connect(impl_->options.endpoint);
     } catch (const zmq::error_t& error) {
@@ -157,6 +201,24 @@ void Participant::send(std::int64_t window, std::int32_t iteration, Body body) {
 }
 
 void Participant::keep_alive() {
+    // A coupler that vanished mid-window is noticed between substeps, not at the window end.
+    if (!impl_->coupler_gone && impl_->read_monitor_event() == ZMQ_EVENT_DISCONNECTED) {
+        impl_->coupler_gone = true;
+    }
+    if (impl_->coupler_gone) {
+        // Whatever the coupler said last (an Abort with its reason) comes before the loss.
+        zmq::message_t message;
+        while (impl_->socket.recv(message, zmq::recv_flags::dontwait)) {
+            const Envelope envelope = decode(message.to_string_view(), "the coupler");
+            if (const auto* abort = std::get_if<Abort>(&envelope.body)) {
+                throw CouplingError(impl_->name + ": run aborted by " + abort->origin + ": " +
+                                    abort->reason);
+            }
+        }
+        throw CouplingError(impl_->name + ": lost the connection to the coupler at " +
+                            impl_->options.endpoint + " in window " +
+                            std::to_string(impl_->window) + ": the coupler exited or was killed");
+    }
     impl_->send_heartbeat_if_due();
 }
 

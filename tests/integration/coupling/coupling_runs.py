@@ -247,6 +247,49 @@ def scenario_kill(ctx, target):
     check(not survivors, f"still running after the run script exited: {survivors}")
 
 
+def scenario_coupler_lost_by_hand(ctx):
+    # Without the run script: the participants themselves notice a killed coupler at once (not
+    # at their 30 s deadline), even in the middle of a long window.
+    out = ctx.work / "by_hand"
+    shutil.rmtree(out, ignore_errors=True)
+    out.mkdir(parents=True)
+    endpoint = f"ipc://{out}/coupler.ipc"
+    case = str(ctx.source / CASE)
+    sets = ["--set", "case.t_end=10.0", "--set", "coupling.window=0.1", "--quiet"]
+    coupler = subprocess.Popen([str(ctx.build / "coupler/coupler"), "--bind", endpoint, "--case", case,
+                                "--output", str(out / "coupler"), *sets])
+    participants = {
+        role: subprocess.Popen([str(ctx.build / f"coupler/fake_{role}"), "--case", case, "--coupler",
+                                endpoint, "--output", str(out / role), *sets,
+                                "--set", f"{role}.work_per_step=0.01"],
+                               stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+        for role in ("fluid", "solid")}
+    try:
+        deadline = time.monotonic() + START_DEADLINE
+        windows = out / "coupler" / "windows.csv"
+        while not (windows.exists() and windows.read_text().count("\n") >= 2):
+            check(time.monotonic() < deadline, "the coupled run did not start")
+            check(coupler.poll() is None, "the coupler ended early")
+            time.sleep(0.02)
+        coupler.kill()
+        killed_at = time.monotonic()
+        for role, process in participants.items():
+            try:
+                output, _ = process.communicate(timeout=KILL_DEADLINE)
+            except subprocess.TimeoutExpired:
+                raise Failure(f"fake_{role} still runs {KILL_DEADLINE} s after the coupler was killed")
+            check(process.returncode == 1, f"fake_{role} exited with {process.returncode}:\n{output}")
+            check("lost the connection to the coupler" in output,
+                  f"fake_{role} did not report the lost coupler:\n{output}")
+        elapsed = time.monotonic() - killed_at
+        check(elapsed < KILL_DEADLINE, f"the participants took {elapsed:.1f} s to notice the lost coupler")
+    finally:
+        for process in (coupler, *participants.values()):
+            if process.poll() is None:
+                process.kill()
+                process.wait()
+
+
 def scenario_sigint(ctx):
     run = Run(ctx, "sigint", ["fluid.work_per_step=0.01", "case.t_end=10.0"])
     run.wait_until(lambda: run.windows_done() >= 2, "two coupled windows")
@@ -318,6 +361,7 @@ SCENARIOS = {
     "kill_fluid": lambda ctx: scenario_kill(ctx, "fake_fluid"),
     "kill_solid": lambda ctx: scenario_kill(ctx, "fake_solid"),
     "sigint": scenario_sigint,
+    "coupler_lost_by_hand": scenario_coupler_lost_by_hand,
     "run_script_errors": scenario_run_script_errors,
 }
 
