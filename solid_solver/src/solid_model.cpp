@@ -85,6 +85,7 @@ SolidModel::SolidModel(std::vector<Vec> reference_positions, std::vector<double>
     intact_count_.assign(n, 0);
     released_.assign(n, 0);
     velocity_region_of_.assign(n, -1);
+    mirror_of_.assign(n, -1);
 
     double max_weight = 0.0;
     for (Index i = 0; i < n; ++i) {
@@ -114,6 +115,29 @@ void SolidModel::add_velocity_region(std::span<const Index> particles, const Vec
         velocity_[i] = prescribed_velocity(i, time_);
         acceleration_[i] = Vec::Zero();
     }
+}
+
+void SolidModel::add_mirror_region(std::span<const Index> particles,
+                                   std::span<const Index> partners) {
+    FSI_ASSERT(particles.size() == partners.size());
+    for (std::size_t k = 0; k < particles.size(); ++k) {
+        const Index i = particles[k];
+        const Index p = partners[k];
+        if (mirror_of_[p] >= 0 || velocity_region_of_[p] >= 0 || p == i) {
+            throw core::ConfigError("solid: the mirror image of the clamped particle at (" +
+                                    std::to_string(reference_[i][0]) + ", " +
+                                    std::to_string(reference_[i][1]) +
+                                    ") is itself constrained; the clamped layer must be "
+                                    "thinner than the free body behind the plane");
+        }
+        velocity_region_of_[i] = -1;
+        mirror_of_[i] = p;
+        mirrored_.push_back(i);
+        displacement_[i] = -displacement_[p];
+        velocity_[i] = -velocity_[p];
+        current_[i] = reference_[i] + displacement_[i];
+    }
+    update_internal_forces();
 }
 
 void SolidModel::add_load(std::span<const Index> particles, std::span<const Vec> forces,
@@ -442,6 +466,8 @@ void SolidModel::step(double dt) {
         Vec v_half;
         if (velocity_region_of_[i] >= 0) {
             v_half = prescribed_velocity(i, t_half);
+        } else if (mirror_of_[i] >= 0) {
+            v_half = velocity_[i] + 0.5 * dt * acceleration_[i]; // replaced below
         } else {
             v_half = velocity_[i] + 0.5 * dt * acceleration_[i];
             external_work += dt * (load_force_[i] + coupling_force_[i] + mass_[i] * b).dot(v_half);
@@ -449,6 +475,12 @@ void SolidModel::step(double dt) {
         }
         velocity_[i] = v_half;
         displacement_[i] += dt * v_half;
+        current_[i] = reference_[i] + displacement_[i];
+    }
+    for (Index i : mirrored_) {
+        const Index p = mirror_of_[i];
+        displacement_[i] = -displacement_[p];
+        velocity_[i] = -velocity_[p];
         current_[i] = reference_[i] + displacement_[i];
     }
     work_.external_work += external_work;
@@ -465,7 +497,9 @@ void SolidModel::step(double dt) {
     }
     update_internal_forces();
 
-    // Second half kick (damping implicit), prescribed velocities.
+    // Second half kick (damping implicit), prescribed velocities. A particle faster than ten
+    // P-wave speeds means the integration has become unstable.
+    const double max_speed_squared = 100.0 * elastic_.p_wave_modulus() / parameters_.density;
     int bad = 0;
 #pragma omp parallel for schedule(static) reduction(+ : bad) if (n >= kParallelMinParticles)
     for (Index i = 0; i < n; ++i) {
@@ -481,9 +515,14 @@ void SolidModel::step(double dt) {
         const Vec v = (velocity_[i] + 0.5 * dt * a) / (1.0 + 0.5 * c * dt);
         velocity_[i] = v;
         acceleration_[i] = a - c * v;
-        if (!v.allFinite() || !displacement_[i].allFinite()) {
+        if (!v.allFinite() || !displacement_[i].allFinite() ||
+            v.squaredNorm() > max_speed_squared) {
             ++bad;
         }
+    }
+    for (Index i : mirrored_) {
+        velocity_[i] = -velocity_[mirror_of_[i]];
+        acceleration_[i] = -acceleration_[mirror_of_[i]];
     }
     if (parameters_.model == MaterialModel::drucker_prager) {
         plastic_strain_.swap(plastic_strain_trial_);
@@ -491,11 +530,14 @@ void SolidModel::step(double dt) {
     }
     if (bad > 0) {
         for (Index i = 0; i < n; ++i) {
-            if (!velocity_[i].allFinite() || !displacement_[i].allFinite()) {
+            if (!velocity_[i].allFinite() || !displacement_[i].allFinite() ||
+                velocity_[i].squaredNorm() > max_speed_squared) {
                 std::ostringstream message;
-                message << "solid: non-finite state of particle " << i << " at reference ("
-                        << reference_[i].transpose() << ") at t = " << time_ << " s (step " << step_
-                        << "); " << bad << " particles affected. The time step may be too large.";
+                message << "solid: unstable (non-finite or faster than 10 P-wave speeds) state "
+                           "of particle "
+                        << i << " at reference (" << reference_[i].transpose()
+                        << ") at t = " << time_ << " s (step " << step_ << "); " << bad
+                        << " particles affected. The time step may be too large.";
                 throw core::SimulationError(message.str());
             }
         }

@@ -83,6 +83,13 @@ class SolidModel {
     // velocity zero). A particle in two regions keeps the last one.
     void add_velocity_region(std::span<const Index> particles, const Vec& velocity,
                              double ramp_time);
+    // Antisymmetric (mirror) clamp: particle particles[k] always carries minus the displacement
+    // and velocity of partners[k], its mirror image across the clamped plane. This imposes
+    // u = 0 on the plane with a continuous displacement gradient across it, so that the
+    // nonlocal fit of the particles within a horizon of the support is not smeared by a rigid
+    // layer (fictitious-layer technique, e.g. Madenci & Oterkus, Peridynamic Theory and Its
+    // Applications, 2014, §4.2). Partners must be free particles.
+    void add_mirror_region(std::span<const Index> particles, std::span<const Index> partners);
     // External load: force vector per particle [N/m in 2D], scaled by min(t / ramp_time, 1).
     void add_load(std::span<const Index> particles, std::span<const Vec> forces, double ramp_time);
     // Pre-notch: break all bonds crossing the segment [a, b] (before the first step).
@@ -196,6 +203,8 @@ class SolidModel {
     };
     std::vector<VelocityRegion> velocity_regions_;
     std::vector<Index> velocity_region_of_; // -1 = free
+    std::vector<Index> mirror_of_;          // -1 = none, else the partner particle
+    std::vector<Index> mirrored_;           // particles with a partner
     struct Load {
         std::vector<Index> particles;
         std::vector<Vec> forces;

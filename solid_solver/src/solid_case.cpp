@@ -1,0 +1,575 @@
+#include "fsi/solid/solid_case.hpp"
+
+#include "fsi/core/error.hpp"
+#include "fsi/core/geometry.hpp"
+#include "fsi/core/output.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <iostream>
+#include <limits>
+#include <numbers>
+#include <sstream>
+
+namespace fsi::solid {
+
+namespace {
+
+constexpr double kDegree = std::numbers::pi / 180.0;
+
+std::string vec_text(const Vec& v) {
+    std::ostringstream s;
+    s << "[";
+    for (int d = 0; d < kDim; ++d) {
+        s << (d ? ", " : "") << v[d];
+    }
+    s << "]";
+    return s.str();
+}
+
+SolidParameters read_parameters(const core::ConfigTable& solid, double dx) {
+    SolidParameters p;
+    p.horizon = solid.number_or("horizon_factor", 3.015, core::in_range(1.5, 10.0, "dx")) * dx;
+    p.influence = solid.choice_or("influence", "gaussian", {"constant", "gaussian"}) == "constant"
+                      ? Influence::constant
+                      : Influence::gaussian;
+    p.kinematics = solid.choice_or("kinematics", "first_order", {"first_order", "second_order"}) ==
+                           "second_order"
+                       ? Kinematics::second_order
+                       : Kinematics::first_order;
+    const std::string plane = solid.choice_or("plane", "strain", {"strain", "stress"});
+    p.plane = plane == "stress" ? PlaneModel::plane_stress : PlaneModel::plane_strain;
+    p.body_acceleration = solid.vector_or("body_acceleration", Vec::Zero());
+
+    const core::ConfigTable material = solid.table("material");
+    const std::string model =
+        material.choice("model", {"linear_elastic", "saint_venant_kirchhoff", "drucker_prager"});
+    p.model = model == "linear_elastic"           ? MaterialModel::linear_elastic
+              : model == "saint_venant_kirchhoff" ? MaterialModel::saint_venant_kirchhoff
+                                                  : MaterialModel::drucker_prager;
+    p.density = material.number("density", core::positive("kg/m^3"));
+    p.youngs_modulus = material.number("youngs_modulus", core::positive("Pa"));
+    p.poisson_ratio = material.number("poisson_ratio", {-1.0, 0.5, true, true, ""});
+    if (p.model == MaterialModel::drucker_prager) {
+        if (kDim == 2 && p.plane != PlaneModel::plane_strain) {
+            solid.fail("plane", "the Drucker-Prager model needs plane = \"strain\"");
+        }
+        p.cohesion = material.number("cohesion", core::non_negative("Pa"));
+        p.friction_angle =
+            material.number("friction_angle", {0.0, 90.0, false, true, "deg"}) * kDegree;
+        p.dilatancy_angle =
+            material.number("dilatancy_angle", core::in_range(0.0, 90.0, "deg")) * kDegree;
+        if (p.dilatancy_angle > p.friction_angle) {
+            material.fail("dilatancy_angle", "must not exceed friction_angle");
+        }
+    }
+
+    if (const auto stab = solid.optional_table("stabilisation")) {
+        p.stabilisation = stab->number_or("coefficient", 1.0, core::in_range(0.0, 100.0, ""));
+    } else {
+        p.stabilisation = 1.0;
+    }
+    if (const auto damping = solid.optional_table("damping")) {
+        p.damping = damping->number_or("coefficient", 0.0, core::non_negative("1/s"));
+    }
+    if (const auto failure = solid.optional_table("failure")) {
+        if (failure->boolean_or("enabled", true)) {
+            const bool stretch = failure->has("critical_stretch");
+            const bool energy = failure->has("fracture_energy");
+            if (stretch == energy) {
+                failure->fail("", "give exactly one of critical_stretch [-] or "
+                                  "fracture_energy [J/m^2]");
+            }
+            if (stretch) {
+                p.critical_stretch = failure->number("critical_stretch", core::positive(""));
+            } else {
+                // (2-38): s0 = sqrt(5 G0 / (9 K delta)), K = E / (3 (1 - 2 nu)).
+                const double G0 = failure->number("fracture_energy", core::positive("J/m^2"));
+                const double K = p.youngs_modulus / (3.0 * (1.0 - 2.0 * p.poisson_ratio));
+                p.critical_stretch = std::sqrt(5.0 * G0 / (9.0 * K * p.horizon));
+            }
+        }
+        p.min_shape_conditioning =
+            failure->number_or("min_shape_conditioning", 0.1, core::in_range(0.0, 1.0, ""));
+    }
+    return p;
+}
+
+std::vector<Vec> read_bodies(const core::ConfigTable& solid, double dx) {
+    const std::vector<core::ConfigTable> bodies = solid.tables("body");
+    if (bodies.empty()) {
+        solid.fail("body", "at least one [[solid.body]] box (lower, upper) is required");
+    }
+    std::vector<Vec> points;
+    for (const core::ConfigTable& body : bodies) {
+        const Vec lower = body.vector("lower");
+        const Vec upper = body.vector("upper");
+        if (!((upper - lower).array() >= dx).all()) {
+            body.fail("upper", "the box must be at least dx = " + std::to_string(dx) +
+                                   " m wide in every direction (lower = " + vec_text(lower) + ")");
+        }
+        std::vector<Vec> box = core::fill_box(lower, upper, dx);
+        if (!points.empty()) {
+            box = core::remove_overlapping(box, points, 0.5 * dx);
+        }
+        points.insert(points.end(), box.begin(), box.end());
+    }
+    return points;
+}
+
+Index nearest_particle(std::span<const Vec> points, const Vec& x) {
+    Index best = 0;
+    double best_distance = std::numeric_limits<double>::infinity();
+    for (Index i = 0; i < static_cast<Index>(points.size()); ++i) {
+        const double d = (points[i] - x).squaredNorm();
+        if (d < best_distance) {
+            best_distance = d;
+            best = i;
+        }
+    }
+    return best;
+}
+
+std::vector<Index> particles_in_box(const core::ConfigTable& table, std::span<const Vec> points) {
+    const Vec lower = table.vector("lower");
+    const Vec upper = table.vector("upper");
+    std::vector<Index> selected = core::select_in_box(points, lower, upper);
+    if (selected.empty()) {
+        table.fail("lower", "the box [" + vec_text(lower) + ", " + vec_text(upper) +
+                                "] contains no solid particle");
+    }
+    return selected;
+}
+
+void read_boundaries(const core::ConfigTable& solid, SolidModel& model) {
+    for (const core::ConfigTable& bc : solid.tables("boundary")) {
+        const std::string type = bc.choice("type", {"clamp", "velocity"});
+        const std::vector<Index> selected = particles_in_box(bc, model.reference_positions());
+        if (type == "clamp") {
+            if (!bc.boolean_or("mirror", false)) {
+                model.add_velocity_region(selected, Vec::Zero(), 0.0);
+                continue;
+            }
+            // Antisymmetric clamp about the plane through mirror_point with normal
+            // mirror_normal: each clamped particle mirrors the free particle at its image.
+            const Vec point = bc.vector("mirror_point");
+            const Vec normal_raw = bc.vector("mirror_normal");
+            if (!(normal_raw.norm() > 0.0)) {
+                bc.fail("mirror_normal", "must be a non-zero vector");
+            }
+            const Vec normal = normal_raw.normalized();
+            const auto X = model.reference_positions();
+            std::vector<Index> partners(selected.size());
+            for (std::size_t k = 0; k < selected.size(); ++k) {
+                const Vec& x = X[selected[k]];
+                const Vec image = x - 2.0 * (x - point).dot(normal) * normal;
+                partners[k] = nearest_particle(X, image);
+                if ((X[partners[k]] - image).norm() > 1e-6 * model.dx()) {
+                    bc.fail("mirror_point", "the mirror image " + vec_text(image) +
+                                                " of the clamped particle at " + vec_text(x) +
+                                                " is not a lattice point of the body");
+                }
+            }
+            model.add_mirror_region(selected, partners);
+        } else {
+            const Vec velocity = bc.vector("velocity");
+            const double ramp = bc.number_or("ramp_time", 0.0, core::non_negative("s"));
+            model.add_velocity_region(selected, velocity, ramp);
+        }
+    }
+}
+
+void read_loads(const core::ConfigTable& solid, SolidModel& model) {
+    const auto X = model.reference_positions();
+    for (const core::ConfigTable& load : solid.tables("load")) {
+        const std::string type = load.choice("type", {"point", "edge"});
+        const Vec force = load.vector("force");
+        const double ramp = load.number_or("ramp_time", 0.0, core::non_negative("s"));
+        if (type == "point") {
+            const std::vector<Index> one{nearest_particle(X, load.vector("position"))};
+            const std::vector<Vec> forces{force};
+            model.add_load(one, forces, ramp);
+            continue;
+        }
+        const std::vector<Index> selected = particles_in_box(load, X);
+        const std::string distribution =
+            load.choice_or("distribution", "uniform", {"uniform", "parabolic"});
+        std::vector<double> weight(selected.size(), 1.0);
+        if (distribution == "parabolic") {
+            // Shear traction of a beam end: weight 1 - (2 (y - y_c) / h)^2 over the box height.
+            const Vec lower = load.vector("lower");
+            const Vec upper = load.vector("upper");
+            const double centre = 0.5 * (lower[1] + upper[1]);
+            const double half = 0.5 * (upper[1] - lower[1]);
+            for (std::size_t k = 0; k < selected.size(); ++k) {
+                const double s = (X[selected[k]][1] - centre) / half;
+                weight[k] = std::max(0.0, 1.0 - s * s);
+            }
+        }
+        double total = 0.0;
+        for (double w : weight) {
+            total += w;
+        }
+        if (!(total > 0.0)) {
+            load.fail("distribution", "no particle of the box carries load");
+        }
+        std::vector<Vec> forces(selected.size());
+        for (std::size_t k = 0; k < selected.size(); ++k) {
+            forces[k] = force * (weight[k] / total);
+        }
+        model.add_load(selected, forces, ramp);
+    }
+}
+
+void read_initial_velocity(const core::ConfigTable& solid, SolidModel& model) {
+    const auto initial = solid.optional_table("initial_velocity");
+    if (!initial) {
+        return;
+    }
+    const std::string profile = initial->choice("profile", {"uniform", "first_bending_mode"});
+    const Vec velocity = initial->vector("velocity");
+    const auto X = model.reference_positions();
+    std::vector<Vec> v(X.size(), velocity);
+    if (profile == "first_bending_mode") {
+        // Clamped-free Euler-Bernoulli beam along x from origin_x over `length`:
+        // phi(s) = cosh(b s) - cos(b s) - r (sinh(b s) - sin(b s)), b = 1.8751, r = 0.7341,
+        // scaled so that the free end (s = 1) moves with `velocity`.
+        const double origin = initial->number("origin_x", core::any_number("m"));
+        const double length = initial->number("length", core::positive("m"));
+        const double b = 1.87510407;
+        const double r = (std::cosh(b) + std::cos(b)) / (std::sinh(b) + std::sin(b));
+        auto phi = [&](double s) {
+            return std::cosh(b * s) - std::cos(b * s) - r * (std::sinh(b * s) - std::sin(b * s));
+        };
+        const double tip = phi(1.0);
+        for (std::size_t i = 0; i < X.size(); ++i) {
+            const double s = std::clamp((X[i][0] - origin) / length, 0.0, 1.0);
+            v[i] = velocity * (phi(s) / tip);
+        }
+    }
+    model.set_initial_velocities(v);
+}
+
+std::vector<SolidProbe> read_probes(const core::ConfigTable& solid, const SolidModel& model) {
+    std::vector<SolidProbe> probes;
+    for (const core::ConfigTable& table : solid.tables("probe")) {
+        SolidProbe probe;
+        probe.name = table.string("name");
+        for (const SolidProbe& other : probes) {
+            if (other.name == probe.name) {
+                table.fail("name", "probe names must be unique");
+            }
+        }
+        const std::string type =
+            table.choice("type", {"point", "reaction", "energy", "damage", "hourglass"});
+        if (type == "point") {
+            probe.type = SolidProbe::Type::point;
+            probe.particle =
+                nearest_particle(model.reference_positions(), table.vector("position"));
+        } else if (type == "reaction") {
+            probe.type = SolidProbe::Type::reaction;
+            probe.particles = particles_in_box(table, model.reference_positions());
+        } else if (type == "energy") {
+            probe.type = SolidProbe::Type::energy;
+        } else if (type == "damage") {
+            probe.type = SolidProbe::Type::damage;
+        } else {
+            probe.type = SolidProbe::Type::hourglass;
+        }
+        probes.push_back(std::move(probe));
+    }
+    return probes;
+}
+
+} // namespace
+
+SolidScene build_solid_scene(const core::ConfigTable& solid) {
+    const double dx = solid.number("dx", core::positive("m"));
+    const SolidParameters parameters = read_parameters(solid, dx);
+    std::vector<Vec> points = read_bodies(solid, dx);
+    const double volume = std::pow(dx, kDim);
+    std::vector<double> volumes(points.size(), volume);
+
+    SolidScene scene;
+    scene.model =
+        std::make_unique<SolidModel>(std::move(points), std::move(volumes), dx, parameters);
+    SolidModel& model = *scene.model;
+    for (const core::ConfigTable& notch : solid.tables("notch")) {
+        scene.notch_bonds += model.add_notch(notch.vector("start"), notch.vector("end"));
+    }
+    read_boundaries(solid, model);
+    read_loads(solid, model);
+    read_initial_velocity(solid, model);
+    scene.probes = read_probes(solid, model);
+
+    scene.critical_time_step = model.stable_time_step();
+    const double fixed = solid.number_or("time_step", 0.0, core::non_negative("s"));
+    const double safety = solid.number_or("time_step_safety", 0.8, {0.0, 1.0, true, false, ""});
+    if (fixed > 0.0) {
+        if (fixed > scene.critical_time_step) {
+            std::ostringstream what;
+            what << "exceeds the stability limit dt_crit = " << scene.critical_time_step
+                 << " s (dx / P-wave speed, with the hourglass-control stiffness); use a "
+                    "smaller value or 0 for automatic";
+            solid.fail("time_step", what.str());
+        }
+        scene.time_step = fixed;
+    } else {
+        scene.time_step = safety * scene.critical_time_step;
+    }
+    return scene;
+}
+
+std::vector<std::string> probe_columns(const std::vector<SolidProbe>& probes) {
+    std::vector<std::string> columns;
+    for (const SolidProbe& p : probes) {
+        auto add = [&](std::initializer_list<const char*> quantities) {
+            for (const char* q : quantities) {
+                columns.push_back(p.name + "." + q);
+            }
+        };
+        switch (p.type) {
+        case SolidProbe::Type::point:
+            add({"ux", "uy", "vx", "vy"});
+            break;
+        case SolidProbe::Type::reaction:
+            add({"fx", "fy"});
+            break;
+        case SolidProbe::Type::energy:
+            add({"strain", "kinetic", "total", "external_work", "dissipated", "stabilisation"});
+            break;
+        case SolidProbe::Type::damage:
+            add({"mean", "max", "broken_bonds", "released"});
+            break;
+        case SolidProbe::Type::hourglass:
+            add({"indicator"});
+            break;
+        }
+    }
+    return columns;
+}
+
+void sample_probes(const std::vector<SolidProbe>& probes, const SolidModel& model,
+                   std::vector<double>& values) {
+    values.clear();
+    std::vector<double> damage;
+    for (const SolidProbe& p : probes) {
+        switch (p.type) {
+        case SolidProbe::Type::point: {
+            const Vec u = model.displacements()[p.particle];
+            const Vec v = model.velocities()[p.particle];
+            values.insert(values.end(), {u[0], u[1], v[0], v[1]});
+            break;
+        }
+        case SolidProbe::Type::reaction: {
+            const Vec r = model.reaction(p.particles);
+            values.insert(values.end(), {r[0], r[1]});
+            break;
+        }
+        case SolidProbe::Type::energy: {
+            const SolidEnergies e = model.energies();
+            values.insert(values.end(), {e.strain, e.kinetic, e.strain + e.kinetic, e.external_work,
+                                         e.dissipated, e.stabilisation});
+            break;
+        }
+        case SolidProbe::Type::damage: {
+            damage.resize(model.size());
+            model.damage(damage);
+            double sum = 0.0, max = 0.0;
+            for (double phi : damage) {
+                sum += phi;
+                max = std::max(max, phi);
+            }
+            values.insert(values.end(), {sum / static_cast<double>(damage.size()), max,
+                                         static_cast<double>(model.broken_bond_count()),
+                                         static_cast<double>(model.released_count())});
+            break;
+        }
+        case SolidProbe::Type::hourglass:
+            values.push_back(model.hourglass_indicator());
+            break;
+        }
+    }
+}
+
+namespace {
+
+// Per-particle snapshot fields: displacement, velocity, damage, stress (xx, yy, xy in 2D;
+// xx, yy, zz, xy, yz, xz in 3D), reference_position, released.
+class SnapshotBuffers {
+  public:
+    explicit SnapshotBuffers(const SolidModel& model) {
+        const std::size_t n = static_cast<std::size_t>(model.size());
+        ids_.resize(n);
+        for (std::size_t k = 0; k < n; ++k) {
+            ids_[k] = static_cast<core::ParticleId>(k);
+        }
+        displacement_.resize(n * kDim);
+        velocity_.resize(n * kDim);
+        reference_.resize(n * kDim);
+        damage_.resize(n);
+        released_.resize(n);
+        stress_.resize(n * kStressComponents);
+        for (std::size_t k = 0; k < n; ++k) {
+            for (int d = 0; d < kDim; ++d) {
+                reference_[k * kDim + d] = model.reference_positions()[k][d];
+            }
+        }
+    }
+    void write(core::SnapshotWriter& writer, const SolidModel& model) {
+        const std::size_t n = static_cast<std::size_t>(model.size());
+        model.damage(damage_);
+        for (std::size_t k = 0; k < n; ++k) {
+            for (int d = 0; d < kDim; ++d) {
+                displacement_[k * kDim + d] = model.displacements()[k][d];
+                velocity_[k * kDim + d] = model.velocities()[k][d];
+            }
+            const Mat& s = model.cauchy_stresses()[k];
+            double* out = &stress_[k * kStressComponents];
+            if constexpr (kDim == 2) {
+                out[0] = s(0, 0);
+                out[1] = s(1, 1);
+                out[2] = s(0, 1);
+            } else {
+                out[0] = s(0, 0);
+                out[1] = s(1, 1);
+                out[2] = s(kDim - 1, kDim - 1);
+                out[3] = s(0, 1);
+                out[4] = s(1, kDim - 1);
+                out[5] = s(0, kDim - 1);
+            }
+            released_[k] = model.released()[k];
+        }
+        const core::FieldView fields[] = {{"displacement", displacement_, kDim},
+                                          {"velocity", velocity_, kDim},
+                                          {"damage", damage_, 1},
+                                          {"stress", stress_, kStressComponents},
+                                          {"reference_position", reference_, kDim},
+                                          {"released", released_, 1}};
+        writer.write(model.time(), model.step_count(), ids_, model.positions(), fields);
+    }
+
+  private:
+    static constexpr int kStressComponents = kDim == 2 ? 3 : 6;
+    std::vector<core::ParticleId> ids_;
+    std::vector<double> displacement_, velocity_, reference_, damage_, released_, stress_;
+};
+
+} // namespace
+
+std::string SolidRunSummary::line() const {
+    std::ostringstream s;
+    s.precision(4);
+    const double particle_steps = static_cast<double>(particles) * static_cast<double>(steps);
+    s << "solid run finished: t = " << time << " s, " << steps << " steps, " << particles
+      << " particles, " << wall_seconds << " s wall, "
+      << (wall_seconds > 0 ? particle_steps / wall_seconds : 0.0) << " particle-steps/s";
+    return s.str();
+}
+
+SolidRunSummary run_solid_case(const core::RunOptions& options) {
+    const core::CaseConfig config = core::CaseConfig::load(options.case_file, options.overrides);
+    const core::ConfigTable root = config.root();
+    const core::ConfigTable case_table = root.table("case");
+    const std::string name = case_table.string("name");
+    case_table.choice("kind", {"fluid", "solid", "fsi"});
+    case_table.string_or("description", "");
+    const double t_end = case_table.number("t_end", core::positive("s"));
+    const double output_interval = case_table.number("output_interval", core::positive("s"));
+    const double probe_interval = case_table.number("probe_interval", core::positive("s"));
+    SolidScene scene = build_solid_scene(root.table("solid"));
+    config.check_all_keys_used({"fluid", "coupling"});
+    core::prepare_output_directory(options.output_dir, options.force);
+    core::write_text_file(options.output_dir / "config.resolved.toml", config.resolved_toml());
+
+    SolidModel& model = *scene.model;
+    {
+        std::ostringstream s;
+        s << "case " << name << ": " << model.size() << " particles, " << model.bonds().bond_count()
+          << " bonds, dx = " << model.dx() << " m, horizon = " << model.parameters().horizon
+          << " m, dt = " << scene.time_step << " s (dt_crit = " << scene.critical_time_step
+          << " s)";
+        if (scene.notch_bonds > 0) {
+            s << ", " << scene.notch_bonds << " bonds cut by notches";
+        }
+        core::log_info("solid", s.str());
+    }
+    core::SnapshotWriter snapshots(options.output_dir, "solid");
+    core::ProbeWriter probe_writer(options.output_dir / "probes.csv", probe_columns(scene.probes));
+    SnapshotBuffers buffers(model);
+    std::vector<double> values;
+
+    const auto start = std::chrono::steady_clock::now();
+    buffers.write(snapshots, model);
+    sample_probes(scene.probes, model, values);
+    probe_writer.write(model.time(), values);
+    double next_output = output_interval;
+    double next_probe = probe_interval;
+    core::Progress progress("solid", t_end, options.quiet);
+    const double eps = 1e-9 * t_end;
+    std::int64_t released = 0;
+    while (model.time() < t_end - eps) {
+        const double dt = std::min(scene.time_step, t_end - model.time());
+        try {
+            model.step(dt);
+        } catch (const core::SimulationError&) {
+            buffers.write(snapshots, model);
+            throw;
+        }
+        if (model.released_count() != released) {
+            std::ostringstream s;
+            s << "t = " << model.time() << " s: " << model.released_count() - released
+              << " particle(s) lost their last usable bonds and were released (total "
+              << model.released_count() << ")";
+            core::log_info("solid", s.str());
+            released = model.released_count();
+        }
+        if (model.time() >= next_probe - eps) {
+            sample_probes(scene.probes, model, values);
+            probe_writer.write(model.time(), values);
+            next_probe +=
+                probe_interval * std::floor((model.time() - next_probe) / probe_interval + 1.0);
+        }
+        if (model.time() >= next_output - eps) {
+            buffers.write(snapshots, model);
+            next_output +=
+                output_interval * std::floor((model.time() - next_output) / output_interval + 1.0);
+        }
+        progress.update(model.time(), model.step_count());
+    }
+    progress.finish(model.time(), model.step_count());
+
+    SolidRunSummary summary;
+    summary.steps = model.step_count();
+    summary.time = model.time();
+    summary.particles = model.size();
+    summary.wall_seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    return summary;
+}
+
+int solid_solver_main(int argc, char** argv) {
+    try {
+        const core::RunOptions options = core::parse_command_line(
+            argc, argv, "solid_solver",
+            "NOSB-PD (peridynamic correspondence) solid solver: runs the [solid] part of a case");
+        if (!options.coupler_endpoint.empty()) {
+            throw core::ConfigError("solid_solver: --coupler is not supported by the "
+                                    "stand-alone solver build yet");
+        }
+        const SolidRunSummary summary = run_solid_case(options);
+        core::log_info("solid", summary.line());
+        return 0;
+    } catch (const core::ConfigError& e) {
+        core::log_error("solid", e.what());
+        return 2;
+    } catch (const core::Error& e) {
+        core::log_error("solid", e.what());
+        return 1;
+    } catch (const std::exception& e) {
+        core::log_error("solid", std::string("unexpected error: ") + e.what());
+        return 1;
+    }
+}
+
+} // namespace fsi::solid
