@@ -43,21 +43,29 @@ class UsageError(Exception):
     """A problem with the command line or the case file: exit code 2."""
 
 
+_output_lock = threading.Lock()  # one writer at a time: our stdout/stderr and run.log
+
+
+def emit(line, log=None, stream=None, show=True):
+    """Print a line and append it to the run log. A closed stdout (e.g. `| head`) must not stop
+    the supervision: the children are still drained into the log."""
+    with _output_lock:
+        if show:
+            try:
+                print(line, file=stream or sys.stdout, flush=True)
+            except (OSError, ValueError):
+                pass
+        if log is not None:
+            log.write(line + "\n")
+            log.flush()
+
+
 def say(message, log=None, quiet=False):
-    line = f"run_case: {message}"
-    if not quiet:
-        print(line, flush=True)
-    if log is not None:
-        log.write(line + "\n")
-        log.flush()
+    emit(f"run_case: {message}", log, show=not quiet)
 
 
 def error(message, log=None):
-    line = f"run_case: error: {message}"
-    print(line, file=sys.stderr, flush=True)
-    if log is not None:
-        log.write(line + "\n")
-        log.flush()
+    emit(f"run_case: error: {message}", log, stream=sys.stderr)
 
 
 def parse_arguments(argv):
@@ -328,13 +336,9 @@ def main(argv):
 
     output.mkdir(parents=True, exist_ok=True)
     log = open(output / "run.log", "a", encoding="utf-8")
-    lock = threading.Lock()
 
     def sink(line):
-        with lock:
-            print(line, flush=True)
-            log.write(line + "\n")
-            log.flush()
+        emit(line, log)
 
     signal.signal(signal.SIGINT, _on_signal)
     signal.signal(signal.SIGTERM, _on_signal)
@@ -342,9 +346,8 @@ def main(argv):
     try:
         for name, command in commands:
             children.append(Child(name, command, sink))
-            with lock:
-                say(f"started {name} (pid {children[-1].process.pid}): {' '.join(command)}", log,
-                    args.quiet)
+            say(f"started {name} (pid {children[-1].process.pid}): {' '.join(command)}", log,
+                args.quiet)
         code, failed = supervise(children, log)
     except OSError as e:
         error(f"cannot start {commands[len(children)][0]}: {e}", log)
