@@ -199,7 +199,7 @@ def scenario_participant_failure(ctx):
 
 def scenario_silent(ctx, role):
     # The fake stops answering in window 3; the coupler's deadline must name it.
-    run = Run(ctx, f"silent_{role}", [f"{role}.stall_at_window=3", "coupling.timeout=2.0",
+    run = Run(ctx, f"silent_{role}", [f"{role}.stall_at_window=3", "coupling.timeout=3.0",
                                       "coupling.heartbeat_interval=0.25"])
     rc = run.wait(40)
     text = run.text()
