@@ -75,6 +75,11 @@ FluidScene build_scene(const core::CaseConfig& config) {
         fluid.choice_or("ghost_shape_tensor", "lattice", {"lattice", "own_kind"}) == "lattice"
             ? GhostShape::lattice
             : GhostShape::own_kind;
+    p.viscous_operator = fluid.choice_or("viscous_operator", "laplacian",
+                                         {"laplacian", "stress_divergence"}) == "laplacian"
+                             ? ViscousOperator::laplacian
+                             : ViscousOperator::stress_divergence;
+    p.clamp_negative_pressure = fluid.boolean_or("clamp_negative_pressure", false);
     p.clamp_negative_wall_pressure = fluid.boolean_or("clamp_negative_wall_pressure", true);
     scene.fixed_time_step = fluid.number_or("time_step", 0.0, core::non_negative("s"));
     const bool hydrostatic = fluid.choice_or("initial_pressure", "hydrostatic",

@@ -60,6 +60,8 @@ FluidSolver::FluidSolver(const FluidParameters& parameters, const FluidInit& flu
     : params_(parameters), kernel_(parameters.smoothing_length(), parameters.support_over_h),
       motion_(motion) {
     h_ = params_.smoothing_length();
+    laplacian_viscosity_ =
+        params_.viscous_operator == ViscousOperator::laplacian && params_.viscosity > 0.0;
     support_ = params_.support_radius();
     v0_ = std::pow(params_.dx, core::kDim);
     m0_ = lattice_shape_value(kernel_, params_.dx);
@@ -78,8 +80,8 @@ FluidSolver::FluidSolver(const FluidParameters& parameters, const FluidInit& flu
     p_.resize(nf_);
     for (Index i = 0; i < nf_; ++i) {
         m_[i] = rho_[i] * v0_;
-        p_[i] = tait_pressure(rho_[i], params_.rest_density, params_.sound_speed, params_.gamma);
     }
+    update_pressure();
     dvdt_.assign(nf_, Vec::Zero());
     tau_.assign(nf_, Mat::Zero());
     drhodt_.assign(nf_, 0.0);
@@ -253,6 +255,12 @@ Vec FluidSolver::pair_force(Index a, Index b, const Vec& xab, double w) const {
             f += (coefficient * 0.5) * ((minv_[a] + minv_[b]) * xab);
         }
     }
+    if (laplacian_viscosity_) {
+        // mu lap(v) as a pair sum: lap v ~ sum_J w (v_J - v_I) tr(M_I^-1 + M_J^-1) / d V_J,
+        // exact for a quadratic field on a full isotropic lattice (M = m0 I: 2 / m0).
+        f += (params_.viscosity * (minv_[a] + minv_[b]).trace() / core::kDim) *
+             (visc_v_[b] - visc_v_[a]);
+    }
     return (vol_[a] * vol_[b] * w) * f;
 }
 
@@ -375,14 +383,18 @@ void FluidSolver::evaluate_at(double t) {
             div_v += wv * (cont_v_[o] - v_[i]).dot(mx);
         }
         drhodt_[i] = -rho_[i] * div_v;
-        tau_[i] = 2.0 * mu * strain_rate(grad_v);
-        sigma_minv_[i] = newtonian_stress(p_[i], mu, strain_rate(grad_v)) * minv_[i];
+        if (laplacian_viscosity_) {
+            sigma_minv_[i] = -p_[i] * minv_[i];
+        } else {
+            tau_[i] = 2.0 * mu * strain_rate(grad_v);
+            sigma_minv_[i] = newtonian_stress(p_[i], mu, strain_rate(grad_v)) * minv_[i];
+        }
     }
 
     // No-slip ghosts carry the wall shear stress: Shepard average of the fluid viscous
     // stress (without it the stress would jump to zero at the wall and the divergence in
     // (2-28) would see no wall friction). Free-slip ghosts keep sigma_s = -p_s I.
-    if (mu > 0.0) {
+    if (mu > 0.0 && !laplacian_viscosity_) {
 #pragma omp parallel for schedule(static)
         for (Index s = 0; s < ng_; ++s) {
             if (!gno_slip_[s]) {
@@ -453,7 +465,8 @@ void FluidSolver::update_pressure() {
     const double rho0 = params_.rest_density;
 #pragma omp parallel for schedule(static)
     for (Index i = 0; i < nf_; ++i) {
-        p_[i] = tait_pressure(rho_[i], rho0, params_.sound_speed, params_.gamma);
+        const double p = tait_pressure(rho_[i], rho0, params_.sound_speed, params_.gamma);
+        p_[i] = params_.clamp_negative_pressure ? std::max(p, 0.0) : p;
     }
 }
 

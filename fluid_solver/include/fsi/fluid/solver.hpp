@@ -57,6 +57,13 @@ enum class GhostKind : std::uint8_t { fixed_wall = 0, moving_wall = 1, external 
 // wall; see docs/fluid.md for why this is the default).
 enum class GhostShape : std::uint8_t { own_kind = 0, lattice = 1 };
 
+// Viscous term: stress_divergence = the paper's (2-28) with sigma = -p I + 2 mu eps_dot, the
+// strain rate from (2-25) (a two-pass operator with an odd-even null mode, which fails the
+// Poiseuille test at walls, see docs/fluid.md); laplacian = sigma = -p I in (2-28) plus the
+// pairwise viscous force mu V_I V_J w_IJ tr(M_I^-1 + M_J^-1)/d (v_J - v_I) (Morris-type
+// nonlocal Laplacian, antisymmetric, exact for quadratic fields on a full lattice).
+enum class ViscousOperator : std::uint8_t { laplacian = 0, stress_divergence = 1 };
+
 struct FluidParameters {
     double dx = 0.01;                  // initial particle spacing [m]
     double rest_density = 1000.0;      // rho0 [kg/m^3]
@@ -78,9 +85,13 @@ struct FluidParameters {
     double min_density_ratio = 0.5;
     double max_density_ratio = 1.5;
     GhostShape ghost_shape = GhostShape::lattice;
+    ViscousOperator viscous_operator = ViscousOperator::laplacian;
     // Ghost pressures below zero (tension at a wetted wall near the free surface) would pull
     // fluid into the wall; clamp them to 0 (default) or keep (2-42) as it is.
     bool clamp_negative_wall_pressure = true;
+    // Clip negative fluid pressures to 0 (no tension: free-surface flows where a surface
+    // particle would otherwise stick to a wall and stretch until the density collapses).
+    bool clamp_negative_pressure = false;
     Box domain; // particles leaving it stop the run
     // Optional periodicity along x: positions are wrapped into [periodic_lower,
     // periodic_lower + periodic_length) and neighbours are found across the period.
@@ -213,6 +224,7 @@ class FluidSolver {
     Index fallbacks_ = 0;
     std::int64_t total_fallbacks_ = 0;
     bool wall_shape_ready_ = false;
+    bool laplacian_viscosity_ = false;
 
     // Fluid (nf_).
     Index nf_ = 0;
