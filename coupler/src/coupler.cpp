@@ -221,7 +221,14 @@ struct Coupler::Impl {
                 }
                 continue; // heartbeats while the other one connects
             }
-            Envelope envelope = coupling::decode(bytes, "a new participant");
+            Envelope envelope;
+            try {
+                envelope = coupling::decode(bytes, "a new peer");
+            } catch (const CouplingError& error) {
+                // Not one of ours (e.g. a port scanner on a tcp:// endpoint): not fatal.
+                log_warning(std::string("ignored: ") + error.what());
+                continue;
+            }
             auto* hello = std::get_if<coupling::Hello>(&envelope.body);
             if (hello == nullptr) {
                 log_warning("ignoring a " + std::string(coupling::body_name(envelope.body)) +
