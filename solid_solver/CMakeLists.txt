@@ -7,3 +7,4 @@ target_link_libraries(fsi_solid PUBLIC fsi_core PRIVATE fsi_project_options)
 
 add_executable(solid_solver main.cpp)
 target_link_libraries(solid_solver PRIVATE fsi_solid fsi_project_options)
+target_link_libraries(solid_solver PRIVATE fsi_solid_adapter) # --coupler: adapters/

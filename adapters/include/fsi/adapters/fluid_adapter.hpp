@@ -1,0 +1,88 @@
+#pragma once
+// The ULPH fluid as a coupling participant (docs/fsi.md).
+//
+// The solid's interface band (ids, reference positions, volumes from the Welcome) becomes the
+// fluid's external ghost particles, declared once. Each window [t_n, t_n + dt_c]:
+//   read_interface:  solid state (x_n, v_n, a_n) of every band particle; inside the window the
+//                    ghosts move kinematically, x(t) = x_n + v_n tau + a_n tau^2 / 2,
+//                    v(t) = v_n + a_n tau, tau = t - t_n (FluidSolver::set_external_state);
+//                    their pressure is (2-42) with a_n, their velocity (2-40) no-slip or
+//                    free-slip ([fluid.coupling] slip).
+//   write_interface: force on each band particle = impulse of the fluid-ghost pair forces over
+//                    the window / window length [N/m in 2D]: exactly minus the momentum the
+//                    fluid received from the solid, so momentum is conserved to round-off;
+//                    and the ghost pressures (2-42) at the last evaluation [Pa].
+// Fluid particles initially closer to a band particle than half the mean of the two spacings
+// are removed (the solid displaces the water it occupies).
+//
+// Case keys (all optional), [fluid.coupling]:
+//   slip = "no" | "free"     velocity condition of the solid ghosts (default "no")
+
+#include "fsi/core/config.hpp"
+#include "fsi/core/output.hpp"
+#include "fsi/coupling/solver_adapter.hpp"
+#include "fsi/fluid/probes.hpp"
+#include "fsi/fluid/scene.hpp"
+#include "fsi/fluid/solver.hpp"
+
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <vector>
+
+namespace fsi::adapters {
+
+using core::Index;
+
+struct FluidCouplingSettings {
+    bool no_slip = true; // solid ghosts: no-slip (2-40) or free-slip velocity
+};
+
+// [fluid.coupling] of a case (may be absent: defaults).
+FluidCouplingSettings read_fluid_coupling_settings(const core::ConfigTable& fluid);
+
+class FluidAdapter : public coupling::SolverAdapter {
+  public:
+    // output_dir empty: no snapshots/probes (tests).
+    FluidAdapter(fluid::FluidScene scene, FluidCouplingSettings settings,
+                 std::filesystem::path output_dir);
+    ~FluidAdapter() override;
+
+    coupling::InterfaceDescription describe() override { return {}; }
+    void initialize(const coupling::Welcome& welcome) override;
+    void write_interface(coupling::InterfaceData& data) override;
+    void read_interface(const coupling::InterfaceData& data, double t_begin,
+                        double dt_window) override;
+    double stable_time_step() override;
+    void advance(double t, double dt) override;
+    void write_output(double t) override;
+    void write_probes(double t) override;
+    void finish(double t) override;
+
+    // The solver (valid after initialize).
+    const fluid::FluidSolver& solver() const { return *solver_; }
+    // Fluid particles removed because they overlapped the solid band.
+    Index removed_fluid_particles() const { return removed_; }
+
+  private:
+    class Snapshot;
+    fluid::FluidScene scene_;
+    FluidCouplingSettings settings_;
+    std::filesystem::path output_dir_;
+    std::unique_ptr<fluid::FluidSolver> solver_;
+    std::unique_ptr<fluid::FluidProbes> probes_;
+    std::unique_ptr<core::SnapshotWriter> snapshots_;
+    std::unique_ptr<core::ProbeWriter> probe_writer_;
+    std::unique_ptr<Snapshot> snapshot_;
+    std::vector<double> probe_values_;
+    Index removed_ = 0;
+    double window_duration_ = 0.0; // time advanced since the last read_interface [s]
+    double last_dt_ = 0.0;
+};
+
+// fluid_solver --coupler ENDPOINT: build the scene from the case file exactly as the
+// standalone run does, write config.resolved.toml, and take part in the coupled run.
+// Returns the exit code (0); throws core::ConfigError / core::Error like run_fluid_case.
+int run_coupled_fluid(const core::RunOptions& options);
+
+} // namespace fsi::adapters

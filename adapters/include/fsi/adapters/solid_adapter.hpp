@@ -1,0 +1,90 @@
+#pragma once
+// The NOSB-PD solid as a coupling participant (docs/fsi.md).
+//
+// Interface band: the solid particles within the fluid kernel support (3 h of the fluid,
+// h = 1.2 dx_fluid) of the solid's free surface, i.e. within band_width of a surface particle
+// (a particle with fewer than 2 d lattice neighbours at distance <= 1.01 dx). It is described
+// once (ids, reference positions, volumes). Each window the adapter sends the positions,
+// velocities and accelerations of the band and applies the fluid forces it receives as
+// external forces [N/m in 2D], held constant over all substeps of the window (serial scheme:
+// the forces of this window; parallel: those of the previous one).
+//
+// Case keys (all optional), [solid.coupling]:
+//   band_width = <m>            default: the fluid support 3 h = support_over_h * h_over_dx *
+//                               dx of [fluid] (defaults 3, 1.2)
+//   wetted_lower / wetted_upper only particles inside this box belong to the band (e.g. leave
+//                               out a clamped root buried in the tank floor)
+
+#include "fsi/core/config.hpp"
+#include "fsi/core/output.hpp"
+#include "fsi/coupling/solver_adapter.hpp"
+#include "fsi/solid/solid_case.hpp"
+
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <vector>
+
+namespace fsi::adapters {
+
+using core::Index;
+
+struct SolidCouplingSettings {
+    double band_width = 0.0; // [m]
+    std::optional<core::Box> wetted_region;
+};
+
+// [solid.coupling] of a case, with the default band width from [fluid] of the same case.
+SolidCouplingSettings read_solid_coupling_settings(const core::ConfigTable& root);
+
+// Surface particles of a lattice body: fewer than 2 d neighbours within 1.01 dx.
+std::vector<Index> surface_particles(std::span<const core::Vec> reference_positions, double dx);
+
+// The interface band: particles within band_width (inclusive, up to round-off) of a surface
+// particle, optionally restricted to a box. Sorted ascending.
+std::vector<Index> interface_band(std::span<const core::Vec> reference_positions, double dx,
+                                  double band_width, const std::optional<core::Box>& wetted_region);
+
+class SolidAdapter : public coupling::SolverAdapter {
+  public:
+    // output_dir empty: no snapshots/probes (tests).
+    SolidAdapter(solid::SolidScene scene, std::vector<Index> band,
+                 std::filesystem::path output_dir);
+    ~SolidAdapter() override;
+
+    coupling::InterfaceDescription describe() override;
+    void initialize(const coupling::Welcome& welcome) override;
+    void write_interface(coupling::InterfaceData& data) override;
+    void read_interface(const coupling::InterfaceData& data, double t_begin,
+                        double dt_window) override;
+    double stable_time_step() override { return scene_.time_step; }
+    void advance(double t, double dt) override;
+    void write_output(double t) override;
+    void write_probes(double t) override;
+    void finish(double t) override;
+    bool can_checkpoint() const override { return true; }
+    void checkpoint() override;
+    void restore() override;
+
+    const solid::SolidModel& model() const { return *scene_.model; }
+    const std::vector<Index>& band() const { return band_; }
+
+  private:
+    class Snapshot;
+    solid::SolidScene scene_;
+    std::vector<Index> band_;
+    std::filesystem::path output_dir_;
+    std::vector<core::Vec> forces_; // fluid force on each band particle [N/m]
+    std::vector<double> pressures_; // fluid pressure at each band particle [Pa]
+    std::unique_ptr<core::SnapshotWriter> snapshots_;
+    std::unique_ptr<core::ProbeWriter> probe_writer_;
+    std::unique_ptr<Snapshot> snapshot_;
+    std::vector<double> probe_values_;
+    solid::SolidModel::State saved_;
+};
+
+// solid_solver --coupler ENDPOINT: build the model from the case file exactly as the
+// standalone run does, select the band, write config.resolved.toml, take part in the run.
+int run_coupled_solid(const core::RunOptions& options);
+
+} // namespace fsi::adapters

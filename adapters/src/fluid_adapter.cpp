@@ -1,0 +1,225 @@
+#include "fsi/adapters/fluid_adapter.hpp"
+
+#include "fsi/core/error.hpp"
+#include "fsi/core/neighbour_search.hpp"
+#include "fsi/coupling/coupled_run.hpp"
+
+#include <cmath>
+#include <sstream>
+
+namespace fsi::adapters {
+
+using core::Vec;
+
+// Snapshot fields as in the standalone run (fluid first, then the ghosts; kind 0 = fluid,
+// 1 = fixed wall, 2 = moving wall, 3 = solid band).
+class FluidAdapter::Snapshot {
+  public:
+    explicit Snapshot(const fluid::FluidSolver& solver) {
+        const std::size_t n = static_cast<std::size_t>(solver.fluid_count() + solver.ghost_count());
+        ids_.resize(n);
+        for (std::size_t k = 0; k < n; ++k) {
+            ids_[k] = static_cast<core::ParticleId>(k);
+        }
+        positions_.resize(n);
+        velocity_.resize(n * core::kDim);
+        pressure_.resize(n);
+        density_.resize(n);
+        kind_.resize(n);
+    }
+    void write(core::SnapshotWriter& writer, const fluid::FluidSolver& solver) {
+        const Index nf = solver.fluid_count();
+        const Index n = nf + solver.ghost_count();
+        for (Index k = 0; k < n; ++k) {
+            const bool is_fluid = k < nf;
+            const Index s = k - nf;
+            positions_[k] = is_fluid ? solver.positions()[k] : solver.ghost_positions()[s];
+            const Vec v = is_fluid ? solver.velocities()[k] : solver.ghost_velocities()[s];
+            for (int d = 0; d < core::kDim; ++d) {
+                velocity_[k * core::kDim + d] = v(d);
+            }
+            pressure_[k] = is_fluid ? solver.pressures()[k] : solver.ghost_pressures()[s];
+            density_[k] = is_fluid ? solver.densities()[k] : solver.ghost_densities()[s];
+            kind_[k] = is_fluid ? 0.0 : 1.0 + static_cast<double>(solver.ghost_kinds()[s]);
+        }
+        const core::FieldView fields[] = {{"velocity", velocity_, core::kDim},
+                                          {"pressure", pressure_, 1},
+                                          {"density", density_, 1},
+                                          {"kind", kind_, 1}};
+        writer.write(solver.time(), solver.step_count(), ids_, positions_, fields);
+    }
+
+  private:
+    std::vector<core::ParticleId> ids_;
+    std::vector<Vec> positions_;
+    std::vector<double> velocity_, pressure_, density_, kind_;
+};
+
+FluidCouplingSettings read_fluid_coupling_settings(const core::ConfigTable& fluid) {
+    FluidCouplingSettings settings;
+    if (const auto table = fluid.optional_table("coupling")) {
+        settings.no_slip = table->choice_or("slip", "no", {"no", "free"}) == "no";
+    }
+    return settings;
+}
+
+FluidAdapter::FluidAdapter(fluid::FluidScene scene, FluidCouplingSettings settings,
+                           std::filesystem::path output_dir)
+    : scene_(std::move(scene)), settings_(settings), output_dir_(std::move(output_dir)) {}
+
+FluidAdapter::~FluidAdapter() = default;
+
+void FluidAdapter::initialize(const coupling::Welcome& welcome) {
+    const coupling::InterfaceDescription& band = welcome.solid_interface;
+    fluid::FluidParameters& parameters = scene_.parameters;
+
+    // Remove the water the solid occupies: fluid particles closer to a band particle than
+    // half the mean spacing of the two lattices.
+    if (band.size() > 0) {
+        double mean_volume = 0.0;
+        for (double v : band.volumes) {
+            mean_volume += v;
+        }
+        mean_volume /= static_cast<double>(band.size());
+        const double solid_dx = std::pow(mean_volume, 1.0 / core::kDim);
+        const double tolerance = 0.5 * (parameters.dx + solid_dx) * (1.0 - 1e-9);
+        for (const Vec& x : band.reference_positions) {
+            if (!parameters.domain.contains(x)) {
+                std::ostringstream what;
+                what << "fluid: the solid interface particle at (" << x.transpose()
+                     << ") lies outside the fluid domain; the solid must be inside the tank";
+                throw core::ConfigError(what.str());
+            }
+        }
+        core::Box box = parameters.domain;
+        box.lower.array() -= tolerance;
+        box.upper.array() += tolerance;
+        core::CellList cells(box, tolerance);
+        cells.build(band.reference_positions);
+        core::NeighbourList overlaps;
+        cells.query(scene_.fluid.position, tolerance, false, overlaps);
+        fluid::FluidInit kept;
+        const bool has_velocity = !scene_.fluid.velocity.empty();
+        const bool has_density = !scene_.fluid.density.empty();
+        for (std::size_t i = 0; i < scene_.fluid.position.size(); ++i) {
+            if (overlaps.count(static_cast<Index>(i)) > 0) {
+                ++removed_;
+                continue;
+            }
+            kept.position.push_back(scene_.fluid.position[i]);
+            if (has_velocity) {
+                kept.velocity.push_back(scene_.fluid.velocity[i]);
+            }
+            if (has_density) {
+                kept.density.push_back(scene_.fluid.density[i]);
+            }
+        }
+        scene_.fluid = std::move(kept);
+    }
+
+    solver_ =
+        std::make_unique<fluid::FluidSolver>(parameters, scene_.fluid, scene_.walls, scene_.motion);
+    solver_->add_external_ghosts(band.reference_positions, band.volumes, settings_.no_slip);
+    const std::vector<Vec> zero(band.size(), Vec::Zero());
+    solver_->set_external_state(welcome.t_begin, band.reference_positions, zero, zero);
+    solver_->evaluate_rates(); // ghost pressures and reactions of the initial state
+    last_dt_ =
+        scene_.fixed_time_step > 0.0 ? scene_.fixed_time_step : solver_->stable_time_step().value();
+
+    if (!output_dir_.empty()) {
+        probes_ = std::make_unique<fluid::FluidProbes>(scene_.probes, scene_.tank_inner,
+                                                       scene_.motion, scene_.closed_top);
+        snapshots_ = std::make_unique<core::SnapshotWriter>(output_dir_, "fluid");
+        probe_writer_ =
+            std::make_unique<core::ProbeWriter>(output_dir_ / "probes.csv", probes_->columns());
+        snapshot_ = std::make_unique<Snapshot>(*solver_);
+        probe_values_.reserve(probes_->columns().size());
+    }
+    std::ostringstream s;
+    s << "case " << scene_.name << ": " << solver_->fluid_count() << " fluid particles ("
+      << removed_ << " removed inside the solid), " << solver_->wall_count() << " wall ghosts, "
+      << band.size() << " solid interface ghosts, dx = " << parameters.dx
+      << " m, c0 = " << parameters.sound_speed << " m/s";
+    core::log_info("fluid", s.str());
+}
+
+void FluidAdapter::write_interface(coupling::InterfaceData& data) {
+    const std::span<const Vec> impulses = solver_->external_impulses();
+    const std::span<const Vec> reactions = solver_->external_reactions();
+    const std::span<const double> pressures = solver_->external_pressures();
+    const std::size_t n = impulses.size();
+    data.forces.resize(n);
+    data.pressures.resize(n);
+    for (std::size_t k = 0; k < n; ++k) {
+        // Window 0 (nothing advanced yet): the force of the initial state.
+        data.forces[k] =
+            window_duration_ > 0.0 ? Vec(impulses[k] / window_duration_) : reactions[k];
+        data.pressures[k] = pressures[k];
+    }
+}
+
+void FluidAdapter::read_interface(const coupling::InterfaceData& data, double t_begin,
+                                  double /*dt_window*/) {
+    solver_->set_external_state(t_begin, data.positions, data.velocities, data.accelerations);
+    solver_->reset_external_impulses();
+    window_duration_ = 0.0;
+}
+
+double FluidAdapter::stable_time_step() {
+    return scene_.fixed_time_step > 0.0 ? scene_.fixed_time_step
+                                        : solver_->stable_time_step().value();
+}
+
+void FluidAdapter::advance(double /*t*/, double dt) {
+    try {
+        solver_->step(dt);
+    } catch (const core::SimulationError&) {
+        if (snapshots_) {
+            snapshot_->write(*snapshots_, *solver_); // the last good state (restored by step)
+        }
+        throw;
+    }
+    window_duration_ += dt;
+    last_dt_ = dt;
+}
+
+void FluidAdapter::write_output(double /*t*/) {
+    if (snapshots_) {
+        snapshot_->write(*snapshots_, *solver_);
+    }
+}
+
+void FluidAdapter::write_probes(double /*t*/) {
+    if (probe_writer_) {
+        probes_->evaluate(*solver_, last_dt_, probe_values_);
+        probe_writer_->write(solver_->time(), probe_values_);
+    }
+}
+
+void FluidAdapter::finish(double /*t*/) {
+    std::ostringstream s;
+    s << "fluid coupled run finished: t = " << solver_->time() << " s, " << solver_->step_count()
+      << " steps, " << solver_->total_fallbacks() << " shape-tensor fallbacks";
+    core::log_info("fluid", s.str());
+}
+
+int run_coupled_fluid(const core::RunOptions& options) {
+    const core::CaseConfig config = core::CaseConfig::load(options.case_file, options.overrides);
+    fluid::FluidScene scene = fluid::build_scene(config);
+    const FluidCouplingSettings settings =
+        read_fluid_coupling_settings(config.root().table("fluid"));
+    config.check_all_keys_used({"solid", "coupling"});
+    core::prepare_output_directory(options.output_dir, options.force);
+    core::write_text_file(options.output_dir / "config.resolved.toml", config.resolved_toml());
+
+    FluidAdapter adapter(std::move(scene), settings, options.output_dir);
+    coupling::CoupledRunOptions coupled;
+    coupled.endpoint = options.coupler_endpoint;
+    coupled.role = coupling::Role::fluid;
+    coupled.solver_name = "fluid_solver";
+    coupled.quiet = options.quiet;
+    coupling::run_coupled(adapter, coupled);
+    return 0;
+}
+
+} // namespace fsi::adapters

@@ -1,0 +1,332 @@
+#include "fsi/adapters/solid_adapter.hpp"
+
+#include "fsi/core/error.hpp"
+#include "fsi/core/neighbour_search.hpp"
+#include "fsi/coupling/coupled_run.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+namespace fsi::adapters {
+
+using core::Vec;
+
+namespace {
+
+core::Box bounding_box(std::span<const Vec> points, double margin) {
+    core::Box box;
+    box.lower = Vec::Constant(std::numeric_limits<double>::max());
+    box.upper = Vec::Constant(std::numeric_limits<double>::lowest());
+    for (const Vec& x : points) {
+        box.lower = box.lower.cwiseMin(x);
+        box.upper = box.upper.cwiseMax(x);
+    }
+    box.lower.array() -= margin;
+    box.upper.array() += margin;
+    return box;
+}
+
+} // namespace
+
+// Per-particle snapshot fields: displacement, velocity, stress (xx, yy, xy in 2D), damage,
+// interface (1 = band particle), fluid_force [N/m], fluid_pressure [Pa].
+class SolidAdapter::Snapshot {
+  public:
+    Snapshot(const solid::SolidModel& model, const std::vector<Index>& band) : band_(band) {
+        const std::size_t n = static_cast<std::size_t>(model.size());
+        ids_.resize(n);
+        for (std::size_t k = 0; k < n; ++k) {
+            ids_[k] = static_cast<core::ParticleId>(k);
+        }
+        displacement_.resize(n * core::kDim);
+        velocity_.resize(n * core::kDim);
+        stress_.resize(n * kStressComponents);
+        damage_.resize(n);
+        interface_.assign(n, 0.0);
+        force_.assign(n * core::kDim, 0.0);
+        pressure_.assign(n, 0.0);
+        for (Index i : band_) {
+            interface_[i] = 1.0;
+        }
+    }
+    void write(core::SnapshotWriter& writer, const solid::SolidModel& model,
+               std::span<const Vec> forces, std::span<const double> pressures) {
+        const std::size_t n = static_cast<std::size_t>(model.size());
+        model.damage(damage_);
+        for (std::size_t k = 0; k < n; ++k) {
+            for (int d = 0; d < core::kDim; ++d) {
+                displacement_[k * core::kDim + d] = model.displacements()[k][d];
+                velocity_[k * core::kDim + d] = model.velocities()[k][d];
+            }
+            const core::Mat& s = model.cauchy_stresses()[k];
+            double* out = &stress_[k * kStressComponents];
+            if constexpr (core::kDim == 2) {
+                out[0] = s(0, 0);
+                out[1] = s(1, 1);
+                out[2] = s(0, 1);
+            } else {
+                out[0] = s(0, 0);
+                out[1] = s(1, 1);
+                out[2] = s(2, 2);
+                out[3] = s(0, 1);
+                out[4] = s(1, 2);
+                out[5] = s(0, 2);
+            }
+        }
+        for (std::size_t b = 0; b < band_.size(); ++b) {
+            const std::size_t k = static_cast<std::size_t>(band_[b]);
+            for (int d = 0; d < core::kDim; ++d) {
+                force_[k * core::kDim + d] = forces[b][d];
+            }
+            pressure_[k] = pressures[b];
+        }
+        const core::FieldView fields[] = {{"displacement", displacement_, core::kDim},
+                                          {"velocity", velocity_, core::kDim},
+                                          {"stress", stress_, kStressComponents},
+                                          {"damage", damage_, 1},
+                                          {"interface", interface_, 1},
+                                          {"fluid_force", force_, core::kDim},
+                                          {"fluid_pressure", pressure_, 1}};
+        writer.write(model.time(), model.step_count(), ids_, model.positions(), fields);
+    }
+
+  private:
+    static constexpr int kStressComponents = core::kDim == 2 ? 3 : 6;
+    const std::vector<Index>& band_;
+    std::vector<core::ParticleId> ids_;
+    std::vector<double> displacement_, velocity_, stress_, damage_, interface_, force_, pressure_;
+};
+
+SolidCouplingSettings read_solid_coupling_settings(const core::ConfigTable& root) {
+    SolidCouplingSettings settings;
+    double support = 0.0;
+    if (const auto fluid = root.optional_table("fluid"); fluid && fluid->has("dx")) {
+        const double dx = fluid->number("dx", core::positive("m"));
+        // Read without recording defaults: [fluid] belongs to the fluid solver.
+        const double h_over_dx =
+            fluid->has("h_over_dx") ? fluid->number("h_over_dx", core::in_range(0.5, 3.0)) : 1.2;
+        const double support_over_h =
+            fluid->has("support_over_h") ? fluid->number("support_over_h", core::in_range(1.5, 5.0))
+                                         : 3.0;
+        support = support_over_h * h_over_dx * dx;
+    }
+    const core::ConfigTable solid = root.table("solid");
+    const auto table = solid.optional_table("coupling");
+    if (table && table->has("band_width")) {
+        settings.band_width = table->number("band_width", core::positive("m"));
+    } else if (support > 0.0) {
+        settings.band_width = support;
+    } else {
+        solid.fail("coupling", "give solid.coupling.band_width [m] (the fluid kernel support) or "
+                               "fluid.dx to derive it from");
+    }
+    if (table && (table->has("wetted_lower") || table->has("wetted_upper"))) {
+        core::Box box;
+        box.lower = table->vector("wetted_lower");
+        box.upper = table->vector("wetted_upper");
+        if ((box.upper - box.lower).minCoeff() <= 0.0) {
+            table->fail("wetted_upper", "must exceed wetted_lower in every component");
+        }
+        settings.wetted_region = box;
+    }
+    return settings;
+}
+
+std::vector<Index> surface_particles(std::span<const Vec> reference_positions, double dx) {
+    if (reference_positions.empty()) {
+        return {};
+    }
+    const double radius = 1.01 * dx;
+    core::CellList cells(bounding_box(reference_positions, 2.0 * radius), radius);
+    cells.build(reference_positions);
+    core::NeighbourList neighbours;
+    cells.query(reference_positions, radius, true, neighbours);
+    std::vector<Index> surface;
+    for (Index i = 0; i < static_cast<Index>(reference_positions.size()); ++i) {
+        if (neighbours.count(i) < 2 * core::kDim) {
+            surface.push_back(i);
+        }
+    }
+    return surface;
+}
+
+std::vector<Index> interface_band(std::span<const Vec> reference_positions, double dx,
+                                  double band_width,
+                                  const std::optional<core::Box>& wetted_region) {
+    const std::vector<Index> surface = surface_particles(reference_positions, dx);
+    if (surface.empty()) {
+        return {};
+    }
+    std::vector<Vec> surface_points;
+    surface_points.reserve(surface.size());
+    for (Index i : surface) {
+        surface_points.push_back(reference_positions[i]);
+    }
+    // Inclusive up to round-off: lattice particles exactly band_width deep belong to the band.
+    const double radius = band_width * (1.0 + 1e-9);
+    core::CellList cells(bounding_box(reference_positions, 2.0 * radius), radius);
+    cells.build(surface_points);
+    core::NeighbourList near;
+    cells.query(reference_positions, radius, false, near);
+    std::vector<Index> band;
+    for (Index i = 0; i < static_cast<Index>(reference_positions.size()); ++i) {
+        if (near.count(i) == 0) {
+            continue;
+        }
+        if (wetted_region && !wetted_region->contains(reference_positions[i])) {
+            continue;
+        }
+        band.push_back(i);
+    }
+    return band;
+}
+
+SolidAdapter::SolidAdapter(solid::SolidScene scene, std::vector<Index> band,
+                           std::filesystem::path output_dir)
+    : scene_(std::move(scene)), band_(std::move(band)), output_dir_(std::move(output_dir)) {
+    forces_.assign(band_.size(), Vec::Zero());
+    pressures_.assign(band_.size(), 0.0);
+}
+
+SolidAdapter::~SolidAdapter() = default;
+
+coupling::InterfaceDescription SolidAdapter::describe() {
+    coupling::InterfaceDescription description;
+    const solid::SolidModel& model = *scene_.model;
+    description.ids.reserve(band_.size());
+    for (Index i : band_) {
+        description.ids.push_back(static_cast<core::ParticleId>(i));
+        description.reference_positions.push_back(model.reference_positions()[i]);
+        description.volumes.push_back(model.volumes()[i]);
+    }
+    return description;
+}
+
+void SolidAdapter::initialize(const coupling::Welcome& /*welcome*/) {
+    if (!output_dir_.empty()) {
+        snapshots_ = std::make_unique<core::SnapshotWriter>(output_dir_, "solid");
+        std::vector<std::string> columns = solid::probe_columns(scene_.probes);
+        for (int d = 0; d < core::kDim; ++d) {
+            columns.push_back(std::string("fluid_load.f") + "xyz"[d]);
+        }
+        probe_writer_ = std::make_unique<core::ProbeWriter>(output_dir_ / "probes.csv", columns);
+        snapshot_ = std::make_unique<Snapshot>(*scene_.model, band_);
+        probe_values_.reserve(columns.size());
+    }
+}
+
+void SolidAdapter::write_interface(coupling::InterfaceData& data) {
+    const std::size_t n = band_.size();
+    data.positions.resize(n);
+    data.velocities.resize(n);
+    data.accelerations.resize(n);
+    scene_.model->gather_positions(band_, data.positions);
+    scene_.model->gather_velocities(band_, data.velocities);
+    scene_.model->gather_accelerations(band_, data.accelerations);
+}
+
+void SolidAdapter::read_interface(const coupling::InterfaceData& data, double /*t_begin*/,
+                                  double /*dt_window*/) {
+    if (data.forces.size() != band_.size()) {
+        throw coupling::CouplingError("solid: received " + std::to_string(data.forces.size()) +
+                                      " interface forces for " + std::to_string(band_.size()) +
+                                      " interface particles");
+    }
+    std::copy(data.forces.begin(), data.forces.end(), forces_.begin());
+    if (data.pressures.size() == band_.size()) {
+        std::copy(data.pressures.begin(), data.pressures.end(), pressures_.begin());
+    }
+    scene_.model->set_external_forces(band_, forces_);
+}
+
+void SolidAdapter::advance(double /*t*/, double dt) {
+    try {
+        scene_.model->step(dt);
+    } catch (const core::SimulationError&) {
+        if (snapshots_) {
+            snapshot_->write(*snapshots_, *scene_.model, forces_, pressures_);
+        }
+        throw;
+    }
+}
+
+void SolidAdapter::write_output(double /*t*/) {
+    if (snapshots_) {
+        snapshot_->write(*snapshots_, *scene_.model, forces_, pressures_);
+    }
+}
+
+void SolidAdapter::write_probes(double /*t*/) {
+    if (!probe_writer_) {
+        return;
+    }
+    solid::sample_probes(scene_.probes, *scene_.model, probe_values_);
+    Vec total = Vec::Zero();
+    for (const Vec& f : forces_) {
+        total += f;
+    }
+    for (int d = 0; d < core::kDim; ++d) {
+        probe_values_.push_back(total[d]);
+    }
+    probe_writer_->write(scene_.model->time(), probe_values_);
+}
+
+void SolidAdapter::finish(double /*t*/) {
+    std::ostringstream s;
+    s << "solid coupled run finished: t = " << scene_.model->time() << " s, "
+      << scene_.model->step_count() << " steps, " << scene_.model->size() << " particles, "
+      << band_.size() << " interface particles";
+    core::log_info("solid", s.str());
+}
+
+void SolidAdapter::checkpoint() {
+    saved_ = scene_.model->checkpoint();
+}
+
+void SolidAdapter::restore() {
+    scene_.model->restore(saved_);
+}
+
+int run_coupled_solid(const core::RunOptions& options) {
+    const core::CaseConfig config = core::CaseConfig::load(options.case_file, options.overrides);
+    const core::ConfigTable root = config.root();
+    const core::ConfigTable case_table = root.table("case");
+    const std::string name = case_table.string("name");
+    case_table.choice("kind", {"fluid", "solid", "fsi"});
+    case_table.string_or("description", "");
+    case_table.number("t_end", core::positive("s"));
+    case_table.number("output_interval", core::positive("s"));
+    case_table.number("probe_interval", core::positive("s"));
+    solid::SolidScene scene = solid::build_solid_scene(root.table("solid"));
+    const SolidCouplingSettings settings = read_solid_coupling_settings(root);
+    config.check_all_keys_used({"fluid", "coupling"});
+    const solid::SolidModel& model = *scene.model;
+    std::vector<Index> band = interface_band(model.reference_positions(), model.dx(),
+                                             settings.band_width, settings.wetted_region);
+    if (band.empty()) {
+        root.table("solid").fail("coupling", "the interface band is empty: no solid particle "
+                                             "lies on a free surface inside the wetted region");
+    }
+    core::prepare_output_directory(options.output_dir, options.force);
+    core::write_text_file(options.output_dir / "config.resolved.toml", config.resolved_toml());
+    {
+        std::ostringstream s;
+        s << "case " << name << ": " << model.size() << " particles, " << band.size()
+          << " in the interface band (width " << settings.band_width
+          << " m), dt = " << scene.time_step << " s (dt_crit = " << scene.critical_time_step
+          << " s)";
+        core::log_info("solid", s.str());
+    }
+
+    SolidAdapter adapter(std::move(scene), std::move(band), options.output_dir);
+    coupling::CoupledRunOptions coupled;
+    coupled.endpoint = options.coupler_endpoint;
+    coupled.role = coupling::Role::solid;
+    coupled.solver_name = "solid_solver";
+    coupled.quiet = options.quiet;
+    coupling::run_coupled(adapter, coupled);
+    return 0;
+}
+
+} // namespace fsi::adapters
