@@ -62,6 +62,10 @@ void apply_test_hooks(const FakeSettings& settings, std::int64_t window, std::st
     }
 }
 
+void log_event(std::ofstream& out, std::string_view event, std::int64_t window, double t) {
+    out << event << ',' << window << ',' << t << ",0,-,0,0\n";
+}
+
 } // namespace
 
 FakeSettings read_fake_settings(const core::ConfigTable& section) {
@@ -167,6 +171,15 @@ void FakeSolid::advance(double t, double dt) {
     t_ = t + dt;
 }
 
+void FakeSolid::write_output(double t) {
+    ++snapshots_;
+    log_event(exchange_, "snapshot", window_, t);
+}
+
+void FakeSolid::write_probes(double t) {
+    log_event(exchange_, "probe", window_, t);
+}
+
 // ---- fake fluid ---------------------------------------------------------------------------
 
 FakeFluid::FakeFluid(const core::ConfigTable& section, std::filesystem::path output_dir)
@@ -227,6 +240,15 @@ void FakeFluid::advance(double t, double dt) {
     force_average_.accumulate(force_now_, dt);
     pressure_sum_ += p * dt;
     duration_ += dt;
+}
+
+void FakeFluid::write_output(double t) {
+    ++snapshots_;
+    log_event(exchange_, "snapshot", window_, t);
+}
+
+void FakeFluid::write_probes(double t) {
+    log_event(exchange_, "probe", window_, t);
 }
 
 // ---- program --------------------------------------------------------------------------------

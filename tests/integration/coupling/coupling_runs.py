@@ -29,6 +29,8 @@ ORIGIN = (0.5, 0.0)
 VELOCITY = (0.25, -0.125)
 PRESSURE = 1000.0
 PRESSURE_RATE = 2.5e5
+OUTPUT_INTERVAL = 0.002
+PROBE_INTERVAL = 0.001
 # Relative tolerance on values both sides compute in a different order (window averages).
 VALUE_TOLERANCE = 1e-12
 KILL_DEADLINE = 10.0  # [s] the run script must notice a killed process and stop within this
@@ -129,6 +131,16 @@ def read_exchange(path):
     return values
 
 
+def read_events(path):
+    """{event: [t, ...]} of the snapshot/probe rows of a fake's exchange.csv, in order."""
+    events = {"snapshot": [], "probe": []}
+    with open(path) as f:
+        for row in csv.DictReader(f):
+            if row["direction"] in events:
+                events[row["direction"]].append(float(row["t"]))
+    return events
+
+
 def expect_close(actual, expected, what):
     check(math.isclose(actual, expected, rel_tol=VALUE_TOLERANCE, abs_tol=1e-14),
           f"{what}: got {actual!r}, expected {expected!r}")
@@ -176,6 +188,15 @@ def scenario_scheme(ctx, scheme):
             expect_close(solid[("received", n, "pressure", i, 0)][1], mean_p,
                          f"window {n}: pressure[{i}]")
     check(("received", WINDOWS + 1, "position", 0, 0) not in fluid, "more windows than t_end allows")
+    # Output cadence of the coupled loop: t_begin and every multiple of the interval, once.
+    for side in ("fluid", "solid"):
+        events = read_events(run.output / side / "exchange.csv")
+        for event, interval in (("snapshot", OUTPUT_INTERVAL), ("probe", PROBE_INTERVAL)):
+            expected = [k * interval for k in range(round(WINDOWS * WINDOW / interval) + 1)]
+            got = events[event]
+            check(len(got) == len(expected) and
+                  all(math.isclose(a, b, abs_tol=1e-12) for a, b in zip(got, expected)),
+                  f"{side} {event} times {got}, expected {expected}")
     check(run.windows_done() == WINDOWS, f"windows.csv has {run.windows_done()} rows, expected {WINDOWS}")
 
 

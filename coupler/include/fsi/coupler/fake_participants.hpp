@@ -14,7 +14,8 @@
 // substep, to emulate a real solver), and, for tests of the failure paths, stall_at_window
 // (stop answering, forever), fail_at_window (throw, which sends Abort), protocol_version and
 // dim (announce another value in Hello). Each writes every value it sends and receives to
-// <output>/exchange.csv at full precision, so tests can compare both sides bit for bit.
+// <output>/exchange.csv at full precision, so tests can compare both sides bit for bit, and
+// the times at which the coupled loop asked for a snapshot or a probe row.
 
 #include "fsi/core/config.hpp"
 #include "fsi/coupling/solver_adapter.hpp"
@@ -61,7 +62,8 @@ class FakeSolid : public coupling::SolverAdapter {
                         double dt_window) override;
     double stable_time_step() override { return settings_.time_step; }
     void advance(double t, double dt) override;
-    void write_output(double) override { ++snapshots_; }
+    void write_output(double t) override;
+    void write_probes(double t) override;
     const FakeSettings& settings() const { return settings_; }
     std::int64_t snapshots() const { return snapshots_; }
 
@@ -86,7 +88,8 @@ class FakeFluid : public coupling::SolverAdapter {
                         double dt_window) override;
     double stable_time_step() override { return settings_.time_step; }
     void advance(double t, double dt) override;
-    void write_output(double) override { ++snapshots_; }
+    void write_output(double t) override;
+    void write_probes(double t) override;
     const FakeSettings& settings() const { return settings_; }
     std::int64_t snapshots() const { return snapshots_; }
 
