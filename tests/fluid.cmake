@@ -1,0 +1,37 @@
+# Fluid verification (label verification, bounded time) and validation runs (label slow).
+# Each runs fluid_solver on a case file and checks the output with scripts/fluid_validation.py;
+# the commands are the ones documented in docs/fluid.md.
+if(TARGET fluid_solver)
+  set(FSI_FLUID_PY /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/fluid_validation.py)
+  set(FSI_FLUID_OUT ${CMAKE_BINARY_DIR}/fluid_runs)
+
+  # Still water for 2 s: bottom pressure within 2 % of rho g H, peak speed < 1 % of sqrt(g H),
+  # no particle beyond a wall face. dx = H / 16 keeps it well under a minute.
+  add_test(NAME fluid_hydrostatic_tank
+    COMMAND sh -c "$<TARGET_FILE:fluid_solver> --case ${PROJECT_SOURCE_DIR}/cases/hydrostatic_tank.toml --output ${FSI_FLUID_OUT}/hydrostatic --force --quiet --set fluid.dx=0.0125 && ${FSI_FLUID_PY} hydrostatic ${FSI_FLUID_OUT}/hydrostatic --check")
+  set_tests_properties(fluid_hydrostatic_tank PROPERTIES LABELS verification TIMEOUT 300)
+
+  # A user error names the key and the value and exits with code 2.
+  add_test(NAME fluid_bad_case_is_reported
+    COMMAND sh -c "$<TARGET_FILE:fluid_solver> --case ${PROJECT_SOURCE_DIR}/cases/hydrostatic_tank.toml --output ${FSI_FLUID_OUT}/bad --force --quiet --set fluid.dx=-0.01; test $? -eq 2")
+  set_tests_properties(fluid_bad_case_is_reported PROPERTIES LABELS integration TIMEOUT 60
+    PASS_REGULAR_EXPRESSION "fluid\\.dx")
+
+  # Poiseuille at three resolutions: observed order >= 1.
+  add_test(NAME fluid_poiseuille_convergence
+    COMMAND sh -c "for dx in 0.1 0.05 0.025; do $<TARGET_FILE:fluid_solver> --case ${PROJECT_SOURCE_DIR}/cases/poiseuille.toml --output ${FSI_FLUID_OUT}/poiseuille_$dx --force --quiet --set fluid.dx=$dx || exit 1; done; ${FSI_FLUID_PY} poiseuille ${FSI_FLUID_OUT}/poiseuille_0.1 ${FSI_FLUID_OUT}/poiseuille_0.05 ${FSI_FLUID_OUT}/poiseuille_0.025 --check")
+  set_tests_properties(fluid_poiseuille_convergence PROPERTIES LABELS slow TIMEOUT 3600)
+
+  # Tall column against Martin & Moyce at a/dx = 20, 30, 40: errors must not grow.
+  add_test(NAME fluid_dam_break_tall_validation
+    COMMAND sh -c "for n in 20 30 40; do dx=$(/usr/bin/python3 -c \"print(0.05715/$n)\"); $<TARGET_FILE:fluid_solver> --case ${PROJECT_SOURCE_DIR}/cases/dam_break_tall.toml --output ${FSI_FLUID_OUT}/tall_$n --force --quiet --set fluid.dx=$dx --set case.t_end=0.25 || exit 1; done; ${FSI_FLUID_PY} dambreak ${FSI_FLUID_OUT}/tall_20 ${FSI_FLUID_OUT}/tall_30 ${FSI_FLUID_OUT}/tall_40 --check")
+  set_tests_properties(fluid_dam_break_tall_validation PROPERTIES LABELS slow TIMEOUT 7200)
+
+  # The paper's square column and sloshing tank run to their end times with their figures.
+  add_test(NAME fluid_dam_break_square
+    COMMAND sh -c "$<TARGET_FILE:fluid_solver> --case ${PROJECT_SOURCE_DIR}/cases/dam_break_square.toml --output ${FSI_FLUID_OUT}/square --force --quiet && ${FSI_FLUID_PY} square ${FSI_FLUID_OUT}/square")
+  set_tests_properties(fluid_dam_break_square PROPERTIES LABELS slow TIMEOUT 3600)
+  add_test(NAME fluid_sloshing_tank
+    COMMAND sh -c "$<TARGET_FILE:fluid_solver> --case ${PROJECT_SOURCE_DIR}/cases/sloshing_tank.toml --output ${FSI_FLUID_OUT}/sloshing --force --quiet && ${FSI_FLUID_PY} sloshing ${FSI_FLUID_OUT}/sloshing")
+  set_tests_properties(fluid_sloshing_tank PROPERTIES LABELS slow TIMEOUT 3600)
+endif()
