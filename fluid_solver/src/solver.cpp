@@ -465,8 +465,12 @@ void FluidSolver::update_pressure() {
     const double rho0 = params_.rest_density;
 #pragma omp parallel for schedule(static)
     for (Index i = 0; i < nf_; ++i) {
-        const double p = tait_pressure(rho_[i], rho0, params_.sound_speed, params_.gamma);
-        p_[i] = params_.clamp_negative_pressure ? std::max(p, 0.0) : p;
+        if (params_.clamp_negative_pressure) {
+            // No tension: a density below rest has no meaning (and no restoring force), so it
+            // is reset to rho0; otherwise stretched surface particles drift to collapse.
+            rho_[i] = std::max(rho_[i], rho0);
+        }
+        p_[i] = tait_pressure(rho_[i], rho0, params_.sound_speed, params_.gamma);
     }
 }
 

@@ -89,8 +89,9 @@ struct FluidParameters {
     // Ghost pressures below zero (tension at a wetted wall near the free surface) would pull
     // fluid into the wall; clamp them to 0 (default) or keep (2-42) as it is.
     bool clamp_negative_wall_pressure = true;
-    // Clip negative fluid pressures to 0 (no tension: free-surface flows where a surface
-    // particle would otherwise stick to a wall and stretch until the density collapses).
+    // No tension in the fluid: densities below rho0 are reset to rho0 (so p >= 0) after every
+    // update (free-surface flows, where a surface particle would otherwise stick to a wall or
+    // stretch in a jet until the density collapses).
     bool clamp_negative_pressure = false;
     Box domain; // particles leaving it stop the run
     // Optional periodicity along x: positions are wrapped into [periodic_lower,
