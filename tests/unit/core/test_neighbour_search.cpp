@@ -360,10 +360,16 @@ TEST(CoreCellList, ResultIndependentOfThreadCount) {
 #endif
     NeighbourList serial;
     cells.self_query(0.04, serial);
+    NeighbourList serial_query;
+    cells.query(points, 0.04, true, serial_query);
 #ifdef _OPENMP
     omp_set_num_threads(threads);
 #endif
     expect_equal_lists(parallel, serial);
+    NeighbourList parallel_query;
+    cells.query(points, 0.04, true, parallel_query);
+    expect_equal_lists(parallel_query, serial_query);
+    expect_equal_lists(parallel_query, parallel);
 }
 
 TEST(CoreCellList, SpatialOrderIsPermutationSortedByCell) {
