@@ -17,7 +17,7 @@
 namespace fsi::core {
 
 class GaussianKernel {
-public:
+  public:
     // smoothing_length h [m]; support_factor q = delta / h (paper: 3).
     GaussianKernel(double smoothing_length, double support_factor = 3.0)
         : h_(smoothing_length), q_(support_factor), support_(support_factor * smoothing_length),
@@ -62,7 +62,7 @@ public:
         return -2.0 * alpha_ * s / h_ * std::exp(-s * s);
     }
 
-private:
+  private:
     double h_;
     double q_;
     double support_;
