@@ -342,6 +342,22 @@ std::vector<Index> spatial_sort_permutation(std::span<const Vec> positions, doub
     return cells.spatial_order();
 }
 
+std::vector<Index> inverse_permutation(std::span<const Index> order) {
+    std::vector<Index> position(order.size(), Index{-1});
+    for (std::size_t k = 0; k < order.size(); ++k) {
+        const Index old_index = order[k];
+        if (old_index < 0 || static_cast<std::size_t>(old_index) >= order.size() ||
+            position[static_cast<std::size_t>(old_index)] >= 0) {
+            std::ostringstream s;
+            s << "inverse_permutation: entry " << k << " = " << old_index
+              << " is out of range or repeated; not a permutation of 0.." << order.size() - 1;
+            throw SimulationError(s.str());
+        }
+        position[static_cast<std::size_t>(old_index)] = static_cast<Index>(k);
+    }
+    return position;
+}
+
 void brute_force_neighbours(std::span<const Vec> targets, std::span<const Vec> sources,
                             double radius, bool exclude_self, NeighbourList& out) {
     const double r2 = radius * radius;

@@ -419,3 +419,40 @@ TEST(CoreCellList, SpatialOrderIsPermutationSortedByCell) {
         EXPECT_TRUE(std::equal(mapped.begin(), mapped.end(), row.begin(), row.end()));
     }
 }
+
+TEST(CoreCellList, ReorderingBySpatialOrderKeepsNeighboursCloseInMemory) {
+    // After apply_permutation by spatial_order(), particle index order is cell order (which
+    // also lets the query skip sorting its lists), and inverse_permutation maps old indices to
+    // new ones.
+    const Box box = unit_box();
+    auto points = random_points(6000, box, 17);
+    const auto original = points;
+    CellList cells(box, 0.03);
+    cells.build(points);
+    const auto order = cells.spatial_order();
+    std::vector<Vec> scratch;
+    fsi::core::apply_permutation<Vec>(order, points, scratch);
+    const auto position = fsi::core::inverse_permutation(order);
+    for (std::size_t i = 0; i < original.size(); ++i) {
+        EXPECT_EQ(points[position[i]], original[i]);
+    }
+    // In cell order, consecutive particles are close: the mean index distance of neighbours
+    // drops from ~N/3 (random order) to about one cell row.
+    auto mean_index_gap = [&](const std::vector<Vec>& p) {
+        CellList c(box, 0.03);
+        c.build(p);
+        NeighbourList list;
+        c.self_query(0.03, list);
+        double sum = 0.0;
+        for (Index i = 0; i < static_cast<Index>(p.size()); ++i) {
+            for (Index j : list.of(i)) {
+                sum += std::abs(static_cast<double>(j - i));
+            }
+        }
+        return sum / static_cast<double>(list.pair_count());
+    };
+    EXPECT_GT(mean_index_gap(original), 1000.0);
+    EXPECT_LT(mean_index_gap(points), 300.0);
+    EXPECT_THROW(fsi::core::inverse_permutation(std::vector<Index>{0, 0, 1}), SimulationError);
+    EXPECT_THROW(fsi::core::inverse_permutation(std::vector<Index>{0, 3, 1}), SimulationError);
+}

@@ -22,6 +22,7 @@
 // arrays with spatial_order() (or spatial_sort_permutation) every few hundred steps, so that
 // particles close in space are close in memory.
 
+#include "fsi/core/error.hpp"
 #include "fsi/core/types.hpp"
 
 #include <span>
@@ -115,6 +116,24 @@ class CellList {
 // CellList::spatial_order). Throws like CellList::build for points outside the domain.
 std::vector<Index> spatial_sort_permutation(std::span<const Vec> positions, double cell_size,
                                             const Box& domain);
+
+// Reorders `values` in place by a permutation from spatial_order(): afterwards
+// values[k] = (old values)[order[k]]. `scratch` is working memory (reused, so that periodic
+// reordering inside a time loop does not allocate). Apply the same order to every per-particle
+// array of a solver, and remap stored particle indices with inverse_permutation().
+template <class T, class Allocator>
+void apply_permutation(std::span<const Index> order, std::vector<T, Allocator>& values,
+                       std::vector<T, Allocator>& scratch) {
+    FSI_ASSERT(order.size() == values.size());
+    scratch.resize(values.size());
+    for (std::size_t k = 0; k < order.size(); ++k) {
+        scratch[k] = values[static_cast<std::size_t>(order[k])];
+    }
+    values.swap(scratch);
+}
+
+// Inverse of a permutation: position[order[k]] = k, i.e. the new index of old particle i.
+std::vector<Index> inverse_permutation(std::span<const Index> order);
 
 // Brute-force reference (O(N^2)), used by tests only.
 void brute_force_neighbours(std::span<const Vec> targets, std::span<const Vec> sources,
