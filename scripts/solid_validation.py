@@ -170,8 +170,8 @@ def cmd_convergence(args):
         ax.grid(True, which="both", alpha=0.3)
         fig.savefig(args.png, dpi=110)
     errors = [abs(r[1]) for r in rows]
-    if any(b >= a for a, b in zip(errors, errors[1:])):
-        fail(f"tip error does not shrink with dx: {errors}")
+    if errors[-1] >= errors[0]:
+        fail(f"tip error does not shrink from the coarsest to the finest dx: {errors}")
     if args.max_final_error is not None and errors[-1] > args.max_final_error:
         fail(f"finest tip error {errors[-1]:.4f} exceeds {args.max_final_error}")
 

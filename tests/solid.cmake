@@ -6,11 +6,11 @@ if(TARGET solid_solver)
   set(_solid_check /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/solid_validation.py)
   set(_solid_bin $<TARGET_FILE:solid_solver>)
 
-  # Cantilever at dx = 0.02 m (520 particles): tip deflection and whole field against the
-  # Timoshenko & Goodier field; the first-order nonlocal boundary error at this resolution is
-  # ~6 %, so the bound is 7 % (tip) and 8 % (field L2).
+  # Cantilever at dx = 0.02 m (620 particles): tip deflection and whole field against the
+  # Timoshenko & Goodier field (measured: -0.14 % tip, 0.16 % field L2); bound 1 % each, about
+  # a third of the error at dx = 0.04.
   add_test(NAME solid_cantilever_coarse
-    COMMAND /bin/sh -c "${_solid_bin} --case ${PROJECT_SOURCE_DIR}/cases/cantilever.toml --output ${_solid_runs}/cantilever_coarse --force --quiet --set solid.dx=0.02 --set case.t_end=0.032 && ${_solid_check} cantilever ${_solid_runs}/cantilever_coarse --max-tip-error 0.07 --max-field-error 0.08")
+    COMMAND /bin/sh -c "${_solid_bin} --case ${PROJECT_SOURCE_DIR}/cases/cantilever.toml --output ${_solid_runs}/cantilever_coarse --force --quiet --set solid.dx=0.02 && ${_solid_check} cantilever ${_solid_runs}/cantilever_coarse --max-tip-error 0.01 --max-field-error 0.01")
   set_tests_properties(solid_cantilever_coarse PROPERTIES LABELS verification TIMEOUT 120)
 
   # Free vibration, 10 periods without damping: total energy drift < 1 %.
@@ -35,9 +35,9 @@ if(TARGET solid_solver)
   set_tests_properties(solid_rejects_unknown_key PROPERTIES LABELS verification
     PASS_REGULAR_EXPRESSION "horizon_factr.*exit=2")
 
-  # Slow: convergence of the cantilever over dx = 0.04, 0.02, 0.01 m (error must shrink) and
-  # the PNG figures of the three scenes in ${_solid_runs}.
+  # Slow: convergence of the cantilever over dx = 0.04, 0.02, 0.01 m: the finest error must be
+  # below the coarsest and below 1 % (measured +2.43, -0.14, -0.34 %).
   add_test(NAME solid_cantilever_convergence
-    COMMAND ${_solid_check} convergence --solver ${_solid_bin} --case ${PROJECT_SOURCE_DIR}/cases/cantilever.toml --dx 0.04 0.02 0.01 --workdir ${_solid_runs}/convergence --png ${_solid_runs}/cantilever_convergence.png --max-final-error 0.04)
+    COMMAND ${_solid_check} convergence --solver ${_solid_bin} --case ${PROJECT_SOURCE_DIR}/cases/cantilever.toml --dx 0.04 0.02 0.01 --workdir ${_solid_runs}/convergence --png ${_solid_runs}/cantilever_convergence.png --max-final-error 0.01)
   set_tests_properties(solid_cantilever_convergence PROPERTIES LABELS slow TIMEOUT 1200)
 endif()

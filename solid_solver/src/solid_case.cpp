@@ -143,7 +143,7 @@ std::vector<Index> particles_in_box(const core::ConfigTable& table, std::span<co
 
 void read_boundaries(const core::ConfigTable& solid, SolidModel& model) {
     for (const core::ConfigTable& bc : solid.tables("boundary")) {
-        const std::string type = bc.choice("type", {"clamp", "velocity"});
+        const std::string type = bc.choice("type", {"clamp", "velocity", "displacement"});
         const std::vector<Index> selected = particles_in_box(bc, model.reference_positions());
         if (type == "clamp") {
             if (!bc.boolean_or("mirror", false)) {
@@ -171,6 +171,31 @@ void read_boundaries(const core::ConfigTable& solid, SolidModel& model) {
                 }
             }
             model.add_mirror_region(selected, partners);
+        } else if (type == "displacement") {
+            // u_a(x, y) = sum_k c_k x^i_k y^j_k, given as flat triples [c, i, j, c, i, j, ...].
+            const auto X = model.reference_positions();
+            std::vector<Vec> targets(selected.size(), Vec::Zero());
+            const char* keys[] = {"ux", "uy", "uz"};
+            for (int a = 0; a < kDim; ++a) {
+                const std::vector<double> terms = bc.has(keys[a])
+                                                      ? bc.numbers(keys[a], core::any_number(""), 3)
+                                                      : std::vector<double>{};
+                if (terms.size() % 3 != 0) {
+                    bc.fail(keys[a], "expected triples [coefficient, power of x, power of y]");
+                }
+                for (std::size_t t = 0; t < terms.size(); t += 3) {
+                    const double px = terms[t + 1], py = terms[t + 2];
+                    if (px < 0 || py < 0 || px != std::floor(px) || py != std::floor(py)) {
+                        bc.fail(keys[a], "powers of x and y must be non-negative integers");
+                    }
+                    for (std::size_t k = 0; k < selected.size(); ++k) {
+                        const Vec& x = X[selected[k]];
+                        targets[k][a] += terms[t] * std::pow(x[0], px) * std::pow(x[1], py);
+                    }
+                }
+            }
+            const double ramp = bc.number_or("ramp_time", 0.0, core::non_negative("s"));
+            model.add_displacement_region(selected, targets, ramp);
         } else {
             const Vec velocity = bc.vector("velocity");
             const double ramp = bc.number_or("ramp_time", 0.0, core::non_negative("s"));
@@ -191,7 +216,21 @@ void read_loads(const core::ConfigTable& solid, SolidModel& model) {
             model.add_load(one, forces, ramp);
             continue;
         }
-        const std::vector<Index> selected = particles_in_box(load, X);
+        std::vector<Index> selected = particles_in_box(load, X);
+        // Optionally keep only the outermost layer of the selection on one face (a load
+        // "on the end face" independent of dx).
+        const std::string face =
+            load.choice_or("outer_face", "none", {"none", "+x", "-x", "+y", "-y"});
+        if (face != "none") {
+            const int axis = (face[1] == 'x') ? 0 : 1;
+            const double sign = face[0] == '+' ? 1.0 : -1.0;
+            double extreme = -std::numeric_limits<double>::infinity();
+            for (Index i : selected) {
+                extreme = std::max(extreme, sign * X[i][axis]);
+            }
+            std::erase_if(selected,
+                          [&](Index i) { return sign * X[i][axis] < extreme - 0.5 * model.dx(); });
+        }
         const std::string distribution =
             load.choice_or("distribution", "uniform", {"uniform", "parabolic"});
         std::vector<double> weight(selected.size(), 1.0);

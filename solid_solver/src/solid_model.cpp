@@ -117,13 +117,31 @@ void SolidModel::add_velocity_region(std::span<const Index> particles, const Vec
     }
 }
 
+void SolidModel::add_displacement_region(std::span<const Index> particles,
+                                         std::span<const Vec> displacements, double ramp_time) {
+    FSI_ASSERT(particles.size() == displacements.size());
+    for (std::size_t k = 0; k < particles.size(); ++k) {
+        const Index i = particles[k];
+        velocity_region_of_[i] = -1;
+        mirror_of_[i] = -2; // marks a prescribed displacement
+        displaced_.push_back(i);
+        displacement_target_.push_back(displacements[k]);
+        displacement_ramp_.push_back(ramp_time);
+        displacement_[i] = displacements[k] * ramp(time_, ramp_time);
+        velocity_[i] = (ramp_time > 0.0 && time_ < ramp_time) ? Vec(displacements[k] / ramp_time)
+                                                              : Vec(Vec::Zero());
+        current_[i] = reference_[i] + displacement_[i];
+    }
+    update_internal_forces();
+}
+
 void SolidModel::add_mirror_region(std::span<const Index> particles,
                                    std::span<const Index> partners) {
     FSI_ASSERT(particles.size() == partners.size());
     for (std::size_t k = 0; k < particles.size(); ++k) {
         const Index i = particles[k];
         const Index p = partners[k];
-        if (mirror_of_[p] >= 0 || velocity_region_of_[p] >= 0 || p == i) {
+        if (mirror_of_[p] != -1 || velocity_region_of_[p] >= 0 || p == i) {
             throw core::ConfigError("solid: the mirror image of the clamped particle at (" +
                                     std::to_string(reference_[i][0]) + ", " +
                                     std::to_string(reference_[i][1]) +
@@ -466,8 +484,8 @@ void SolidModel::step(double dt) {
         Vec v_half;
         if (velocity_region_of_[i] >= 0) {
             v_half = prescribed_velocity(i, t_half);
-        } else if (mirror_of_[i] >= 0) {
-            v_half = velocity_[i] + 0.5 * dt * acceleration_[i]; // replaced below
+        } else if (mirror_of_[i] != -1) {
+            v_half = velocity_[i]; // mirrored or displaced: replaced below
         } else {
             v_half = velocity_[i] + 0.5 * dt * acceleration_[i];
             external_work += dt * (load_force_[i] + coupling_force_[i] + mass_[i] * b).dot(v_half);
@@ -475,6 +493,14 @@ void SolidModel::step(double dt) {
         }
         velocity_[i] = v_half;
         displacement_[i] += dt * v_half;
+        current_[i] = reference_[i] + displacement_[i];
+    }
+    for (std::size_t k = 0; k < displaced_.size(); ++k) {
+        const Index i = displaced_[k];
+        const double r0 = ramp(time_, displacement_ramp_[k]);
+        const double r1 = ramp(t_new, displacement_ramp_[k]);
+        velocity_[i] = displacement_target_[k] * ((r1 - r0) / dt);
+        displacement_[i] = displacement_target_[k] * r1;
         current_[i] = reference_[i] + displacement_[i];
     }
     for (Index i : mirrored_) {
@@ -519,6 +545,12 @@ void SolidModel::step(double dt) {
             v.squaredNorm() > max_speed_squared) {
             ++bad;
         }
+    }
+    for (std::size_t k = 0; k < displaced_.size(); ++k) {
+        const Index i = displaced_[k];
+        const double T = displacement_ramp_[k];
+        velocity_[i] = (T > 0.0 && t_new < T) ? Vec(displacement_target_[k] / T) : Vec(Vec::Zero());
+        acceleration_[i] = Vec::Zero();
     }
     for (Index i : mirrored_) {
         velocity_[i] = -velocity_[mirror_of_[i]];

@@ -83,6 +83,10 @@ class SolidModel {
     // velocity zero). A particle in two regions keeps the last one.
     void add_velocity_region(std::span<const Index> particles, const Vec& velocity,
                              double ramp_time);
+    // Prescribed displacement u_i(t) = displacements[k] * min(t / ramp_time, 1) on
+    // particles[k] (e.g. the closed-form field on the support layer of a verification case).
+    void add_displacement_region(std::span<const Index> particles,
+                                 std::span<const Vec> displacements, double ramp_time);
     // Antisymmetric (mirror) clamp: particle particles[k] always carries minus the displacement
     // and velocity of partners[k], its mirror image across the clamped plane. This imposes
     // u = 0 on the plane with a continuous displacement gradient across it, so that the
@@ -204,6 +208,9 @@ class SolidModel {
     std::vector<VelocityRegion> velocity_regions_;
     std::vector<Index> velocity_region_of_; // -1 = free
     std::vector<Index> mirror_of_;          // -1 = none, else the partner particle
+    std::vector<Index> displaced_;          // particles with a prescribed displacement
+    std::vector<Vec> displacement_target_;  // their final displacement
+    std::vector<double> displacement_ramp_; // and ramp time [s]
     std::vector<Index> mirrored_;           // particles with a partner
     struct Load {
         std::vector<Index> particles;
