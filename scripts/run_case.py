@@ -207,12 +207,22 @@ def plan(args):
     return kind, output, commands, endpoint_dir
 
 
+def _load_prctl():
+    # Resolved once, before any thread exists: nothing may be loaded between fork and exec.
+    try:
+        return ctypes.CDLL(None, use_errno=True).prctl
+    except (OSError, AttributeError):
+        return None
+
+
+_PRCTL = _load_prctl()
+_PR_SET_PDEATHSIG = 1
+
+
 def _die_with_parent():
     """In the child: get SIGTERM if this script dies (Linux), so nothing is left behind."""
-    try:
-        ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, signal.SIGTERM)  # PR_SET_PDEATHSIG
-    except (OSError, AttributeError):
-        pass
+    if _PRCTL is not None:
+        _PRCTL(_PR_SET_PDEATHSIG, int(signal.SIGTERM))
 
 
 class Child:
@@ -226,6 +236,8 @@ class Child:
             text=True, errors="replace", bufsize=1, start_new_session=True,
             preexec_fn=_die_with_parent)
         self.reader = threading.Thread(target=self._read, args=(sink,), daemon=True)
+
+    def start_reading(self):
         self.reader.start()
 
     def _read(self, sink):
@@ -348,6 +360,9 @@ def main(argv):
             children.append(Child(name, command, sink))
             say(f"started {name} (pid {children[-1].process.pid}): {' '.join(command)}", log,
                 args.quiet)
+        # Readers start once every child exists: no thread runs while a child is forked.
+        for child in children:
+            child.start_reading()
         code, failed = supervise(children, log)
     except OSError as e:
         error(f"cannot start {commands[len(children)][0]}: {e}", log)
@@ -355,7 +370,8 @@ def main(argv):
         code, failed = 1, None
     finally:
         for child in children:
-            child.reader.join(timeout=2.0)
+            if child.reader.is_alive():
+                child.reader.join(timeout=2.0)
         if endpoint_dir:
             for entry in Path(endpoint_dir).glob("*"):
                 entry.unlink(missing_ok=True)
