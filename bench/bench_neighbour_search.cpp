@@ -8,6 +8,7 @@
 // Variants: build (bin sources), self_query (CSR lists), build+self_query (one time step),
 // query (targets given explicitly), and the self query on a randomly shuffled particle order
 // with and without reordering by CellList::spatial_order (memory locality).
+#include "fsi/core/kernel.hpp"
 #include "fsi/core/neighbour_search.hpp"
 
 #include <benchmark/benchmark.h>
@@ -152,6 +153,42 @@ double minimum(const std::vector<double>& v) {
     return *std::min_element(v.begin(), v.end());
 }
 
+// Baseline of a fluid pair loop over the CSR lists: per-particle gather of the kernel sum
+// sum_j w(|x_ij|) and the shape tensor sum_j w x_ij (x) x_ij (a density summation plus the
+// M of (2-12)); reports pairs per second (the fluid's target is 2e8 on this machine class).
+void BM_PairLoopKernelAndShapeTensor(benchmark::State& state) {
+    const Scene scene = lattice(static_cast<Index>(state.range(0)));
+    CellList cells(scene.domain, kRadius);
+    cells.build(scene.points);
+    NeighbourList list;
+    cells.self_query(kRadius, list);
+    const fsi::core::GaussianKernel kernel(1.2 * kSpacing);
+    const Index n = static_cast<Index>(scene.points.size());
+    std::vector<double> kernel_sum(scene.points.size());
+    std::vector<fsi::core::Mat> shape(scene.points.size());
+    for (auto _ : state) {
+#pragma omp parallel for schedule(static)
+        for (Index i = 0; i < n; ++i) {
+            const Vec& xi = scene.points[i];
+            double sum = 0.0;
+            fsi::core::Mat m = fsi::core::Mat::Zero();
+            for (Index j : list.of(i)) {
+                const Vec xij = scene.points[j] - xi;
+                const double w = kernel.value_squared(xij.squaredNorm());
+                sum += w;
+                m.noalias() += w * xij * xij.transpose();
+            }
+            kernel_sum[i] = sum;
+            shape[i] = m;
+        }
+        benchmark::DoNotOptimize(kernel_sum.data());
+        benchmark::DoNotOptimize(shape.data());
+    }
+    state.counters["pairs_per_second"] = benchmark::Counter(
+        static_cast<double>(list.pair_count()), benchmark::Counter::kIsIterationInvariantRate);
+    set_counters(state, scene.points.size(), list.pair_count());
+}
+
 void sizes(benchmark::internal::Benchmark* b) {
     b->Arg(10'000)->Arg(100'000)->Arg(1'000'000)->Unit(benchmark::kMillisecond)->UseRealTime();
     b->ComputeStatistics("min", minimum);
@@ -174,3 +211,4 @@ BENCHMARK(BM_SelfQuery)->Apply(sizes);
 BENCHMARK(BM_BuildAndSelfQuery)->Apply(sizes);
 BENCHMARK(BM_Query)->Apply(sizes);
 BENCHMARK(BM_ShuffledBuildAndSelfQuery)->Apply(shuffled_sizes);
+BENCHMARK(BM_PairLoopKernelAndShapeTensor)->Apply(sizes);
