@@ -21,3 +21,7 @@ endforeach()
 if(TARGET coupling_test_coupler_settings)
   target_link_libraries(coupling_test_coupler_settings PRIVATE fsi_coupler)
 endif()
+# The coupled loop against a scripted coupler: the test plays the ROUTER side itself.
+if(TARGET coupling_test_coupled_run)
+  target_link_libraries(coupling_test_coupled_run PRIVATE cppzmq Threads::Threads)
+endif()
