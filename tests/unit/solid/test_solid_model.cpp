@@ -297,3 +297,138 @@ TEST(SolidModel, RejectsHorizonNotLargerThanSpacing) {
     p.horizon = 0.5 * kDx;
     EXPECT_THROW(block(p), fsi::core::ConfigError);
 }
+
+TEST(SolidModel, DruckerPragerStressStaysOnYieldSurfaceUnderLargeShear) {
+    SolidParameters p = concrete(MaterialModel::drucker_prager);
+    p.plane = PlaneModel::plane_strain;
+    p.cohesion = 2e6;
+    p.friction_angle = 30.0 * 3.14159265358979 / 180.0;
+    p.dilatancy_angle = 0.0;
+    SolidModel model = block(p, 0.3, 0.3);
+    const DruckerPragerParameters dp =
+        drucker_prager_parameters(p.cohesion, p.friction_angle, p.dilatancy_angle);
+    std::vector<Vec> u(model.size());
+    for (Index i = 0; i < model.size(); ++i) {
+        const Vec& X = model.reference_positions()[i];
+        u[i] = Vec(1e-3 * X[1], 0.0); // simple shear gamma = 1e-3: far beyond yield
+    }
+    model.set_displacements(u);
+    model.update_internal_forces();
+    const ElasticConstants c = model.elastic();
+    for (Index i = 0; i < model.size(); ++i) {
+        const Mat& s = model.cauchy_stresses()[i];
+        // Elastic shear stress would be mu * gamma ~ 8.5 MPa; the cap is ~ k = 1.7 MPa.
+        EXPECT_LT(std::abs(s(0, 1)), 0.5 * c.mu * 1e-3) << i;
+        Mat3 s3 = Mat3::Zero();
+        s3.topLeftCorner<kDim, kDim>() = s;
+        s3(2, 2) = c.lambda * s.trace() / (2.0 * (c.lambda + c.mu)); // eps_zz^e = 0
+        EXPECT_LT(drucker_prager_yield(s3, dp), 1e-6 * dp.k + 0.05 * dp.k) << i;
+    }
+}
+
+TEST(SolidModel, PrescribedDisplacementFollowsItsRampExactly) {
+    SolidModel model = block(concrete());
+    const std::vector<Index> held{0, 1, 2};
+    const std::vector<Vec> target(3, Vec(1e-4, -2e-4));
+    const double ramp = 1e-4;
+    model.add_displacement_region(held, target, ramp);
+    const double dt = 0.5 * model.stable_time_step();
+    for (int s = 0; s < 30; ++s) {
+        model.step(dt);
+    }
+    const double r = std::min(model.time() / ramp, 1.0);
+    for (Index i : held) {
+        EXPECT_LT((model.displacements()[i] - r * target[0]).norm(), 1e-15);
+    }
+}
+
+TEST(SolidModel, MirrorClampKeepsAntisymmetricPartners) {
+    SolidModel model = block(concrete(), 0.2, 0.1);
+    const auto X = model.reference_positions();
+    // Mirror the first two columns (x < 0.02) across the plane x = 0.02.
+    std::vector<Index> clamped, partners;
+    for (Index i = 0; i < model.size(); ++i) {
+        if (X[i][0] < 0.02) {
+            const Vec image(0.04 - X[i][0], X[i][1]);
+            for (Index j = 0; j < model.size(); ++j) {
+                if ((X[j] - image).norm() < 1e-9) {
+                    clamped.push_back(i);
+                    partners.push_back(j);
+                }
+            }
+        }
+    }
+    ASSERT_EQ(clamped.size(), 20u);
+    model.add_mirror_region(clamped, partners);
+    const std::vector<Index> loaded{model.size() - 1};
+    const std::vector<Vec> force{Vec(0.0, -1e5)};
+    model.add_load(loaded, force, 0.0);
+    for (int s = 0; s < 50; ++s) {
+        model.step(0.5 * model.stable_time_step());
+    }
+    for (std::size_t k = 0; k < clamped.size(); ++k) {
+        EXPECT_EQ(model.displacements()[clamped[k]], Vec(-model.displacements()[partners[k]]));
+    }
+    EXPECT_GT(model.displacements()[partners[0]].norm(), 0.0);
+}
+
+TEST(SolidKinematics, SecondOrderFitGivesExactGradientOfQuadraticField) {
+    SolidParameters p = concrete();
+    p.kinematics = Kinematics::second_order;
+    SolidModel model = block(p);
+    // u = (a x^2 + b x y, c y^2 + d x y): grad u = [[2 a x + b y, b x], [d y, 2 c y + d x]].
+    const double a = 1e-3, b = -2e-3, c = 5e-4, d = 1.5e-3;
+    std::vector<Vec> u(model.size());
+    for (Index i = 0; i < model.size(); ++i) {
+        const Vec& X = model.reference_positions()[i];
+        u[i] = Vec(a * X[0] * X[0] + b * X[0] * X[1], c * X[1] * X[1] + d * X[0] * X[1]);
+    }
+    model.set_displacements(u);
+    model.update_internal_forces();
+    for (Index i = 0; i < model.size(); ++i) {
+        const Vec& X = model.reference_positions()[i];
+        Mat expected = Mat::Identity();
+        expected(0, 0) += 2 * a * X[0] + b * X[1];
+        expected(0, 1) += b * X[0];
+        expected(1, 0) += d * X[1];
+        expected(1, 1) += 2 * c * X[1] + d * X[0];
+        // Round-off of the 5x5 fit (condition ~1e3) on gradients of size 1e-3.
+        EXPECT_LT((model.deformation_gradients()[i] - expected).norm(), 1e-12) << i;
+    }
+    // The first-order fit is off by O(delta * |H|) near the surfaces: the test can fail.
+    SolidModel first = block(concrete());
+    first.set_displacements(u);
+    first.update_internal_forces();
+    double worst = 0.0;
+    for (Index i = 0; i < first.size(); ++i) {
+        worst = std::max(
+            worst, (first.deformation_gradients()[i] - model.deformation_gradients()[i]).norm());
+    }
+    EXPECT_GT(worst, 1e-5);
+}
+
+TEST(SolidModel, SecondOrderPairForcesConserveMomentumAndVanishForLinearFields) {
+    SolidParameters p = concrete();
+    p.kinematics = Kinematics::second_order;
+    p.stabilisation = 1.0;
+    SolidModel model = block(p, 0.3, 0.3);
+    const Mat A = gradient_sample();
+    std::vector<Vec> u(model.size());
+    for (Index i = 0; i < model.size(); ++i) {
+        u[i] = A * model.reference_positions()[i];
+    }
+    model.set_displacements(u);
+    model.update_internal_forces();
+    const double scale = model.cauchy_stresses()[0].norm() * kDx;
+    Vec total = Vec::Zero();
+    double magnitude = 0.0;
+    for (Index i = 0; i < model.size(); ++i) {
+        const Vec& f = model.internal_forces()[i];
+        total += f;
+        magnitude += f.norm();
+        if (distance_to_edge(model.reference_positions()[i], 0.3, 0.3) > 2.0 * p.horizon) {
+            EXPECT_LT(f.norm(), 1e-9 * scale) << i;
+        }
+    }
+    EXPECT_LT(total.norm(), 1e-12 * magnitude);
+}
