@@ -434,6 +434,7 @@ struct Coupler::Impl {
         Advanced fluid = receive_advanced(Role::fluid, 0);
         Advanced solid = receive_advanced(Role::solid, 0);
         core::Progress progress("coupler", settings.t_end, options.quiet);
+        const Clock::time_point started = Clock::now();
         const bool serial = settings.scheme == coupling::Scheme::serial_explicit;
         for (std::int64_t n = 1; n <= schedule.count(); ++n) {
             window = n;
@@ -454,11 +455,14 @@ struct Coupler::Impl {
             summary.windows = n;
             summary.fluid_substeps += fluid.substeps;
             summary.solid_substeps += solid.substeps;
+            summary.fluid_wall_seconds += fluid.wall_seconds;
+            summary.solid_wall_seconds += solid.wall_seconds;
             progress.update(schedule.end(n), n);
         }
         for (Role role : {Role::fluid, Role::solid}) {
             send(role, schedule.count(), coupling::Finish{settings.t_end});
         }
+        summary.wall_seconds = seconds_since(started);
         progress.finish(settings.t_end, schedule.count());
         return summary;
     }

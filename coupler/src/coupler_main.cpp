@@ -7,7 +7,9 @@
 
 #include <csignal>
 #include <cstdlib>
+#include <iomanip>
 #include <iostream>
+#include <sstream>
 
 namespace fsi::coupler {
 namespace {
@@ -86,10 +88,12 @@ int run_coupler_program(int argc, const char* const* argv) {
         options.stop_requested = &g_stop_requested;
         Coupler coupler(std::move(settings), std::move(options));
         const CouplerSummary summary = coupler.run();
-        core::log_info("coupler", "finished " + std::to_string(summary.windows) +
-                                      " windows (fluid " + std::to_string(summary.fluid_substeps) +
-                                      " substeps, solid " + std::to_string(summary.solid_substeps) +
-                                      " substeps)");
+        std::ostringstream report;
+        report << std::setprecision(4) << "finished " << summary.windows << " windows in "
+               << summary.wall_seconds << " s wall: fluid " << summary.fluid_substeps
+               << " substeps, " << summary.fluid_wall_seconds << " s; solid "
+               << summary.solid_substeps << " substeps, " << summary.solid_wall_seconds << " s";
+        core::log_info("coupler", report.str());
         return 0;
     } catch (const std::exception& error) {
         core::log_error("coupler", error.what());

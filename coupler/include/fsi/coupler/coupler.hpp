@@ -33,6 +33,9 @@ struct CouplerSummary {
     std::int64_t windows = 0;
     std::int64_t fluid_substeps = 0;
     std::int64_t solid_substeps = 0;
+    double fluid_wall_seconds = 0.0; // time the fluid spent advancing, summed over windows
+    double solid_wall_seconds = 0.0; // same for the solid
+    double wall_seconds = 0.0;       // windows 1..N as seen by the coupler (excl. handshake)
 };
 
 class Coupler {
