@@ -115,6 +115,21 @@ void FluidAdapter::initialize(const coupling::Welcome& welcome) {
             }
         }
         scene_.fluid = std::move(kept);
+        // Where the solid is buried in a wall (a clamped root), it replaces the wall's ghosts.
+        cells.query(scene_.walls.position, tolerance, false, overlaps);
+        fluid::WallInit walls;
+        walls.moving = scene_.walls.moving;
+        for (std::size_t s = 0; s < scene_.walls.position.size(); ++s) {
+            if (overlaps.count(static_cast<Index>(s)) > 0) {
+                ++removed_walls_;
+                continue;
+            }
+            walls.position.push_back(scene_.walls.position[s]);
+            if (!scene_.walls.no_slip.empty()) {
+                walls.no_slip.push_back(scene_.walls.no_slip[s]);
+            }
+        }
+        scene_.walls = std::move(walls);
     }
 
     solver_ =
@@ -137,9 +152,10 @@ void FluidAdapter::initialize(const coupling::Welcome& welcome) {
     }
     std::ostringstream s;
     s << "case " << scene_.name << ": " << solver_->fluid_count() << " fluid particles ("
-      << removed_ << " removed inside the solid), " << solver_->wall_count() << " wall ghosts, "
-      << band.size() << " solid interface ghosts, dx = " << parameters.dx
-      << " m, c0 = " << parameters.sound_speed << " m/s";
+      << removed_ << " removed inside the solid), " << solver_->wall_count() << " wall ghosts ("
+      << removed_walls_ << " replaced by the solid), " << band.size()
+      << " solid interface ghosts, dx = " << parameters.dx << " m, c0 = " << parameters.sound_speed
+      << " m/s";
     core::log_info("fluid", s.str());
 }
 

@@ -13,7 +13,9 @@
 //                    fluid received from the solid, so momentum is conserved to round-off;
 //                    and the ghost pressures (2-42) at the last evaluation [Pa].
 // Fluid particles initially closer to a band particle than half the mean of the two spacings
-// are removed (the solid displaces the water it occupies).
+// are removed (the solid displaces the water it occupies), and so are wall ghosts that close to
+// a band particle (a solid clamped in a wall replaces the wall's ghosts there: one ghost
+// lattice, and the wall next to the solid does not take a share of the solid's load).
 //
 // Case keys (all optional), [fluid.coupling]:
 //   slip = "no" | "free"     velocity condition of the solid ghosts (default "no")
@@ -63,6 +65,8 @@ class FluidAdapter : public coupling::SolverAdapter {
     const fluid::FluidSolver& solver() const { return *solver_; }
     // Fluid particles removed because they overlapped the solid band.
     Index removed_fluid_particles() const { return removed_; }
+    // Wall ghosts removed because the solid replaces the wall there.
+    Index removed_wall_ghosts() const { return removed_walls_; }
 
   private:
     class Snapshot;
@@ -76,6 +80,7 @@ class FluidAdapter : public coupling::SolverAdapter {
     std::unique_ptr<Snapshot> snapshot_;
     std::vector<double> probe_values_;
     Index removed_ = 0;
+    Index removed_walls_ = 0;
     double window_duration_ = 0.0; // time advanced since the last read_interface [s]
     double last_dt_ = 0.0;
 };
