@@ -312,7 +312,18 @@ struct Coupler::Impl {
             const auto& [identity, bytes] = *message;
             Peer* from = find_peer(identity);
             if (from == nullptr) {
-                // A late participant: refuse it, the run is in progress.
+                // A late participant: refuse its Hello (once), the run is in progress; any
+                // other message from a stranger is dropped.
+                bool is_hello = false;
+                try {
+                    is_hello = std::holds_alternative<coupling::Hello>(
+                        coupling::decode(bytes, "a new peer").body);
+                } catch (const CouplingError&) {
+                }
+                if (!is_hello) {
+                    continue;
+                }
+                log_warning("refused a participant that connected during the run");
                 Peer stranger;
                 stranger.identity = identity;
                 stranger.name = "a new participant";
