@@ -266,6 +266,7 @@ def scenario_kill(ctx, target):
           f"the failure does not name {target}:\n{text}")
     survivors = [name for name, pid in pids.items() if alive(pid)]
     check(not survivors, f"still running after the run script exited: {survivors}")
+    print(f"run_case.py exited {elapsed:.2f} s after kill -9 {target}")
 
 
 def scenario_coupler_lost_by_hand(ctx):
