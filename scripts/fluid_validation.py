@@ -87,6 +87,7 @@ def hydrostatic(args):
     after = times >= 0.5
     peak = vmax[after].max() / u_ref
     penetration = probes["diagnostics.wall_penetration"].max()
+    guard = probes["diagnostics.wall_guard_events"].max()
     failures = []
     print(f"hydrostatic: H = {depth} m, rho g H = {p_ref:.2f} Pa")
     verdict(abs(p_bottom / p_ref - 1) < 0.02,
@@ -96,6 +97,8 @@ def hydrostatic(args):
             " (limit 1 %)", failures)
     verdict(penetration <= 0.0, f"deepest fluid particle beyond a wall face: {penetration:.3g} m"
             " (limit 0)", failures)
+    verdict(guard == 0, f"wall-guard events: {guard:.0f} (limit 0: no particle reached a wall face)",
+            failures)
     out = Path(args.out or run)
     fig, ax = plt.subplots(1, 2, figsize=(10, 4))
     ax[0].plot(t, probes["bottom.pressure"] / p_ref, label="bottom")
@@ -132,7 +135,8 @@ def dam_series(run):
     z = probes["front.x"] / a
     tau = t * math.sqrt(g / a)
     height = probes["column.height"] / (n2 * a)
-    return dict(a=a, n2=n2, dx=dx, T=big_t, Z=z, tau=tau, H=height, t=t)
+    guard = probes.get("diagnostics.wall_guard_events", np.zeros(1)).max()
+    return dict(a=a, n2=n2, dx=dx, T=big_t, Z=z, tau=tau, H=height, t=t, guard=guard)
 
 
 def compare(x_sim, y_sim, ref, x_max):
@@ -156,7 +160,8 @@ def dambreak(args):
         errors.append((s["dx"], dz, dh))
         label = f"ULPH a/dx = {s['a'] / s['dx']:.0f}"
         print(f"{label}: mean |dZ| = {dz:.4f} over {nz} points (T <= 3), "
-              f"mean |dH| = {dh:.4f} over {nh} points (tau <= {s['tau'].max():.2f})")
+              f"mean |dH| = {dh:.4f} over {nh} points (tau <= {s['tau'].max():.2f}), "
+              f"wall-guard events {s['guard']:.0f}")
         ax[0].plot(s["T"], s["Z"], label=label)
         ax[1].plot(s["tau"], s["H"], label=label)
     ax[0].set_xlabel("T = n t sqrt(g/a)")
@@ -232,7 +237,8 @@ def sloshing(args):
     e = probes["FS1.elevation"] - depth
     print(f"sloshing: t_end = {t[-1]:.3f} s, FS1 elevation range [{e.min():.4f}, {e.max():.4f}] m, "
           f"max fallbacks {probes['diagnostics.shape_fallbacks'].max():.0f}, "
-          f"max wall penetration {probes['diagnostics.wall_penetration'].max():.4g} m")
+          f"max wall penetration {probes['diagnostics.wall_penetration'].max():.4g} m, "
+          f"wall-guard events {probes['diagnostics.wall_guard_events'].max():.0f}")
     print(f"figure: {out / 'sloshing_tank.png'}")
     return []
 

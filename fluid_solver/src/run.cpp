@@ -67,7 +67,8 @@ std::string RunSummary::line() const {
     s << "fluid run finished: t = " << time << " s, " << steps << " steps, " << fluid_particles
       << " fluid + " << ghost_particles << " ghost particles, " << wall_seconds << " s wall, "
       << (wall_seconds > 0 ? particle_steps / wall_seconds : 0.0) << " particle-steps/s, "
-      << total_fallbacks << " shape-tensor fallbacks (particle-evaluations)";
+      << total_fallbacks << " shape-tensor fallbacks (particle-evaluations), " << guard_events
+      << " wall-guard events";
     return s.str();
 }
 
@@ -139,6 +140,7 @@ RunSummary run_fluid_case(const core::RunOptions& options) {
     summary.wall_seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     summary.total_fallbacks = solver.total_fallbacks();
+    summary.guard_events = solver.guard_events();
     return summary;
 }
 

@@ -280,6 +280,10 @@ FluidScene build_scene(const core::CaseConfig& config) {
         p.domain.upper(0) = hi(0) + p.dx;
     }
 
+    p.guard_walls = tank.boolean_or("wall_guard", true);
+    p.guard_box = scene.tank_inner;
+    p.guard_top = closed_top;
+
     // Fixed time step: refuse one above the stable limit of the initial state.
     if (scene.fixed_time_step > 0.0) {
         const TimeStepLimits limits = fluid::stable_time_step(

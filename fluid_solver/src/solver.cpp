@@ -461,6 +461,32 @@ void FluidSolver::wrap_periodic() {
     }
 }
 
+void FluidSolver::guard_walls(double t) {
+    if (!params_.guard_walls) {
+        return;
+    }
+    const Vec offset = motion_.displacement(t);
+    const Vec wall_velocity = motion_.velocity(t);
+    const Vec lower = params_.guard_box.lower + offset;
+    const Vec upper = params_.guard_box.upper + offset;
+    for (Index i = 0; i < nf_; ++i) {
+        for (int d = 0; d < core::kDim; ++d) {
+            if (d == 0 && params_.periodic_x) {
+                continue;
+            }
+            if (x_[i](d) < lower(d)) {
+                x_[i](d) = 2.0 * lower(d) - x_[i](d);
+                v_[i](d) = wall_velocity(d);
+                ++guard_events_;
+            } else if ((d < core::kDim - 1 || params_.guard_top) && x_[i](d) > upper(d)) {
+                x_[i](d) = 2.0 * upper(d) - x_[i](d);
+                v_[i](d) = wall_velocity(d);
+                ++guard_events_;
+            }
+        }
+    }
+}
+
 void FluidSolver::update_pressure() {
     const double rho0 = params_.rest_density;
 #pragma omp parallel for schedule(static)
@@ -504,6 +530,7 @@ void FluidSolver::step(double dt) {
             x_[i] = x_start_[i] + dt * v_[i];
         }
         wrap_periodic();
+        guard_walls(time_ + dt);
         update_pressure();
         const Index first_failure = find_failure();
         if (first_failure >= 0) {

@@ -17,6 +17,7 @@ struct RunSummary {
     std::int64_t ghost_particles = 0;
     double wall_seconds = 0.0;
     std::int64_t total_fallbacks = 0;
+    std::int64_t guard_events = 0;
     std::string line() const; // one-line summary
 };
 

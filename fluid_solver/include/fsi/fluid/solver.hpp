@@ -94,6 +94,13 @@ struct FluidParameters {
     // stretch in a jet until the density collapses).
     bool clamp_negative_pressure = false;
     Box domain; // particles leaving it stop the run
+    // Wall guard: a fluid particle found beyond a face of this box (the tank's inner faces,
+    // moving with the tank) after a step is mirrored back and its normal velocity set to the
+    // wall's. A last line of defence against penetration in violent impacts; every event is
+    // counted (guard_events()) and reported. Off when guard_walls is false.
+    bool guard_walls = false;
+    Box guard_box;
+    bool guard_top = false;
     // Optional periodicity along x: positions are wrapped into [periodic_lower,
     // periodic_lower + periodic_length) and neighbours are found across the period.
     bool periodic_x = false;
@@ -188,6 +195,8 @@ class FluidSolver {
     // Shape-tensor fallbacks among the fluid particles at the last evaluation / in total.
     Index fallback_count() const { return fallbacks_; }
     std::int64_t total_fallbacks() const { return total_fallbacks_; }
+    // Wall-guard events since the start.
+    std::int64_t guard_events() const { return guard_events_; }
     // Isotropic lattice value m0 of the shape tensor (used by the fallback).
     double isotropic_shape_value() const { return m0_; }
 
@@ -226,6 +235,8 @@ class FluidSolver {
     std::int64_t total_fallbacks_ = 0;
     bool wall_shape_ready_ = false;
     bool laplacian_viscosity_ = false;
+    std::int64_t guard_events_ = 0;
+    void guard_walls(double t);
 
     // Fluid (nf_).
     Index nf_ = 0;
