@@ -64,7 +64,7 @@ Mat cauchy_from_piola(const Mat& piola, const Mat& deformation_gradient);
 //   s = s_trial (1 - mu dgamma / sqrt(J2_trial)),  I1 = I1_trial - 9 K beta dgamma,
 //   d eps_p = dgamma (s_trial / (2 sqrt(J2_trial)) + beta I),
 // and a return to the apex (s = 0, I1 = k / alpha) when the cone return overshoots it.
-// Reference: de Souza Neto, Peric & Owen, Computational Methods for Plasticity (2008) §8.3.
+// Reference: de Souza Neto, Peric & Owen, Computational Methods for Plasticity (2008), ch. 8.
 struct DruckerPragerParameters {
     double alpha = 0.0; // friction coefficient on I1 [-]
     double k = 0.0;     // cohesion term [Pa]

@@ -13,7 +13,8 @@
 // order), Y<xi_IJ> = y_J - y_I. Each pair term is exactly antisymmetric in I and J, so internal
 // forces conserve linear momentum, and the forces are the exact gradient of sum V W(F).
 //
-// Zero-energy (hourglass) control, Silling (2017), J. Elasticity 127:269, Eq. (4.14)-type:
+// Zero-energy (hourglass) control after Silling (2017), J. Elasticity 127:269 (stabilised
+// correspondence force state, with the bond-based micromodulus as the stiffness scale):
 //   T_s<xi> = G omega z<xi>,   G = G_s c_b / delta,   c_b = 12 kappa / (pi delta^3) (2D),
 //                                                     c_b = 18 kappa / (pi delta^4) (3D),
 // kappa the in-plane bulk modulus, c_b the bond-based micromodulus, G_s the dimensionless
@@ -92,7 +93,7 @@ class SolidModel {
     // u = 0 on the plane with a continuous displacement gradient across it, so that the
     // nonlocal fit of the particles within a horizon of the support is not smeared by a rigid
     // layer (fictitious-layer technique, e.g. Madenci & Oterkus, Peridynamic Theory and Its
-    // Applications, 2014, §4.2). Partners must be free particles.
+    // Applications, 2014). Partners must be free particles.
     void add_mirror_region(std::span<const Index> particles, std::span<const Index> partners);
     // External load: force vector per particle [N/m in 2D], scaled by min(t / ramp_time, 1).
     void add_load(std::span<const Index> particles, std::span<const Vec> forces, double ramp_time);
