@@ -35,7 +35,7 @@ enum class Influence { constant, gaussian };
 //   first_order:  F from (2-34)/(2-36), exact for linear displacement fields;
 //   second_order: weighted least-squares fit of Y<xi> = F xi + 1/2 H : (xi (x) xi) over the
 //                 family (a higher-order correspondence formulation, as in Yaghoobi &
-//                 Chorzepa 2017), exact for quadratic fields, which removes the O(delta)
+//                 Chorzepa 2017), exact for quadratic fields, which reduces the O(delta)
 //                 softening of the first-order model near free surfaces under bending.
 enum class Kinematics { first_order, second_order };
 
