@@ -5,3 +5,16 @@ foreach(test_source ${FSI_ADAPTER_TESTS})
   get_filename_component(test_name ${test_source} NAME_WE)
   fsi_add_gtest(fsi_${test_name} ${test_source} "fsi_fluid_adapter;fsi_solid_adapter" unit)
 endforeach()
+
+# Coupled runs of the three real programs (label integration), a few seconds each.
+set(FSI_RUNS_DRIVER ${CMAKE_CURRENT_SOURCE_DIR}/integration/fsi/fsi_runs.py)
+foreach(scenario window1 window10 parallel tcp dam_break)
+  add_test(NAME fsi_integration_${scenario}
+    COMMAND /usr/bin/python3 ${FSI_RUNS_DRIVER} ${scenario}
+      --build-dir ${PROJECT_BINARY_DIR}
+      --source-dir ${PROJECT_SOURCE_DIR}
+      --work-dir ${CMAKE_CURRENT_BINARY_DIR}/fsi_runs/${scenario})
+  set_tests_properties(fsi_integration_${scenario} PROPERTIES
+    LABELS integration TIMEOUT 300
+    REQUIRED_FILES "${PROJECT_BINARY_DIR}/coupler/coupler;${PROJECT_BINARY_DIR}/fluid_solver/fluid_solver;${PROJECT_BINARY_DIR}/solid_solver/solid_solver")
+endforeach()

@@ -59,6 +59,11 @@ FluidCouplingSettings read_fluid_coupling_settings(const core::ConfigTable& flui
     FluidCouplingSettings settings;
     if (const auto table = fluid.optional_table("coupling")) {
         settings.no_slip = table->choice_or("slip", "no", {"no", "free"}) == "no";
+        const std::string acceleration =
+            table->choice_or("ghost_acceleration", "solid", {"solid", "window_mean", "none"});
+        settings.acceleration = acceleration == "solid"         ? GhostAcceleration::solid
+                                : acceleration == "window_mean" ? GhostAcceleration::window_mean
+                                                                : GhostAcceleration::none;
     }
     return settings;
 }
@@ -137,6 +142,8 @@ void FluidAdapter::initialize(const coupling::Welcome& welcome) {
     solver_->add_external_ghosts(band.reference_positions, band.volumes, settings_.no_slip);
     const std::vector<Vec> zero(band.size(), Vec::Zero());
     solver_->set_external_state(welcome.t_begin, band.reference_positions, zero, zero);
+    acceleration_.assign(band.size(), Vec::Zero());
+    last_velocity_.assign(band.size(), Vec::Zero());
     solver_->evaluate_rates(); // ghost pressures and reactions of the initial state
     last_dt_ =
         scene_.fixed_time_step > 0.0 ? scene_.fixed_time_step : solver_->stable_time_step().value();
@@ -176,7 +183,27 @@ void FluidAdapter::write_interface(coupling::InterfaceData& data) {
 
 void FluidAdapter::read_interface(const coupling::InterfaceData& data, double t_begin,
                                   double /*dt_window*/) {
-    solver_->set_external_state(t_begin, data.positions, data.velocities, data.accelerations);
+    switch (settings_.acceleration) {
+    case GhostAcceleration::solid:
+        solver_->set_external_state(t_begin, data.positions, data.velocities, data.accelerations);
+        break;
+    case GhostAcceleration::window_mean: {
+        const double span = t_begin - last_window_start_;
+        for (std::size_t k = 0; k < acceleration_.size(); ++k) {
+            acceleration_[k] = have_last_velocity_ && span > 0.0
+                                   ? Vec((data.velocities[k] - last_velocity_[k]) / span)
+                                   : Vec::Zero();
+            last_velocity_[k] = data.velocities[k];
+        }
+        have_last_velocity_ = true;
+        last_window_start_ = t_begin;
+        solver_->set_external_state(t_begin, data.positions, data.velocities, acceleration_);
+        break;
+    }
+    case GhostAcceleration::none:
+        solver_->set_external_state(t_begin, data.positions, data.velocities, acceleration_);
+        break;
+    }
     solver_->reset_external_impulses();
     window_duration_ = 0.0;
 }

@@ -19,6 +19,8 @@
 //
 // Case keys (all optional), [fluid.coupling]:
 //   slip = "no" | "free"     velocity condition of the solid ghosts (default "no")
+//   ghost_acceleration = "solid" | "window_mean" | "none"   see GhostAcceleration (default
+//                            "solid"; docs/fsi.md on the stability of short windows)
 
 #include "fsi/core/config.hpp"
 #include "fsi/core/output.hpp"
@@ -36,8 +38,16 @@ namespace fsi::adapters {
 
 using core::Index;
 
+// Acceleration of the solid ghosts used in (2-42) and in their kinematic motion inside a window.
+enum class GhostAcceleration {
+    solid,       // the solid's acceleration at the window start, as sent
+    window_mean, // (v_n - v_{n-1}) / window: the mean over the last window (smoother)
+    none         // zero: ghosts move with constant velocity inside a window
+};
+
 struct FluidCouplingSettings {
     bool no_slip = true; // solid ghosts: no-slip (2-40) or free-slip velocity
+    GhostAcceleration acceleration = GhostAcceleration::solid;
 };
 
 // [fluid.coupling] of a case (may be absent: defaults).
@@ -83,6 +93,10 @@ class FluidAdapter : public coupling::SolverAdapter {
     Index removed_walls_ = 0;
     double window_duration_ = 0.0; // time advanced since the last read_interface [s]
     double last_dt_ = 0.0;
+    std::vector<core::Vec> acceleration_;  // ghost accelerations handed to the solver
+    std::vector<core::Vec> last_velocity_; // solid velocities of the previous window start
+    double last_window_start_ = 0.0;
+    bool have_last_velocity_ = false;
 };
 
 // fluid_solver --coupler ENDPOINT: build the scene from the case file exactly as the
