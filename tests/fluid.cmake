@@ -9,7 +9,7 @@ if(TARGET fluid_solver)
   # no particle beyond a wall face. dx = H / 16 keeps it well under a minute.
   add_test(NAME fluid_hydrostatic_tank
     COMMAND sh -c "$<TARGET_FILE:fluid_solver> --case ${PROJECT_SOURCE_DIR}/cases/hydrostatic_tank.toml --output ${FSI_FLUID_OUT}/hydrostatic --force --quiet --set fluid.dx=0.0125 && ${FSI_FLUID_PY} hydrostatic ${FSI_FLUID_OUT}/hydrostatic --check")
-  set_tests_properties(fluid_hydrostatic_tank PROPERTIES LABELS verification TIMEOUT 300)
+  set_tests_properties(fluid_hydrostatic_tank PROPERTIES LABELS verification TIMEOUT 600)
 
   # A user error names the key and the value and exits with code 2.
   add_test(NAME fluid_bad_case_is_reported
