@@ -8,7 +8,7 @@ endforeach()
 
 # Coupled runs of the three real programs (label integration), a few seconds each.
 set(FSI_RUNS_DRIVER ${CMAKE_CURRENT_SOURCE_DIR}/integration/fsi/fsi_runs.py)
-foreach(scenario window1 window10 parallel tcp dam_break)
+foreach(scenario window1 window10 parallel tcp dam_break dam_break_window1 dam_break_parallel)
   add_test(NAME fsi_integration_${scenario}
     COMMAND /usr/bin/python3 ${FSI_RUNS_DRIVER} ${scenario}
       --build-dir ${PROJECT_BINARY_DIR}

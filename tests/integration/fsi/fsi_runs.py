@@ -9,7 +9,9 @@ Scenarios:
     window10    the same, a window of about ten fluid steps
     parallel    the same, parallel explicit scheme
     tcp         the three programs started by hand on loopback tcp:// (no run script)
-    dam_break   cases/dam_break_elastic_plate.toml, 10 windows, through the run script
+    dam_break   cases/dam_break_elastic_plate.toml, 10 windows of ~10 fluid steps, serial
+    dam_break_window1   the same case, windows of one fluid step (3.5e-5 s), 60 windows
+    dam_break_parallel  the same case, parallel explicit scheme, 10 windows
 
 Checks: every process exits 0; the coupler ran the expected windows with the expected fluid
 substeps; the probe files reach t_end; the water pushes the plate (+x load of the order of the
@@ -135,7 +137,8 @@ def check_small_run(output, window, expect_substeps_per_window=None):
 def main():
     parser = argparse.ArgumentParser()
     parser.add_argument("scenario",
-                        choices=["window1", "window10", "parallel", "tcp", "dam_break"])
+                        choices=["window1", "window10", "parallel", "tcp", "dam_break",
+                                 "dam_break_window1", "dam_break_parallel"])
     parser.add_argument("--build-dir", type=Path, required=True)
     parser.add_argument("--source-dir", type=Path, required=True)
     parser.add_argument("--work-dir", type=Path, required=True)
@@ -161,14 +164,23 @@ def main():
             run_by_hand(args, SMALL_CASE, output, base + ["coupling.window=8e-4"])
             check_small_run(output, 8e-4)
         else:
-            run_script(args, DAM_BREAK_CASE, output, ["case.t_end=0.004"])
+            overrides, expected = {
+                "dam_break": (["case.t_end=0.004"], 10),
+                "dam_break_window1": (["case.t_end=0.0021", "coupling.window=3.5e-5"], 60),
+                "dam_break_parallel": (["case.t_end=0.004", 'coupling.scheme="parallel"'], 10),
+            }[args.scenario]
+            run_script(args, DAM_BREAK_CASE, output, overrides)
             windows = read_csv(output / "coupler" / "windows.csv")
-            if len(windows) != 10:
-                raise Failure(f"{len(windows)} windows, expected 10")
+            if len(windows) != expected:
+                raise Failure(f"{len(windows)} windows, expected {expected}")
+            if args.scenario == "dam_break_window1":
+                substeps = {int(row["fluid_substeps"]) for row in windows}
+                if substeps != {1}:
+                    raise Failure(f"fluid substeps per window {sorted(substeps)}, expected 1")
             tip = float(read_csv(output / "solid" / "probes.csv")[-1]["tip.ux"])
             if not math.isfinite(tip):
                 raise Failure("non-finite tip displacement")
-            print(f"ok: dam break, {len(windows)} windows, tip u_x {tip:.3e} m")
+            print(f"ok: {args.scenario}, {len(windows)} windows, tip u_x {tip:.3e} m")
     except (Failure, subprocess.TimeoutExpired) as error:
         print(f"FAILED ({args.scenario}): {error}", file=sys.stderr)
         return 1
