@@ -1,0 +1,83 @@
+// The solid side of the FSI interface (adapters/solid_adapter.hpp): the band selection and the
+// exchange of state and forces.
+#include "fsi/adapters/solid_adapter.hpp"
+#include "fsi/core/geometry.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace fsi::adapters {
+namespace {
+
+using core::Vec;
+
+// A 12 x 8 lattice block: the band of width 2 dx holds the particles at most 2 rows deep.
+TEST(FsiSolidInterface, BandHoldsParticlesWithinTheWidthOfTheSurface) {
+    const double dx = 0.01;
+    const std::vector<Vec> points = core::fill_box(Vec(0.0, 0.0), Vec(0.12, 0.08), dx);
+    ASSERT_EQ(points.size(), 96u);
+    EXPECT_EQ(surface_particles(points, dx).size(), 2u * 12 + 2u * 6);
+    const std::vector<Index> band = interface_band(points, dx, 2.0 * dx, std::nullopt);
+    // Interior core more than 2 dx from every surface particle: (12 - 6) x (8 - 6).
+    EXPECT_EQ(band.size(), 96u - 6u * 2u);
+    for (Index i : band) {
+        const Vec& x = points[i];
+        const double depth =
+            std::min({x(0), 0.12 - x(0), x(1), 0.08 - x(1)}) - 0.5 * dx; // rows below the surface
+        EXPECT_LE(depth, 2.0 * dx + 1e-12);
+    }
+    // A wetted box keeps only the band particles inside it.
+    const std::vector<Index> upper =
+        interface_band(points, dx, 2.0 * dx, core::Box{Vec(-1.0, 0.04), Vec(1.0, 1.0)});
+    for (Index i : upper) {
+        EXPECT_GE(points[i](1), 0.04);
+    }
+    EXPECT_LT(upper.size(), band.size());
+}
+
+// Forces received for a window act on the band particles: at rest (no internal force), the
+// acceleration sent after a step is F / m on a band particle and zero on the others.
+TEST(FsiSolidInterface, ReceivedForcesDriveTheBandParticles) {
+    const double dx = 0.01;
+    std::vector<Vec> points = core::fill_box(Vec(0.0, 0.0), Vec(0.08, 0.08), dx);
+    std::vector<double> volumes(points.size(), dx * dx);
+    solid::SolidParameters parameters;
+    parameters.density = 1000.0;
+    parameters.youngs_modulus = 1e6;
+    parameters.poisson_ratio = 0.25;
+    parameters.horizon = 3.015 * dx;
+    solid::SolidScene scene;
+    scene.model = std::make_unique<solid::SolidModel>(points, volumes, dx, parameters);
+    scene.time_step = 1e-9; // a tiny step: internal forces stay at round-off level
+    std::vector<Index> band = interface_band(points, dx, dx, std::nullopt);
+    SolidAdapter adapter(std::move(scene), band, "");
+    const coupling::InterfaceDescription description = adapter.describe();
+    ASSERT_EQ(description.size(), band.size());
+    coupling::InterfaceData received;
+    const Vec force(2e-3, -1e-3); // [N/m]
+    received.forces.assign(band.size(), force);
+    adapter.read_interface(received, 0.0, 1e-9);
+    adapter.advance(0.0, 1e-9);
+    coupling::InterfaceData sent;
+    adapter.write_interface(sent);
+    ASSERT_EQ(sent.accelerations.size(), band.size());
+    const double mass = 1000.0 * dx * dx;
+    // Internal forces of the displacement after one step of 1e-9 s are ~1e-9 of the load.
+    const double kTolerance = 1e-6;
+    for (std::size_t k = 0; k < band.size(); ++k) {
+        EXPECT_NEAR(sent.accelerations[k](0), force(0) / mass, kTolerance * force.norm() / mass);
+        EXPECT_NEAR(sent.accelerations[k](1), force(1) / mass, kTolerance * force.norm() / mass);
+        EXPECT_EQ(sent.positions[k],
+                  description.reference_positions[k] + adapter.model().displacements()[band[k]]);
+    }
+    // Interior particles (not in the band) feel no external force.
+    for (Index i = 0; i < adapter.model().size(); ++i) {
+        if (std::find(band.begin(), band.end(), i) == band.end()) {
+            EXPECT_LT(adapter.model().accelerations()[i].norm(), kTolerance * force.norm() / mass);
+        }
+    }
+}
+
+} // namespace
+} // namespace fsi::adapters
