@@ -1,6 +1,7 @@
 // NOSB-PD solid: particle-steps per second of SolidModel::step on a square block with a
 // horizon of 3.015 dx (about 28 bonds per particle), stabilisation on, for the first- and
 // second-order correspondence kinematics. Counter "particle_steps" is per second of wall time.
+// On a shared machine, OMP_NUM_THREADS=1 avoids OpenMP barriers waiting for descheduled threads.
 //
 //   build/release/bench/bench_solid --benchmark_counters_tabular=true
 #include "fsi/core/geometry.hpp"
@@ -60,5 +61,15 @@ void BM_SolidStepSecondOrder(benchmark::State& state) {
 
 } // namespace
 
-BENCHMARK(BM_SolidStepFirstOrder)->Arg(50)->Arg(100)->Arg(200)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_SolidStepSecondOrder)->Arg(50)->Arg(100)->Arg(200)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_SolidStepFirstOrder)
+    ->Arg(50)
+    ->Arg(100)
+    ->Arg(200)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK(BM_SolidStepSecondOrder)
+    ->Arg(50)
+    ->Arg(100)
+    ->Arg(200)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
