@@ -210,7 +210,7 @@ def cmd_vibration(args):
         axes[1].legend()
         fig.savefig(args.png, dpi=110)
     if args.max_drift is not None:
-        if periods < 9.5:
+        if periods < 10.0:
             fail(f"only {periods:.1f} periods simulated (10 needed)")
         if drift > args.max_drift:
             fail(f"energy drift {drift:.3e} exceeds {args.max_drift}")
