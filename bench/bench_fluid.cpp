@@ -1,7 +1,7 @@
 // Throughput of the ULPH fluid step on the tall dam break (cases/dam_break_tall.toml) at three
 // resolutions a/dx = 20, 40, 80. One iteration = one predictor-corrector step (two rate
 // evaluations, two neighbour searches); items = fluid particle-steps.
-//   build/<dir>/bench/bench_fluid --benchmark_min_time=2s
+//   build/<dir>/bench/bench_fluid --benchmark_min_time=2
 // Run with OMP_NUM_THREADS=1 and =2 to see the parallel speed-up.
 #include "fsi/core/config.hpp"
 #include "fsi/fluid/scene.hpp"

@@ -209,10 +209,18 @@ def square(args):
     fig.tight_layout()
     out = Path(args.out or args.runs[0])
     fig.savefig(out / "dam_break_square.png", dpi=120)
-    dz, nz = compare(s["T"], s["Z"], front, 1e9)
+    cfg = load_config(args.runs[0])
+    z_tank = cfg["fluid"]["column"].get("tank_length", 4 * s["a"]) / s["a"]
+    inside = front[front[:, 1] <= z_tank]
     dh, nh = compare(s["tau"], s["H"], height, s["tau"].max())
-    print(f"square column: mean |dZ| = {dz:.4f} ({nz} points, Z >= 6 only: the tank is 4a long, "
-          f"so the front stops at Z = 4), mean |dH| = {dh:.4f} ({nh} points)")
+    if len(inside):
+        dz, nz = compare(s["T"], s["Z"], inside, 1e9)
+        print(f"square column: mean |dZ| = {dz:.4f} over {nz} points")
+    else:
+        print(f"square column: no reference front point inside the tank (data Z >= "
+              f"{front[:, 1].min():.0f}, tank ends at Z = {z_tank:.0f}): front not compared")
+    print(f"square column: mean |dH| = {dh:.4f} over {nh} points, wall-guard events "
+          f"{s['guard']:.0f}")
     print(f"figure: {out / 'dam_break_square.png'}")
     return []
 
