@@ -521,6 +521,10 @@ void FluidSolver::step(double dt) {
         }
         wrap_periodic();
         update_pressure();
+        const Index predictor_failure = find_failure();
+        if (predictor_failure >= 0) {
+            throw core::SimulationError(describe_failure(predictor_failure, time_ + 0.5 * dt));
+        }
         // Corrector (2-47) with the rates at n + 1/2.
         evaluate_at(time_ + 0.5 * dt);
 #pragma omp parallel for schedule(static)

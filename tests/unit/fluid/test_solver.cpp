@@ -1,10 +1,13 @@
 // Patch and conservation tests of the ULPH operators and pair forces (fluid_solver/solver.hpp).
 #include "fsi/fluid/solver.hpp"
 
+#include "fsi/core/error.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <random>
+#include <string>
 
 using namespace fsi::fluid;
 using fsi::core::Box;
@@ -260,4 +263,40 @@ TEST(FluidWalls, HydrostaticColumnIsNearlyInEquilibriumAtStart) {
             EXPECT_LT(solver.accelerations()[i].norm(), 0.05 * 9.81) << "particle " << i;
         }
     }
+}
+
+TEST(FluidDensityFilter, KeepsAUniformDensityUnchanged) {
+    FluidParameters p = parameters();
+    FluidInit init;
+    init.position = lattice(20, 20, 0.25, 13);
+    init.density.assign(init.position.size(), 1003.0);
+    FluidSolver solver(p, init, WallInit{}, WallMotion{});
+    solver.evaluate_rates();
+    solver.apply_density_filter();
+    for (const double rho : solver.densities()) {
+        // sum w m / sum w V with m = rho V: a Shepard average of a constant; round-off only
+        EXPECT_NEAR(rho, 1003.0, 1e-10);
+    }
+}
+
+TEST(FluidRobustness, UnstableStepNamesTheParticleAndRestoresTheState) {
+    FluidParameters p = parameters();
+    FluidInit init = disordered_fluid(10, 10, 17);
+    // Particle 0 (checked first) is shot out of the domain within half a step.
+    init.velocity[0] = Vec(-1e6, 0.0);
+    FluidSolver solver(p, init, WallInit{}, WallMotion{});
+    const std::vector<Vec> before(solver.positions().begin(), solver.positions().end());
+    try {
+        solver.step(1e-5);
+        FAIL() << "expected a SimulationError";
+    } catch (const fsi::core::SimulationError& error) {
+        const std::string what = error.what();
+        EXPECT_NE(what.find("fluid particle 0 at"), std::string::npos) << what;
+        EXPECT_NE(what.find("left the domain"), std::string::npos) << what;
+        EXPECT_NE(what.find("t = 5e-06 s"), std::string::npos) << what;
+    }
+    for (Index i = 0; i < solver.fluid_count(); ++i) {
+        EXPECT_EQ(solver.positions()[i], before[i]);
+    }
+    EXPECT_EQ(solver.step_count(), 0);
 }
