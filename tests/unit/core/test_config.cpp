@@ -492,3 +492,18 @@ TEST(CoreConfig, OverrideThroughAScalarOrMissingElementIsRejected) {
 }
 
 } // namespace
+
+// A program may read a value with a default from a table that belongs to another program
+// (the solid reads the fluid's h_over_dx, say) and then skip that table in the unused-key
+// check: the default inserted into the skipped table must not break the check.
+TEST(CoreConfig, DefaultReadFromAnIgnoredTableKeepsTheCheckWorking) {
+    const CaseConfig config = parse(kFluidCase);
+    const ConfigTable fluid = config.root().table("fluid");
+    EXPECT_DOUBLE_EQ(fluid.number_or("h_over_dx", 1.2, fsi::core::positive()), 1.2);
+    EXPECT_DOUBLE_EQ(config.root().table("solid").number("young", fsi::core::positive("Pa")), 1e6);
+    config.root().table("case").number("t_end", fsi::core::positive("s"));
+    config.root().table("case").number("output_interval", fsi::core::positive("s"));
+    config.root().table("case").string("name");
+    EXPECT_NO_THROW(config.check_all_keys_used({"fluid"}));
+    EXPECT_NE(config.resolved_toml().find("h_over_dx"), std::string::npos);
+}
