@@ -11,50 +11,6 @@ namespace fsi::adapters {
 
 using core::Vec;
 
-// Snapshot fields as in the standalone run (fluid first, then the ghosts; kind 0 = fluid,
-// 1 = fixed wall, 2 = moving wall, 3 = solid band).
-class FluidAdapter::Snapshot {
-  public:
-    explicit Snapshot(const fluid::FluidSolver& solver) {
-        const std::size_t n = static_cast<std::size_t>(solver.fluid_count() + solver.ghost_count());
-        ids_.resize(n);
-        for (std::size_t k = 0; k < n; ++k) {
-            ids_[k] = static_cast<core::ParticleId>(k);
-        }
-        positions_.resize(n);
-        velocity_.resize(n * core::kDim);
-        pressure_.resize(n);
-        density_.resize(n);
-        kind_.resize(n);
-    }
-    void write(core::SnapshotWriter& writer, const fluid::FluidSolver& solver) {
-        const Index nf = solver.fluid_count();
-        const Index n = nf + solver.ghost_count();
-        for (Index k = 0; k < n; ++k) {
-            const bool is_fluid = k < nf;
-            const Index s = k - nf;
-            positions_[k] = is_fluid ? solver.positions()[k] : solver.ghost_positions()[s];
-            const Vec v = is_fluid ? solver.velocities()[k] : solver.ghost_velocities()[s];
-            for (int d = 0; d < core::kDim; ++d) {
-                velocity_[k * core::kDim + d] = v(d);
-            }
-            pressure_[k] = is_fluid ? solver.pressures()[k] : solver.ghost_pressures()[s];
-            density_[k] = is_fluid ? solver.densities()[k] : solver.ghost_densities()[s];
-            kind_[k] = is_fluid ? 0.0 : 1.0 + static_cast<double>(solver.ghost_kinds()[s]);
-        }
-        const core::FieldView fields[] = {{"velocity", velocity_, core::kDim},
-                                          {"pressure", pressure_, 1},
-                                          {"density", density_, 1},
-                                          {"kind", kind_, 1}};
-        writer.write(solver.time(), solver.step_count(), ids_, positions_, fields);
-    }
-
-  private:
-    std::vector<core::ParticleId> ids_;
-    std::vector<Vec> positions_;
-    std::vector<double> velocity_, pressure_, density_, kind_;
-};
-
 FluidCouplingSettings read_fluid_coupling_settings(const core::ConfigTable& fluid) {
     FluidCouplingSettings settings;
     if (const auto table = fluid.optional_table("coupling")) {
@@ -154,7 +110,7 @@ void FluidAdapter::initialize(const coupling::Welcome& welcome) {
         snapshots_ = std::make_unique<core::SnapshotWriter>(output_dir_, "fluid");
         probe_writer_ =
             std::make_unique<core::ProbeWriter>(output_dir_ / "probes.csv", probes_->columns());
-        snapshot_ = std::make_unique<Snapshot>(*solver_);
+        snapshot_ = std::make_unique<fluid::FluidSnapshot>(*solver_);
         probe_values_.reserve(probes_->columns().size());
     }
     std::ostringstream s;

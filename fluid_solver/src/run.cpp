@@ -4,6 +4,7 @@
 #include "fsi/core/output.hpp"
 #include "fsi/fluid/probes.hpp"
 #include "fsi/fluid/scene.hpp"
+#include "fsi/fluid/snapshot.hpp"
 #include "fsi/fluid/solver.hpp"
 
 #include <chrono>
@@ -12,53 +13,7 @@
 
 namespace fsi::fluid {
 
-namespace {
-
-// Per-particle output of fluid and ghosts in one snapshot: ids 0..nf-1 are the fluid, then
-// the ghosts; kind 0 = fluid, 1 = fixed wall, 2 = moving wall, 3 = external ghost.
-class SnapshotBuffers {
-  public:
-    explicit SnapshotBuffers(const FluidSolver& solver) {
-        const std::size_t n = static_cast<std::size_t>(solver.fluid_count() + solver.ghost_count());
-        ids_.resize(n);
-        for (std::size_t k = 0; k < n; ++k) {
-            ids_[k] = static_cast<core::ParticleId>(k);
-        }
-        positions_.resize(n);
-        velocity_.resize(n * core::kDim);
-        pressure_.resize(n);
-        density_.resize(n);
-        kind_.resize(n);
-    }
-    void write(core::SnapshotWriter& writer, const FluidSolver& solver) {
-        const Index nf = solver.fluid_count();
-        const Index n = nf + solver.ghost_count();
-        for (Index k = 0; k < n; ++k) {
-            const bool fluid = k < nf;
-            const Index s = k - nf;
-            positions_[k] = fluid ? solver.positions()[k] : solver.ghost_positions()[s];
-            const Vec v = fluid ? solver.velocities()[k] : solver.ghost_velocities()[s];
-            for (int d = 0; d < core::kDim; ++d) {
-                velocity_[k * core::kDim + d] = v(d);
-            }
-            pressure_[k] = fluid ? solver.pressures()[k] : solver.ghost_pressures()[s];
-            density_[k] = fluid ? solver.densities()[k] : solver.ghost_densities()[s];
-            kind_[k] = fluid ? 0.0 : 1.0 + static_cast<double>(solver.ghost_kinds()[s]);
-        }
-        const core::FieldView fields[] = {{"velocity", velocity_, core::kDim},
-                                          {"pressure", pressure_, 1},
-                                          {"density", density_, 1},
-                                          {"kind", kind_, 1}};
-        writer.write(solver.time(), solver.step_count(), ids_, positions_, fields);
-    }
-
-  private:
-    std::vector<core::ParticleId> ids_;
-    std::vector<Vec> positions_;
-    std::vector<double> velocity_, pressure_, density_, kind_;
-};
-
-} // namespace
+namespace {} // namespace
 
 std::string RunSummary::line() const {
     std::ostringstream s;
@@ -83,7 +38,7 @@ RunSummary run_fluid_case(const core::RunOptions& options) {
     FluidProbes probes(scene.probes, scene.tank_inner, scene.motion, scene.closed_top);
     core::SnapshotWriter snapshots(options.output_dir, "fluid");
     core::ProbeWriter probe_writer(options.output_dir / "probes.csv", probes.columns());
-    SnapshotBuffers buffers(solver);
+    FluidSnapshot buffers(solver);
     std::vector<double> values;
     values.reserve(probes.columns().size());
 

@@ -27,6 +27,7 @@
 #include "fsi/coupling/solver_adapter.hpp"
 #include "fsi/fluid/probes.hpp"
 #include "fsi/fluid/scene.hpp"
+#include "fsi/fluid/snapshot.hpp"
 #include "fsi/fluid/solver.hpp"
 
 #include <filesystem>
@@ -79,7 +80,6 @@ class FluidAdapter : public coupling::SolverAdapter {
     Index removed_wall_ghosts() const { return removed_walls_; }
 
   private:
-    class Snapshot;
     fluid::FluidScene scene_;
     FluidCouplingSettings settings_;
     std::filesystem::path output_dir_;
@@ -87,7 +87,7 @@ class FluidAdapter : public coupling::SolverAdapter {
     std::unique_ptr<fluid::FluidProbes> probes_;
     std::unique_ptr<core::SnapshotWriter> snapshots_;
     std::unique_ptr<core::ProbeWriter> probe_writer_;
-    std::unique_ptr<Snapshot> snapshot_;
+    std::unique_ptr<fluid::FluidSnapshot> snapshot_;
     std::vector<double> probe_values_;
     Index removed_ = 0;
     Index removed_walls_ = 0;
