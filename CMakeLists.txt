@@ -39,6 +39,9 @@ add_library(fsi_project_options INTERFACE)
 target_compile_options(fsi_project_options INTERFACE -Wall -Wextra -Werror)
 target_compile_definitions(fsi_project_options INTERFACE FSI_DIM=${FSI_DIM})
 if(FSI_SANITIZE)
+  # GCC 12 reports false "may be used uninitialized" warnings inside libstdc++ (std::regex,
+  # std::function) when the sanitizers' instrumentation is on; they are not project bugs.
+  target_compile_options(fsi_project_options INTERFACE -Wno-maybe-uninitialized)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
