@@ -15,6 +15,7 @@ FluidCouplingSettings read_fluid_coupling_settings(const core::ConfigTable& flui
     FluidCouplingSettings settings;
     if (const auto table = fluid.optional_table("coupling")) {
         settings.no_slip = table->choice_or("slip", "no", {"no", "free"}) == "no";
+        settings.one_sided = table->boolean_or("one_sided", false);
         const std::string acceleration =
             table->choice_or("ghost_acceleration", "solid", {"solid", "window_mean", "none"});
         settings.acceleration = acceleration == "solid"         ? GhostAcceleration::solid
@@ -93,6 +94,7 @@ void FluidAdapter::initialize(const coupling::Welcome& welcome) {
         scene_.walls = std::move(walls);
     }
 
+    parameters.one_sided_external = settings_.one_sided;
     solver_ =
         std::make_unique<fluid::FluidSolver>(parameters, scene_.fluid, scene_.walls, scene_.motion);
     solver_->add_external_ghosts(band.reference_positions, band.volumes, settings_.no_slip);

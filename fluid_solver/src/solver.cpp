@@ -2,6 +2,9 @@
 
 #include "fsi/core/error.hpp"
 
+#include <Eigen/Eigenvalues>
+
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -127,6 +130,11 @@ void FluidSolver::add_external_ghosts(std::span<const Vec> positions,
     greaction_.assign(ng_, Vec::Zero());
     gimpulse_.assign(ng_, Vec::Zero());
     gp_.assign(ng_, 0.0);
+    gaxis_.assign(ng_, Vec::Zero());
+    gp_plus_.assign(ng_, 0.0);
+    gp_minus_.assign(ng_, 0.0);
+    gsigma_plus_.assign(ng_, Mat::Zero());
+    gsigma_minus_.assign(ng_, Mat::Zero());
     grho_.assign(ng_, params_.rest_density);
     gm_.resize(ng_);
     for (Index s = 0; s < ng_; ++s) {
@@ -243,10 +251,130 @@ void FluidSolver::find_neighbours() {
                 kernel_.value_squared((all_x_[neighbours_.indices[q]] - all_x_[i]).squaredNorm());
         }
     }
+    blocked_pairs_ = 0;
+    if (params_.one_sided_external && ng_ > n_wall_) {
+        compute_side_axes();
+        block_cross_pairs();
+    }
+}
+
+// Side axis of each external ghost: the eigenvector of the smallest eigenvalue of
+// sum_J w (x_J - x_s)(x_J - x_s)^T over its external-ghost neighbours, i.e. the thin direction
+// of the solid around it (the normal of a plate, for surface and inner particles alike). Its
+// sign is arbitrary: it only labels the two sides.
+void FluidSolver::compute_side_axes() {
+#pragma omp parallel for schedule(static)
+    for (Index s = n_wall_; s < ng_; ++s) {
+        const Index i = nf_ + s;
+        Mat spread = Mat::Zero();
+        int count = 0;
+        for (Index q = neighbours_.offsets[i]; q < neighbours_.offsets[i + 1]; ++q) {
+            const Index o = origin_[neighbours_.indices[q]];
+            if (o < nf_ || gkind_[o - nf_] != GhostKind::external) {
+                continue;
+            }
+            const Vec xsj = all_x_[neighbours_.indices[q]] - all_x_[i];
+            spread += pair_w_[q] * (xsj * xsj.transpose());
+            ++count;
+        }
+        if (count < core::kDim) {
+            gaxis_[s].setZero(); // isolated ghost: no side split
+            continue;
+        }
+        Eigen::SelfAdjointEigenSolver<Mat> eigen;
+        eigen.computeDirect(spread);
+        gaxis_[s] = eigen.eigenvectors().col(0).normalized();
+    }
+}
+
+// A fluid pair (I, J) is blocked when an external ghost s, a neighbour of I, lies within
+// 0.6 of its spacing V_s^(1/d) of the segment I-J with I and J strictly on opposite sides of
+// its axis. A segment crossing a lattice row of spacing dx passes within dx/2 of one of its
+// points, so no pair crosses a plate of one or more rows. Flags found from either end are made
+// symmetric, and a blocked pair gets weight 0 (it drops out of every sum).
+void FluidSolver::block_cross_pairs() {
+    constexpr double kBlockRadius = 0.6; // > 1/2: a crossing segment passes within dx/2
+    pair_blocked_.assign(neighbours_.indices.size(), 0);
+#pragma omp parallel for schedule(dynamic, 64)
+    for (Index i = 0; i < nf_; ++i) {
+        const Index begin = neighbours_.offsets[i];
+        const Index end = neighbours_.offsets[i + 1];
+        bool near_solid = false;
+        for (Index q = begin; q < end && !near_solid; ++q) {
+            const Index o = origin_[neighbours_.indices[q]];
+            near_solid = o >= nf_ && gkind_[o - nf_] == GhostKind::external;
+        }
+        if (!near_solid) {
+            continue;
+        }
+        const Vec xi = all_x_[i];
+        for (Index q = begin; q < end; ++q) {
+            const Index k = neighbours_.indices[q];
+            if (origin_[k] >= nf_) {
+                continue;
+            }
+            const Vec xij = all_x_[k] - xi;
+            const double length2 = xij.squaredNorm();
+            for (Index r = begin; r < end; ++r) {
+                const Index ks = neighbours_.indices[r];
+                const Index o = origin_[ks];
+                if (o < nf_ || gkind_[o - nf_] != GhostKind::external) {
+                    continue;
+                }
+                const Vec& n = gaxis_[o - nf_];
+                const Vec xis = all_x_[ks] - xi;
+                const double side_i = -xis.dot(n);
+                const double side_j = (xij - xis).dot(n);
+                if (!((side_i > 0.0 && side_j < 0.0) || (side_i < 0.0 && side_j > 0.0))) {
+                    continue;
+                }
+                const double t = length2 > 0.0 ? std::clamp(xis.dot(xij) / length2, 0.0, 1.0) : 0.0;
+                const double radius = kBlockRadius * std::pow(gvol_[o - nf_], 1.0 / core::kDim);
+                if ((t * xij - xis).squaredNorm() < radius * radius) {
+                    pair_blocked_[q] = 1;
+                    break;
+                }
+            }
+        }
+    }
+    Index blocked = 0;
+    for (Index i = 0; i < nf_; ++i) {
+        for (Index q = neighbours_.offsets[i]; q < neighbours_.offsets[i + 1]; ++q) {
+            if (!pair_blocked_[q]) {
+                continue;
+            }
+            const Index j = origin_[neighbours_.indices[q]];
+            for (Index r = neighbours_.offsets[j]; r < neighbours_.offsets[j + 1]; ++r) {
+                if (origin_[neighbours_.indices[r]] == i) {
+                    pair_blocked_[r] = 1;
+                }
+            }
+        }
+    }
+    for (Index i = 0; i < nf_; ++i) {
+        for (Index q = neighbours_.offsets[i]; q < neighbours_.offsets[i + 1]; ++q) {
+            if (pair_blocked_[q]) {
+                pair_w_[q] = 0.0;
+                ++blocked;
+            }
+        }
+    }
+    blocked_pairs_ = blocked / 2;
+}
+
+const Mat& FluidSolver::sigma_minv_seen(Index a, Index b, const Vec& xab) const {
+    if (!params_.one_sided_external || a < nf_ || b >= nf_ ||
+        gkind_[a - nf_] != GhostKind::external) {
+        return sigma_minv_[a];
+    }
+    // b (fluid) on the + side of ghost a: (x_b - x_a) . n_a > 0.
+    return xab.dot(gaxis_[a - nf_]) > 0.0 ? gsigma_plus_[a - nf_] : gsigma_minus_[a - nf_];
 }
 
 Vec FluidSolver::pair_force(Index a, Index b, const Vec& xab, double w) const {
-    Vec f = (sigma_minv_[a] + sigma_minv_[b]) * xab;
+    // xab is exactly -xba (IEEE subtraction), so the side tests of the two orders agree and
+    // f_ab = -f_ba holds bit for bit with one-sided ghost pressures too.
+    Vec f = (sigma_minv_seen(a, b, xab) + sigma_minv_seen(b, a, -xab)) * xab;
     if (params_.artificial_viscosity > 0.0) {
         const double pi = artificial_viscosity_pi(cont_v_[b] - cont_v_[a], xab, h_);
         if (pi != 0.0) {
@@ -339,6 +467,14 @@ void FluidSolver::evaluate_at(double t) {
         double sum_pw = 0.0;
         Vec sum_rho_xw = Vec::Zero();
         Vec sum_vw = Vec::Zero();
+        // One-sided sums (2-42) over the fluid on the + side of the ghost's axis.
+        const bool split = params_.one_sided_external && gkind_[s] == GhostKind::external;
+        double plus_w = 0.0;
+        double plus_pw = 0.0;
+        Vec plus_rho_xw = Vec::Zero();
+        double minus_w = 0.0;
+        double minus_pw = 0.0;
+        Vec minus_rho_xw = Vec::Zero();
         for (Index q = neighbours_.offsets[i]; q < neighbours_.offsets[i + 1]; ++q) {
             const Index k = neighbours_.indices[q];
             const Index o = origin_[k];
@@ -351,10 +487,26 @@ void FluidSolver::evaluate_at(double t) {
             sum_pw += p_[o] * w;
             sum_rho_xw += (rho_[o] * w) * xsf;
             sum_vw += w * v_[o];
+            if (split && xsf.dot(gaxis_[s]) > 0.0) {
+                plus_w += w;
+                plus_pw += p_[o] * w;
+                plus_rho_xw += (rho_[o] * w) * xsf;
+            } else if (split) {
+                minus_w += w;
+                minus_pw += p_[o] * w;
+                minus_rho_xw += (rho_[o] * w) * xsf;
+            }
         }
-        double p = wall_pressure(sum_pw, sum_rho_xw, sum_w, g, ga_[s]);
-        if (params_.clamp_negative_wall_pressure) {
-            p = std::max(p, 0.0);
+        const auto ghost_pressure = [&](double w_sum, double pw_sum, const Vec& rho_xw_sum) {
+            const double value = wall_pressure(pw_sum, rho_xw_sum, w_sum, g, ga_[s]);
+            return params_.clamp_negative_wall_pressure ? std::max(value, 0.0) : value;
+        };
+        const double p = ghost_pressure(sum_w, sum_pw, sum_rho_xw);
+        if (split) {
+            gp_plus_[s] = ghost_pressure(plus_w, plus_pw, plus_rho_xw);
+            gp_minus_[s] = ghost_pressure(minus_w, minus_pw, minus_rho_xw);
+            gsigma_plus_[s] = -gp_plus_[s] * minv_[i];
+            gsigma_minus_[s] = -gp_minus_[s] * minv_[i];
         }
         gp_[s] = p;
         grho_[s] = tait_density(p, rho0, c0, gamma);
@@ -415,6 +567,8 @@ void FluidSolver::evaluate_at(double t) {
             }
             if (sum_w > 0.0) {
                 sigma_minv_[i] = (sum_tau / sum_w - gp_[s] * Mat::Identity()) * minv_[i];
+                gsigma_plus_[s] = (sum_tau / sum_w - gp_plus_[s] * Mat::Identity()) * minv_[i];
+                gsigma_minus_[s] = (sum_tau / sum_w - gp_minus_[s] * Mat::Identity()) * minv_[i];
             }
         }
     }

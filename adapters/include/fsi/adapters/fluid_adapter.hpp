@@ -47,7 +47,8 @@ enum class GhostAcceleration {
 };
 
 struct FluidCouplingSettings {
-    bool no_slip = true; // solid ghosts: no-slip (2-40) or free-slip velocity
+    bool no_slip = true;    // solid ghosts: no-slip (2-40) or free-slip velocity
+    bool one_sided = false; // thin structures: one-sided ghost pressure, no fluid pair across
     GhostAcceleration acceleration = GhostAcceleration::solid;
 };
 

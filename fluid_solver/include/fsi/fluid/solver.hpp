@@ -106,6 +106,12 @@ struct FluidParameters {
     bool periodic_x = false;
     double periodic_lower = 0.0;
     double periodic_length = 0.0;
+    // Thin structures (DESIGN.md §4, docs/fsi.md): external ghosts get a side axis n_s (the
+    // thin direction of their external-ghost neighbourhood) and two pressures (2-42), each
+    // from the fluid on one side of it; a fluid particle feels the pressure of its own side.
+    // Fluid-fluid pairs whose segment passes a ghost closer than 0.71 of its spacing with the
+    // two particles on opposite sides of it are removed (weight 0). Off: plain Shepard.
+    bool one_sided_external = false;
 
     double smoothing_length() const { return h_over_dx * dx; }
     double support_radius() const { return support_over_h * smoothing_length(); }
@@ -197,6 +203,19 @@ class FluidSolver {
     std::int64_t total_fallbacks() const { return total_fallbacks_; }
     // Wall-guard events since the start.
     std::int64_t guard_events() const { return guard_events_; }
+    // Neighbour list and kernel weights of the last evaluation (points: fluid, then ghosts,
+    // then periodic images; point_origin maps a point to its particle). A pair blocked across
+    // a thin solid (one_sided_external) is listed with weight 0.
+    const core::NeighbourList& neighbour_list() const { return neighbours_; }
+    std::span<const double> pair_weights() const { return pair_w_; }
+    std::span<const Index> point_origin() const { return origin_; }
+    // Fluid-fluid pairs (counted once) blocked across a solid at the last search.
+    Index blocked_pair_count() const { return blocked_pairs_; }
+    // Side axis n_s and the two one-sided pressures of each ghost (walls: zero axis).
+    std::span<const Vec> ghost_side_axes() const { return gaxis_; }
+    std::span<const double> ghost_pressures_plus() const { return gp_plus_; }
+    std::span<const double> ghost_pressures_minus() const { return gp_minus_; }
+
     // Isotropic lattice value m0 of the shape tensor (used by the fallback).
     double isotropic_shape_value() const { return m0_; }
 
@@ -221,6 +240,10 @@ class FluidSolver {
     std::string describe_failure(Index i, double t) const;
     // Force on point i from j (origin indices), x_ij = x_j - x_i, w = w(|x_ij|).
     Vec pair_force(Index i, Index j, const Vec& xij, double w) const;
+    // sigma M^-1 of point a as seen by point b (one-sided ghosts: the side of b).
+    const Mat& sigma_minv_seen(Index a, Index b, const Vec& xab) const;
+    void compute_side_axes();
+    void block_cross_pairs();
 
     FluidParameters params_;
     core::GaussianKernel kernel_;
@@ -252,6 +275,11 @@ class FluidSolver {
     std::vector<GhostKind> gkind_;
     std::vector<std::uint8_t> gno_slip_;
     std::vector<int> ggroup_;
+    std::vector<Vec> gaxis_;
+    std::vector<double> gp_plus_, gp_minus_;
+    std::vector<Mat> gsigma_plus_, gsigma_minus_;
+    std::vector<std::uint8_t> pair_blocked_;
+    Index blocked_pairs_ = 0;
     double external_time_ = 0.0;
 
     // Combined arrays over all points: [0, nf) fluid, [nf, nf + ng) ghosts, then periodic
