@@ -78,4 +78,57 @@ inline Vec total(const std::vector<Vec>& values) {
     return sum;
 }
 
+// Still water in an open tank [0, tank_length] x [0, 0.3] with 4 free-slip wall layers; the
+// water itself is added with add_water.
+inline fluid::FluidScene plate_tank_scene(double dx, double tank_length, double gravity) {
+    fluid::FluidScene scene = base_scene(dx, 15.0, Vec(0.0, -gravity));
+    scene.tank_inner = core::Box{Vec(0.0, 0.0), Vec(tank_length, 0.3)};
+    scene.walls.position =
+        core::tank_wall_layers(scene.tank_inner.lower, scene.tank_inner.upper, dx, 4, false);
+    scene.walls.no_slip.assign(scene.walls.position.size(), 0);
+    scene.parameters.domain = core::Box{Vec(-0.06, -0.06), Vec(tank_length + 0.06, 0.6)};
+    return scene;
+}
+
+struct StillPlateLoad {
+    double mean_load = 0.0;    // horizontal force on the plate averaged over t > 0.1 s [N/m]
+    bool side_changed = false; // a fluid particle got to the other side of the plate
+};
+
+// Holds the plate at rest for 0.3 s in windows of 5 fluid steps and averages the window forces
+// the adapter sends after t = 0.1 s (the start-up transient). Fluid particles 0..left_count-1
+// start left of plate_left, the others right of plate_right.
+inline StillPlateLoad run_still_plate(FluidAdapter& adapter,
+                                      const coupling::InterfaceDescription& plate, Index left_count,
+                                      double plate_left, double plate_right) {
+    const coupling::InterfaceData at_rest =
+        rigid_state(plate, Vec::Zero(), Vec::Zero(), Vec::Zero());
+    StillPlateLoad result;
+    coupling::InterfaceData sent;
+    double t = 0.0, impulse = 0.0, measured = 0.0;
+    const double t_end = 0.3, t_measure = 0.1;
+    while (t < t_end) {
+        adapter.read_interface(at_rest, t, 0.0);
+        double window_length = 0.0;
+        for (int step = 0; step < 5; ++step) {
+            const double dt = adapter.stable_time_step();
+            adapter.advance(t, dt);
+            t += dt;
+            window_length += dt;
+        }
+        adapter.write_interface(sent);
+        if (t > t_measure) {
+            impulse += total(sent.forces)(0) * window_length;
+            measured += window_length;
+        }
+        const fluid::FluidSolver& solver = adapter.solver();
+        for (Index i = 0; i < solver.fluid_count(); ++i) {
+            const double x = solver.positions()[i](0);
+            result.side_changed |= i < left_count ? x > plate_left : x < plate_right;
+        }
+    }
+    result.mean_load = impulse / measured;
+    return result;
+}
+
 } // namespace fsi::adapters::testing

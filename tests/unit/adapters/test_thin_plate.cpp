@@ -30,13 +30,7 @@ struct PlateRun {
 };
 
 PlateRun run_plate(bool water_left, bool water_right) {
-    fluid::FluidScene scene = base_scene(kDx, 15.0, Vec(0.0, -kGravity));
-    fluid::FluidParameters& p = scene.parameters;
-    scene.tank_inner = core::Box{Vec(0.0, 0.0), Vec(kTankLength, 0.3)};
-    scene.walls.position =
-        core::tank_wall_layers(scene.tank_inner.lower, scene.tank_inner.upper, kDx, 4, false);
-    scene.walls.no_slip.assign(scene.walls.position.size(), 0);
-    p.domain = core::Box{Vec(-0.06, -0.06), Vec(kTankLength + 0.06, 0.6)};
+    fluid::FluidScene scene = plate_tank_scene(kDx, kTankLength, kGravity);
     if (water_left) {
         add_water(scene, Vec(0.0, 0.0), Vec(kPlateLeft, kDepth), kDepth);
     }
@@ -52,36 +46,12 @@ PlateRun run_plate(bool water_left, bool water_right) {
     settings.no_slip = false;
     FluidAdapter adapter(std::move(scene), settings, "");
     adapter.initialize(welcome_for(plate));
-    const coupling::InterfaceData at_rest =
-        rigid_state(plate, Vec::Zero(), Vec::Zero(), Vec::Zero());
-
     PlateRun run;
     run.support = adapter.solver().parameters().support_radius();
-    coupling::InterfaceData sent;
-    double t = 0.0, impulse = 0.0, measured = 0.0;
-    const double t_end = 0.3, t_measure = 0.1;
-    while (t < t_end) {
-        adapter.read_interface(at_rest, t, 0.0);
-        double window_length = 0.0;
-        for (int step = 0; step < 5; ++step) {
-            const double dt = adapter.stable_time_step();
-            adapter.advance(t, dt);
-            t += dt;
-            window_length += dt;
-        }
-        adapter.write_interface(sent);
-        if (t > t_measure) {
-            impulse += total(sent.forces)(0) * window_length;
-            measured += window_length;
-        }
-        const fluid::FluidSolver& solver = adapter.solver();
-        for (Index i = 0; i < solver.fluid_count(); ++i) {
-            const double x = solver.positions()[i](0);
-            const bool left = i < left_count;
-            run.side_changed |= left ? x > kPlateLeft : x < kPlateRight;
-        }
-    }
-    run.mean_load = impulse / measured;
+    const StillPlateLoad load =
+        run_still_plate(adapter, plate, left_count, kPlateLeft, kPlateRight);
+    run.mean_load = load.mean_load;
+    run.side_changed = load.side_changed;
     const fluid::FluidSolver& solver = adapter.solver();
     for (Index i = 0; i < left_count; ++i) {
         for (Index j = left_count; j < solver.fluid_count(); ++j) {
