@@ -79,6 +79,9 @@ FluidScene build_scene(const core::CaseConfig& config) {
                                          {"laplacian", "stress_divergence"}) == "laplacian"
                              ? ViscousOperator::laplacian
                              : ViscousOperator::stress_divergence;
+    p.pressure_gradient = fluid.choice_or("pressure_gradient", "ulph", {"ulph", "sph"}) == "ulph"
+                              ? PressureGradient::ulph
+                              : PressureGradient::sph;
     p.clamp_negative_pressure = fluid.boolean_or("clamp_negative_pressure", false);
     p.clamp_negative_wall_pressure = fluid.boolean_or("clamp_negative_wall_pressure", true);
     scene.fixed_time_step = fluid.number_or("time_step", 0.0, core::non_negative("s"));

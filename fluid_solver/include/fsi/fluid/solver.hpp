@@ -63,6 +63,10 @@ enum class GhostShape : std::uint8_t { own_kind = 0, lattice = 1 };
 // pairwise viscous force mu V_I V_J w_IJ tr(M_I^-1 + M_J^-1)/d (v_J - v_I) (Morris-type
 // nonlocal Laplacian, antisymmetric, exact for quadratic fields on a full lattice).
 enum class ViscousOperator : std::uint8_t { laplacian = 0, stress_divergence = 1 };
+// Pressure part of the momentum equation: the ULPH operator (2-23) (default), or the textbook
+// symmetric SPH form -sum_J m_J (p_I/rho_I^2 + p_J/rho_J^2) grad W_IJ (Monaghan 1992), kept
+// only as a reference that shows the tensile instability ULPH avoids.
+enum class PressureGradient : std::uint8_t { ulph = 0, sph = 1 };
 
 struct FluidParameters {
     double dx = 0.01;                  // initial particle spacing [m]
@@ -86,6 +90,7 @@ struct FluidParameters {
     double max_density_ratio = 1.5;
     GhostShape ghost_shape = GhostShape::lattice;
     ViscousOperator viscous_operator = ViscousOperator::laplacian;
+    PressureGradient pressure_gradient = PressureGradient::ulph;
     // Ghost pressures below zero (tension at a wetted wall near the free surface) would pull
     // fluid into the wall; clamp them to 0 (default) or keep (2-42) as it is.
     bool clamp_negative_wall_pressure = true;
