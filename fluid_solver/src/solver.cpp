@@ -65,6 +65,7 @@ FluidSolver::FluidSolver(const FluidParameters& parameters, const FluidInit& flu
     h_ = params_.smoothing_length();
     laplacian_viscosity_ =
         params_.viscous_operator == ViscousOperator::laplacian && params_.viscosity > 0.0;
+    sph_pressure_ = params_.pressure_gradient == PressureGradient::sph;
     support_ = params_.support_radius();
     v0_ = std::pow(params_.dx, core::kDim);
     m0_ = lattice_shape_value(kernel_, params_.dx);
@@ -135,6 +136,8 @@ void FluidSolver::add_external_ghosts(std::span<const Vec> positions,
     gp_minus_.assign(ng_, 0.0);
     gsigma_plus_.assign(ng_, Mat::Zero());
     gsigma_minus_.assign(ng_, Mat::Zero());
+    gp_over_rho2_plus_.assign(ng_, 0.0);
+    gp_over_rho2_minus_.assign(ng_, 0.0);
     grho_.assign(ng_, params_.rest_density);
     gm_.resize(ng_);
     for (Index s = 0; s < ng_; ++s) {
@@ -147,6 +150,7 @@ void FluidSolver::add_external_ghosts(std::span<const Vec> positions,
     cont_v_.assign(n, Vec::Zero());
     vol_.assign(n, v0_);
     mass_all_.assign(n, 0.0);
+    p_over_rho2_.assign(n, 0.0);
     minv_.assign(n, Mat::Identity() / m0_);
     sigma_minv_.assign(n, Mat::Zero());
     wall_shape_ready_ = false;
@@ -389,7 +393,35 @@ Vec FluidSolver::pair_force(Index a, Index b, const Vec& xab, double w) const {
         f += (params_.viscosity * (minv_[a] + minv_[b]).trace() / core::kDim) *
              (visc_v_[b] - visc_v_[a]);
     }
-    return (vol_[a] * vol_[b] * w) * f;
+    f *= vol_[a] * vol_[b] * w;
+    if (sph_pressure_) {
+        f += sph_pressure_force(a, b, xab);
+    }
+    return f;
+}
+
+double FluidSolver::pressure_over_density2_seen(Index a, Index b, const Vec& xab) const {
+    if (!params_.one_sided_external || a < nf_ || b >= nf_ ||
+        gkind_[a - nf_] != GhostKind::external) {
+        return p_over_rho2_[a];
+    }
+    return xab.dot(gaxis_[a - nf_]) > 0.0 ? gp_over_rho2_plus_[a - nf_]
+                                          : gp_over_rho2_minus_[a - nf_];
+}
+
+// Textbook SPH pressure force on a from b (Monaghan 1992), x_ab = x_b - x_a:
+//   f_ab = -m_a m_b (p_a / rho_a^2 + p_b / rho_b^2) grad_a W_ab,
+//   grad_a W_ab = (-dW/dr / r) x_ab                                              [N/m in 2D]
+// Antisymmetric like the ULPH pair force (grad_a W_ab = -grad_b W_ba).
+Vec FluidSolver::sph_pressure_force(Index a, Index b, const Vec& xab) const {
+    const double r = xab.norm();
+    if (!(r > 0.0)) {
+        return Vec::Zero();
+    }
+    const double gradient_factor = -kernel_.derivative(r) / r;
+    const double p_over_rho2 =
+        pressure_over_density2_seen(a, b, xab) + pressure_over_density2_seen(b, a, -xab);
+    return (-mass_all_[a] * mass_all_[b] * p_over_rho2 * gradient_factor) * xab;
 }
 
 void FluidSolver::evaluate_rates() {
@@ -409,7 +441,10 @@ void FluidSolver::evaluate_at(double t) {
         mass_all_[i] = m_[i];
         visc_v_[i] = v_[i];
         cont_v_[i] = v_[i];
+        p_over_rho2_[i] = p_[i] / (rho_[i] * rho_[i]);
     }
+    // The pressure enters sigma M^-1 of the ULPH pair force, or (sph) only the SPH term.
+    const double p_in_stress = sph_pressure_ ? 0.0 : 1.0;
 
     // Fluid shape tensors (2-15) over fluid and ghost neighbours.
     Index fallbacks = 0;
@@ -505,19 +540,24 @@ void FluidSolver::evaluate_at(double t) {
         if (split) {
             gp_plus_[s] = ghost_pressure(plus_w, plus_pw, plus_rho_xw);
             gp_minus_[s] = ghost_pressure(minus_w, minus_pw, minus_rho_xw);
-            gsigma_plus_[s] = -gp_plus_[s] * minv_[i];
-            gsigma_minus_[s] = -gp_minus_[s] * minv_[i];
+            gsigma_plus_[s] = (-p_in_stress * gp_plus_[s]) * minv_[i];
+            gsigma_minus_[s] = (-p_in_stress * gp_minus_[s]) * minv_[i];
+            const double rho_plus = tait_density(gp_plus_[s], rho0, c0, gamma);
+            const double rho_minus = tait_density(gp_minus_[s], rho0, c0, gamma);
+            gp_over_rho2_plus_[s] = gp_plus_[s] / (rho_plus * rho_plus);
+            gp_over_rho2_minus_[s] = gp_minus_[s] / (rho_minus * rho_minus);
         }
         gp_[s] = p;
         grho_[s] = tait_density(p, rho0, c0, gamma);
         gm_[s] = grho_[s] * gvol_[s];
+        p_over_rho2_[i] = p / (grho_[s] * grho_[s]);
         const Vec v_tilde = sum_w > 0.0 ? Vec(sum_vw / sum_w) : gv_[s];
         gvisc_[s] = gno_slip_[s] ? no_slip_velocity(gv_[s], v_tilde) : v_tilde;
         visc_v_[i] = gvisc_[s];
         cont_v_[i] = gv_[s];
         vol_[i] = gvol_[s];
         mass_all_[i] = gm_[s];
-        sigma_minv_[i] = -p * minv_[i];
+        sigma_minv_[i] = (-p_in_stress * p) * minv_[i];
     }
 
     // Fluid strain rate (2-25), stress (2-3), continuity (2-16).
@@ -536,10 +576,11 @@ void FluidSolver::evaluate_at(double t) {
         }
         drhodt_[i] = -rho_[i] * div_v;
         if (laplacian_viscosity_) {
-            sigma_minv_[i] = -p_[i] * minv_[i];
+            sigma_minv_[i] = (-p_in_stress * p_[i]) * minv_[i];
         } else {
             tau_[i] = 2.0 * mu * strain_rate(grad_v);
-            sigma_minv_[i] = newtonian_stress(p_[i], mu, strain_rate(grad_v)) * minv_[i];
+            sigma_minv_[i] =
+                newtonian_stress(p_in_stress * p_[i], mu, strain_rate(grad_v)) * minv_[i];
         }
     }
 
@@ -566,9 +607,12 @@ void FluidSolver::evaluate_at(double t) {
                 sum_tau += w * tau_[o];
             }
             if (sum_w > 0.0) {
-                sigma_minv_[i] = (sum_tau / sum_w - gp_[s] * Mat::Identity()) * minv_[i];
-                gsigma_plus_[s] = (sum_tau / sum_w - gp_plus_[s] * Mat::Identity()) * minv_[i];
-                gsigma_minus_[s] = (sum_tau / sum_w - gp_minus_[s] * Mat::Identity()) * minv_[i];
+                const Mat shear = sum_tau / sum_w;
+                sigma_minv_[i] = (shear - (p_in_stress * gp_[s]) * Mat::Identity()) * minv_[i];
+                gsigma_plus_[s] =
+                    (shear - (p_in_stress * gp_plus_[s]) * Mat::Identity()) * minv_[i];
+                gsigma_minus_[s] =
+                    (shear - (p_in_stress * gp_minus_[s]) * Mat::Identity()) * minv_[i];
             }
         }
     }

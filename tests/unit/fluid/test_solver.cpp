@@ -300,3 +300,114 @@ TEST(FluidRobustness, UnstableStepNamesTheParticleAndRestoresTheState) {
     }
     EXPECT_EQ(solver.step_count(), 0);
 }
+
+namespace {
+
+// Still fluid on a regular lattice with the linear pressure p = G . (x - x_c) (densities from
+// the inverse EOS; a stiff c0 keeps the density variation ~1e-7, so volumes are uniform to that
+// level). No gravity, viscosity or artificial viscosity: dv/dt is the pressure term alone.
+struct LinearPressureLattice {
+    static constexpr int kSide = 36;
+    Vec gradient = Vec(3000.0, -2000.0); // [Pa/m]
+    FluidParameters parameters;
+    FluidInit init;
+    explicit LinearPressureLattice(PressureGradient form) {
+        parameters = ::parameters();
+        parameters.sound_speed = 1000.0;
+        parameters.viscosity = 0.0;
+        parameters.artificial_viscosity = 0.0;
+        parameters.gravity = Vec::Zero();
+        parameters.pressure_gradient = form;
+        init.position = lattice(kSide, kSide, 0.0, 1);
+        const Vec centre = Vec::Constant(0.5 * kSide * kDx);
+        for (const Vec& x : init.position) {
+            init.density.push_back(tait_density(gradient.dot(x - centre), 1000.0,
+                                                parameters.sound_speed, parameters.gamma));
+        }
+    }
+    // The particle and all its neighbours have full lattice neighbourhoods (M_J = M_I).
+    bool is_interior(const Vec& x) const {
+        return interior(x, 0.0, kSide * kDx, 2.0 * parameters.support_radius() + kDx);
+    }
+};
+
+} // namespace
+
+TEST(FluidPressureGradient, UlphFormIsExactForLinearPressureOnLattice) {
+    const LinearPressureLattice scene(PressureGradient::ulph);
+    FluidSolver solver(scene.parameters, scene.init, WallInit{}, WallMotion{});
+    solver.evaluate_rates();
+    int checked = 0;
+    for (Index i = 0; i < solver.fluid_count(); ++i) {
+        if (scene.is_interior(solver.positions()[i])) {
+            const Vec expected = -scene.gradient / solver.densities()[i];
+            // exact on a full lattice with uniform volumes; the volumes differ by ~1e-7
+            EXPECT_LT((solver.accelerations()[i] - expected).norm(), 1e-5 * expected.norm());
+            ++checked;
+        }
+    }
+    EXPECT_GT(checked, 200);
+}
+
+TEST(FluidPressureGradient, SphFormGivesTheLatticeSumTimesTheGradient) {
+    const LinearPressureLattice scene(PressureGradient::sph);
+    FluidSolver solver(scene.parameters, scene.init, WallInit{}, WallMotion{});
+    solver.evaluate_rates();
+    // Known lattice error of the SPH gradient: for uniform rho and V, the symmetric form gives
+    // -(1/rho) S G with S = sum_J V (-dW/dr / r) x_IJ x_IJ^T over the lattice (I in the
+    // continuum; the lattice sum and the kernel's truncation at 3h make it differ).
+    const auto& kernel = solver.kernel();
+    const double radius = scene.parameters.support_radius();
+    Mat lattice_sum = Mat::Zero();
+    for (int a = -5; a <= 5; ++a) {
+        for (int b = -5; b <= 5; ++b) {
+            const Vec x(a * kDx, b * kDx);
+            const double r = x.norm();
+            if (r > 0.0 && r < radius) {
+                lattice_sum += (kDx * kDx * -kernel.derivative(r) / r) * (x * x.transpose());
+            }
+        }
+    }
+    Vec mean_error = Vec::Zero();
+    int checked = 0;
+    for (Index i = 0; i < solver.fluid_count(); ++i) {
+        if (scene.is_interior(solver.positions()[i])) {
+            const Vec expected = -(lattice_sum * scene.gradient) / solver.densities()[i];
+            // the same sum in another order, volumes uniform to ~1e-7
+            EXPECT_LT((solver.accelerations()[i] - expected).norm(), 1e-5 * expected.norm());
+            mean_error += solver.accelerations()[i] + scene.gradient / solver.densities()[i];
+            ++checked;
+        }
+    }
+    ASSERT_GT(checked, 200);
+    mean_error /= checked;
+    // The mean gradient is right to the lattice error of S (1 - S_xx = 0.11 % for h = 1.2 dx),
+    // which is not zero: the SPH form is not exact even for a linear field on a lattice.
+    const double relative = mean_error.norm() * 1000.0 / scene.gradient.norm();
+    EXPECT_LT(relative, 0.005);
+    EXPECT_GT(relative, 1e-4);
+}
+
+TEST(FluidPressureGradient, SphFormConservesLinearMomentumWithGhosts) {
+    FluidParameters p = parameters();
+    p.pressure_gradient = PressureGradient::sph;
+    FluidSolver solver(p, disordered_fluid(16, 12, 23), WallInit{}, WallMotion{});
+    const std::vector<Vec> ghosts = lattice(16, 4, 0.1, 4, Vec(0.0, -4 * kDx));
+    solver.add_external_ghosts(ghosts, std::vector<double>(ghosts.size(), kDx * kDx), false);
+    solver.set_external_state(0.0, ghosts, std::vector<Vec>(ghosts.size(), Vec::Zero()),
+                              std::vector<Vec>(ghosts.size(), Vec::Zero()));
+    solver.evaluate_rates();
+    Vec total = Vec::Zero();
+    double scale = 0.0;
+    for (Index i = 0; i < solver.fluid_count(); ++i) {
+        const Vec f = solver.masses()[i] * (solver.accelerations()[i] - p.gravity);
+        total += f;
+        scale += f.norm();
+    }
+    for (const Vec& r : solver.external_reactions()) {
+        total += r;
+    }
+    ASSERT_GT(scale, 0.0);
+    // antisymmetric pair terms, ghost reactions their exact negatives: round-off only
+    EXPECT_LT(total.norm(), 1e-13 * scale);
+}

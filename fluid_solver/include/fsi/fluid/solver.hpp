@@ -247,6 +247,10 @@ class FluidSolver {
     Vec pair_force(Index i, Index j, const Vec& xij, double w) const;
     // sigma M^-1 of point a as seen by point b (one-sided ghosts: the side of b).
     const Mat& sigma_minv_seen(Index a, Index b, const Vec& xab) const;
+    // p / rho^2 of point a as seen by point b, and the textbook SPH pressure force on a from b
+    // (pressure_gradient = sph).
+    double pressure_over_density2_seen(Index a, Index b, const Vec& xab) const;
+    Vec sph_pressure_force(Index a, Index b, const Vec& xab) const;
     void compute_side_axes();
     void block_cross_pairs();
 
@@ -263,6 +267,7 @@ class FluidSolver {
     std::int64_t total_fallbacks_ = 0;
     bool wall_shape_ready_ = false;
     bool laplacian_viscosity_ = false;
+    bool sph_pressure_ = false;
     std::int64_t guard_events_ = 0;
     void guard_walls(double t);
 
@@ -283,6 +288,7 @@ class FluidSolver {
     std::vector<Vec> gaxis_;
     std::vector<double> gp_plus_, gp_minus_;
     std::vector<Mat> gsigma_plus_, gsigma_minus_;
+    std::vector<double> gp_over_rho2_plus_, gp_over_rho2_minus_;
     std::vector<std::uint8_t> pair_blocked_;
     Index blocked_pairs_ = 0;
     double external_time_ = 0.0;
@@ -295,7 +301,8 @@ class FluidSolver {
     std::vector<Vec> cont_v_; // velocity in the continuity equation
     std::vector<double> vol_; // V = m / rho (fluid), V0 (ghost)
     std::vector<double> mass_all_;
-    std::vector<Mat> minv_; // shape tensor inverse
+    std::vector<double> p_over_rho2_; // p / rho^2 (pressure_gradient = sph)
+    std::vector<Mat> minv_;           // shape tensor inverse
     std::vector<Mat> sigma_minv_;
     std::unique_ptr<core::CellList> cells_;
     core::NeighbourList neighbours_;
