@@ -5,6 +5,7 @@
 
 #include <zmq.hpp>
 
+#include <algorithm>
 #include <array>
 #include <chrono>
 #include <cmath>
@@ -418,10 +419,13 @@ struct Coupler::Impl {
             windows_csv << ",force_sum_"
                         << "xyz"[d];
         }
-        windows_csv << "\n" << std::setprecision(17);
+        // window_wall_s: the coupler's wall time from the first request of the window to the
+        // last answer (compute of both participants + communication + waiting).
+        windows_csv << ",window_wall_s\n" << std::setprecision(17);
     }
 
-    void log_window(std::int64_t n, const Advanced& fluid, const Advanced& solid) {
+    void log_window(std::int64_t n, const Advanced& fluid, const Advanced& solid,
+                    double window_wall_seconds) {
         if (!windows_csv.is_open()) {
             return;
         }
@@ -435,7 +439,7 @@ struct Coupler::Impl {
         for (int d = 0; d < core::kDim; ++d) {
             windows_csv << "," << sum[d];
         }
-        windows_csv << "\n";
+        windows_csv << "," << window_wall_seconds << "\n";
         windows_csv.flush();
     }
 
@@ -449,6 +453,7 @@ struct Coupler::Impl {
         const bool serial = settings.scheme == coupling::Scheme::serial_explicit;
         for (std::int64_t n = 1; n <= schedule.count(); ++n) {
             window = n;
+            const Clock::time_point window_started = Clock::now();
             const double t_begin = schedule.begin(n);
             const double dt = schedule.size(n);
             if (serial) {
@@ -462,12 +467,15 @@ struct Coupler::Impl {
                 fluid = receive_advanced(Role::fluid, n);
                 solid = receive_advanced(Role::solid, n);
             }
-            log_window(n, fluid, solid);
+            log_window(n, fluid, solid, seconds_since(window_started));
             summary.windows = n;
             summary.fluid_substeps += fluid.substeps;
             summary.solid_substeps += solid.substeps;
             summary.fluid_wall_seconds += fluid.wall_seconds;
             summary.solid_wall_seconds += solid.wall_seconds;
+            summary.critical_compute_seconds +=
+                serial ? fluid.wall_seconds + solid.wall_seconds
+                       : std::max(fluid.wall_seconds, solid.wall_seconds);
             progress.update(schedule.end(n), n);
         }
         for (Role role : {Role::fluid, Role::solid}) {

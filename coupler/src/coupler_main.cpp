@@ -68,6 +68,27 @@ CouplerCommandLine parse(int argc, const char* const* argv) {
     return line;
 }
 
+// The run's timing in the output directory, machine-readable (scripts/accuracy_cost.py).
+void write_timing(const std::filesystem::path& file, const CouplerSummary& summary,
+                  const std::string& scheme) {
+    std::ostringstream toml;
+    toml << std::setprecision(9)
+         << "# Coupler timing of windows 1..N [s] (handshake excluded). Critical compute =\n"
+            "# fluid + solid per window (serial: they alternate) or max(fluid, solid) (parallel);\n"
+            "# overhead = wall - critical compute (docs/performance.md).\n"
+         << "scheme = \"" << scheme << "\"\n"
+         << "windows = " << summary.windows << "\n"
+         << "fluid_substeps = " << summary.fluid_substeps << "\n"
+         << "solid_substeps = " << summary.solid_substeps << "\n"
+         << "wall_seconds = " << summary.wall_seconds << "\n"
+         << "fluid_compute_seconds = " << summary.fluid_wall_seconds << "\n"
+         << "solid_compute_seconds = " << summary.solid_wall_seconds << "\n"
+         << "critical_compute_seconds = " << summary.critical_compute_seconds << "\n"
+         << "overhead_seconds = " << summary.overhead_seconds() << "\n"
+         << "overhead_fraction = " << summary.overhead_fraction() << "\n";
+    core::write_text_file(file, toml.str());
+}
+
 } // namespace
 
 int run_coupler_program(int argc, const char* const* argv) {
@@ -75,6 +96,7 @@ int run_coupler_program(int argc, const char* const* argv) {
         const CouplerCommandLine line = parse(argc, argv);
         const core::CaseConfig config = core::CaseConfig::load(line.case_file, line.overrides);
         CouplerSettings settings = read_coupler_settings(config);
+        const std::string settings_scheme(coupling::to_string(settings.scheme));
         config.check_all_keys_used({"fluid", "solid"});
         core::prepare_output_directory(line.output_dir, line.force);
         core::write_text_file(line.output_dir / "config.resolved.toml", config.resolved_toml());
@@ -92,8 +114,11 @@ int run_coupler_program(int argc, const char* const* argv) {
         report << std::setprecision(4) << "finished " << summary.windows << " windows in "
                << summary.wall_seconds << " s wall: fluid " << summary.fluid_substeps
                << " substeps, " << summary.fluid_wall_seconds << " s; solid "
-               << summary.solid_substeps << " substeps, " << summary.solid_wall_seconds << " s";
+               << summary.solid_substeps << " substeps, " << summary.solid_wall_seconds
+               << " s; coupling overhead " << summary.overhead_seconds()
+               << " s = " << 100.0 * summary.overhead_fraction() << " % of the wall time";
         core::log_info("coupler", report.str());
+        write_timing(line.output_dir / "timing.toml", summary, settings_scheme);
         return 0;
     } catch (const std::exception& error) {
         core::log_error("coupler", error.what());

@@ -6,6 +6,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <iomanip>
 #include <sstream>
 
 namespace fsi::coupling {
@@ -14,6 +15,10 @@ namespace {
 // A window start sent by the coupler may differ from our clock by accumulated round-off of
 // the window sums, never by more than this fraction of a window.
 constexpr double kClockTolerance = 1e-9;
+
+double seconds_since(std::chrono::steady_clock::time_point t) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+}
 
 CoupledRunSummary run_loop(SolverAdapter& adapter, Participant& participant,
                            const CoupledRunOptions& options) {
@@ -47,7 +52,9 @@ CoupledRunSummary run_loop(SolverAdapter& adapter, Participant& participant,
     double checkpoint_time = t;
     std::int64_t checkpoint_substeps = 0;
     for (;;) {
+        const auto waiting = std::chrono::steady_clock::now();
         Envelope envelope = participant.receive();
+        summary.wait_seconds += seconds_since(waiting);
         if (std::holds_alternative<Finish>(envelope.body)) {
             if (t > last_probe_t) {
                 adapter.write_probes(t);
@@ -58,6 +65,11 @@ CoupledRunSummary run_loop(SolverAdapter& adapter, Participant& participant,
             adapter.finish(t);
             progress.finish(t, summary.substeps);
             summary.t_end = t;
+            std::ostringstream timing;
+            timing << std::setprecision(4) << "timing: " << summary.compute_seconds
+                   << " s computing windows, " << summary.wait_seconds
+                   << " s waiting for the coupler (the other participant, messages)";
+            core::log_info(component, timing.str());
             return summary;
         }
         if (const auto* checkpoint = std::get_if<Checkpoint>(&envelope.body)) {
@@ -106,8 +118,8 @@ CoupledRunSummary run_loop(SolverAdapter& adapter, Participant& participant,
         summary.substeps += substeps;
         summary.windows = envelope.window;
         adapter.write_interface(data);
-        const double wall =
-            std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+        const double wall = seconds_since(started);
+        summary.compute_seconds += wall;
         participant.send(envelope.window, envelope.iteration, Advanced{t, data, substeps, wall});
     }
 }

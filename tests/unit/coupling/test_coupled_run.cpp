@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 #include <zmq.hpp>
 
+#include <chrono>
 #include <filesystem>
 #include <optional>
 #include <thread>
@@ -214,4 +215,41 @@ TEST(CouplingCoupledRun, AbortFromTheCouplerStopsTheParticipantWithItsReason) {
     ASSERT_TRUE(failure.has_value());
     EXPECT_NE(failure->find("run aborted by the coupler: fluid diverged"), std::string::npos)
         << *failure;
+}
+
+// The participant's timing: compute = the per-window wall times it reported to the coupler
+// (summed in the same order), and compute + waiting never exceed the wall time of the run.
+TEST(CouplingCoupledRun, ComputeTimeIsTheSumOfTheReportedWindowTimesAndFitsInTheRun) {
+    ScriptedCoupler coupler;
+    RecordingSolid solid;
+    std::optional<std::string> failure;
+    CoupledRunSummary summary;
+    double run_wall = 0.0;
+    std::thread participant([&] {
+        try {
+            const auto started = std::chrono::steady_clock::now();
+            summary = run_coupled(solid, {coupler.endpoint(), Role::solid, "recording", true, 5.0});
+            run_wall =
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+        } catch (const std::exception& error) {
+            failure = error.what();
+        }
+    });
+    (void)coupler.expect<Hello>(0);
+    coupler.send(0, coupler.welcome());
+    EXPECT_EQ(coupler.expect<Advanced>(0).wall_seconds, 0.0); // initial data: nothing computed
+    double reported = 0.0;
+    coupler.send(1, request(0.0, 1.0, 1.0));
+    reported += coupler.expect<Advanced>(1).wall_seconds;
+    coupler.send(2, request(1.0, 1.0, 1.0));
+    reported += coupler.expect<Advanced>(2).wall_seconds;
+    coupler.send(2, Finish{2.0});
+    participant.join();
+    ASSERT_FALSE(failure.has_value()) << *failure;
+    EXPECT_GT(summary.compute_seconds, 0.0);
+    EXPECT_EQ(summary.compute_seconds, reported);
+    // The loop waited for three messages (two requests and Finish), each sent only after the
+    // coupler had received the previous answer.
+    EXPECT_GT(summary.wait_seconds, 0.0);
+    EXPECT_LE(summary.compute_seconds + summary.wait_seconds, run_wall);
 }

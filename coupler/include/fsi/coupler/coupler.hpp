@@ -36,6 +36,17 @@ struct CouplerSummary {
     double fluid_wall_seconds = 0.0; // time the fluid spent advancing, summed over windows
     double solid_wall_seconds = 0.0; // same for the solid
     double wall_seconds = 0.0;       // windows 1..N as seen by the coupler (excl. handshake)
+    // Compute time on the critical path: serial scheme fluid + solid per window (they
+    // alternate), parallel scheme max(fluid, solid) per window (they overlap).
+    double critical_compute_seconds = 0.0;
+    // Coupling overhead = wall_seconds - critical_compute_seconds: messages, data copies,
+    // polling and scheduling between the windows (docs/performance.md).
+    [[nodiscard]] double overhead_seconds() const {
+        return wall_seconds - critical_compute_seconds;
+    }
+    [[nodiscard]] double overhead_fraction() const {
+        return wall_seconds > 0.0 ? overhead_seconds() / wall_seconds : 0.0;
+    }
 };
 
 class Coupler {

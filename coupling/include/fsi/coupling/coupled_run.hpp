@@ -32,6 +32,8 @@ struct CoupledRunSummary {
     std::int64_t windows = 0;
     std::int64_t substeps = 0;
     double t_end = 0.0;
+    double compute_seconds = 0.0; // [s] wall time advancing windows (read, substeps, output, write)
+    double wait_seconds = 0.0; // [s] wall time blocked on the coupler (receive) after the Welcome
 };
 
 CoupledRunSummary run_coupled(SolverAdapter& adapter, const CoupledRunOptions& options);
