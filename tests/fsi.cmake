@@ -18,3 +18,30 @@ foreach(scenario window1 window10 parallel tcp dam_break dam_break_window1 dam_b
     LABELS integration TIMEOUT 300
     REQUIRED_FILES "${PROJECT_BINARY_DIR}/coupler/coupler;${PROJECT_BINARY_DIR}/fluid_solver/fluid_solver;${PROJECT_BINARY_DIR}/solid_solver/solid_solver")
 endforeach()
+
+# The gate and baffle scenes (cases/antoci_gate.toml, elastic_gate.toml, breaking_baffle.toml):
+# a short coarse run each (label integration, < ~1 min) and the full case (label slow):
+# no NaN, no wall-guard event, no fluid particle in a rigid wall or in the solid; the full
+# baffle run must show a crack.
+set(FSI_SCENES_DRIVER ${CMAKE_CURRENT_SOURCE_DIR}/integration/fsi/scene_runs.py)
+foreach(scene antoci_gate elastic_gate breaking_baffle)
+  foreach(length short full)
+    if(length STREQUAL "full")
+      set(scene_flag --full)
+      set(scene_label slow)
+      set(scene_timeout 3600)
+    else()
+      set(scene_flag "")
+      set(scene_label integration)
+      set(scene_timeout 300)
+    endif()
+    add_test(NAME fsi_scene_${scene}_${length}
+      COMMAND /usr/bin/python3 ${FSI_SCENES_DRIVER} ${scene} ${scene_flag}
+        --build-dir ${PROJECT_BINARY_DIR}
+        --source-dir ${PROJECT_SOURCE_DIR}
+        --work-dir ${CMAKE_CURRENT_BINARY_DIR}/fsi_scenes/${scene})
+    set_tests_properties(fsi_scene_${scene}_${length} PROPERTIES
+      LABELS ${scene_label} TIMEOUT ${scene_timeout}
+      REQUIRED_FILES "${PROJECT_BINARY_DIR}/coupler/coupler;${PROJECT_BINARY_DIR}/fluid_solver/fluid_solver;${PROJECT_BINARY_DIR}/solid_solver/solid_solver")
+  endforeach()
+endforeach()

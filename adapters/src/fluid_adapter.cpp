@@ -200,7 +200,8 @@ void FluidAdapter::write_probes(double /*t*/) {
 void FluidAdapter::finish(double /*t*/) {
     std::ostringstream s;
     s << "fluid coupled run finished: t = " << solver_->time() << " s, " << solver_->step_count()
-      << " steps, " << solver_->total_fallbacks() << " shape-tensor fallbacks";
+      << " steps, " << solver_->total_fallbacks() << " shape-tensor fallbacks, "
+      << solver_->guard_events() << " wall-guard events";
     core::log_info("fluid", s.str());
 }
 

@@ -130,7 +130,27 @@ SolidCouplingSettings read_solid_coupling_settings(const core::ConfigTable& root
         }
         settings.wetted_region = box;
     }
+    if (table && table->has("band")) {
+        settings.whole_body = table->choice("band", {"surface", "all"}) == "all";
+    }
     return settings;
+}
+
+std::vector<Index> select_band(const solid::SolidModel& model,
+                               const SolidCouplingSettings& settings) {
+    const bool whole_body = settings.whole_body.value_or(model.parameters().critical_stretch > 0.0);
+    if (!whole_body) {
+        return interface_band(model.reference_positions(), model.dx(), settings.band_width,
+                              settings.wetted_region);
+    }
+    std::vector<Index> band;
+    for (Index i = 0; i < model.size(); ++i) {
+        if (!settings.wetted_region ||
+            settings.wetted_region->contains(model.reference_positions()[i])) {
+            band.push_back(i);
+        }
+    }
+    return band;
 }
 
 std::vector<Index> surface_particles(std::span<const Vec> reference_positions, double dx) {
@@ -302,8 +322,7 @@ int run_coupled_solid(const core::RunOptions& options) {
     const SolidCouplingSettings settings = read_solid_coupling_settings(root);
     config.check_all_keys_used({"fluid", "coupling"});
     const solid::SolidModel& model = *scene.model;
-    std::vector<Index> band = interface_band(model.reference_positions(), model.dx(),
-                                             settings.band_width, settings.wetted_region);
+    std::vector<Index> band = select_band(model, settings);
     if (band.empty()) {
         root.table("solid").fail("coupling", "the interface band is empty: no solid particle "
                                              "lies on a free surface inside the wetted region");

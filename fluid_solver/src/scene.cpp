@@ -39,6 +39,61 @@ ProbeSpec read_probe(const core::ConfigTable& table) {
     return probe;
 }
 
+std::string vec_str(const Vec& v) {
+    std::string s = "[";
+    for (int d = 0; d < core::kDim; ++d) {
+        s += (d ? ", " : "") + str(v(d));
+    }
+    return s + "]";
+}
+
+bool inside(const Box& box, const Vec& x) {
+    return (x.array() > box.lower.array()).all() && (x.array() < box.upper.array()).all();
+}
+
+// Open boxes share a region of positive area.
+bool overlap(const Box& a, const Box& b) {
+    constexpr double kTouch = 1e-12; // [m] boxes that only touch do not overlap
+    return (a.lower.array() < b.upper.array() - kTouch).all() &&
+           (b.lower.array() < a.upper.array() - kTouch).all();
+}
+
+struct InternalWall {
+    Box box;
+    bool no_slip = false;
+};
+
+InternalWall read_internal_wall(const core::ConfigTable& wall, const Box& tank, double dx,
+                                double support) {
+    InternalWall result;
+    result.box.lower = wall.vector("lower");
+    result.box.upper = wall.vector("upper");
+    result.no_slip = wall.choice_or("slip", "free", {"free", "no"}) == "no";
+    const Box& b = result.box;
+    for (int d = 0; d < core::kDim; ++d) {
+        if (b.upper(d) - b.lower(d) < dx * (1.0 - 1e-9)) {
+            wall.fail("upper", "the wall " + vec_str(b.lower) + " - " + vec_str(b.upper) +
+                                   " is thinner than fluid.dx = " + str(dx) + " m in direction " +
+                                   std::to_string(d) + " (upper must exceed lower by at least dx)");
+        }
+    }
+    if (!overlap(b, tank)) {
+        wall.fail("lower", "the wall " + vec_str(b.lower) + " - " + vec_str(b.upper) +
+                               " lies outside the tank " + vec_str(tank.lower) + " - " +
+                               vec_str(tank.upper));
+    }
+    // A wall thinner than the kernel support lets water on its two faces see each other
+    // through it (measured inside the tank: a wall may reach into the tank's own walls).
+    const Vec size = (b.upper.cwiseMin(tank.upper) - b.lower.cwiseMax(tank.lower)).eval();
+    if (size.minCoeff() < support - 0.5 * dx) {
+        core::log_warning("fluid", wall.path() + ": the wall is " + str(size.minCoeff()) +
+                                       " m thick inside the tank, less than the kernel support " +
+                                       str(support) +
+                                       " m: water on its two faces would interact through it");
+    }
+    return result;
+}
+
 } // namespace
 
 FluidScene build_scene(const core::CaseConfig& config) {
@@ -167,6 +222,29 @@ FluidScene build_scene(const core::CaseConfig& config) {
     }
     scene.walls.no_slip.assign(scene.walls.position.size(), no_slip ? 1 : 0);
 
+    // Internal rigid walls: boxes of fixed ghosts on the fluid lattice, treated exactly as
+    // the tank walls (same ghost kind, pressure and slip condition).
+    const std::vector<core::ConfigTable> wall_tables = fluid.tables("wall");
+    for (const core::ConfigTable& wall : wall_tables) {
+        const InternalWall box = read_internal_wall(wall, scene.tank_inner, p.dx, support);
+        scene.internal_walls.push_back(box.box);
+        for (const Vec& x : core::fill_box(box.box.lower, box.box.upper, p.dx)) {
+            // Points outside the tank interior are the tank's own wall (or beyond it).
+            if (inside(scene.tank_inner, x)) {
+                scene.walls.position.push_back(x);
+                scene.walls.no_slip.push_back(box.no_slip ? 1 : 0);
+            }
+        }
+    }
+    for (std::size_t a = 0; a < scene.internal_walls.size(); ++a) {
+        for (std::size_t b = a + 1; b < scene.internal_walls.size(); ++b) {
+            if (overlap(scene.internal_walls[a], scene.internal_walls[b])) {
+                wall_tables[b].fail("lower", "the wall overlaps fluid.wall[" + std::to_string(a) +
+                                                 "]; give walls that do not overlap");
+            }
+        }
+    }
+
     // Motion.
     if (const auto motion = tank.optional_table("motion")) {
         const std::string type = motion->choice_or("type", "none", {"none", "sinusoid"});
@@ -239,6 +317,14 @@ FluidScene build_scene(const core::CaseConfig& config) {
             if (lower(d) < lo(d) - 1e-12 || upper(d) > hi(d) + 1e-12) {
                 block.fail(b.key, "the block must lie inside the tank [fluid.tank.lower, "
                                   "fluid.tank.upper]");
+            }
+        }
+        for (std::size_t k = 0; k < scene.internal_walls.size(); ++k) {
+            if (overlap(scene.internal_walls[k], Box{lower, upper})) {
+                block.fail(b.key, "the water block overlaps the rigid wall fluid.wall[" +
+                                      std::to_string(k) +
+                                      "] (lower = " + vec_str(scene.internal_walls[k].lower) +
+                                      ", upper = " + vec_str(scene.internal_walls[k].upper) + ")");
             }
         }
         const std::vector<Vec> points = core::fill_box(lower, upper, p.dx);

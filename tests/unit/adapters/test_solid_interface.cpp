@@ -79,5 +79,90 @@ TEST(FsiSolidInterface, ReceivedForcesDriveTheBandParticles) {
     }
 }
 
+// A small block that can fracture (critical stretch given): by default every particle is in
+// the band, so faces opened by a crack are exchanged; band = "surface" restores the surface
+// band. The corner particle's bonds are all cut (an L-shaped notch around it): the solid
+// releases it, it stays in the band and moves as a free particle under its fluid force alone.
+solid::SolidScene fracturing_block(double dx) {
+    std::vector<Vec> points = core::fill_box(Vec(0.0, 0.0), Vec(0.08, 0.08), dx);
+    std::vector<double> volumes(points.size(), dx * dx);
+    solid::SolidParameters parameters;
+    parameters.density = 1000.0;
+    parameters.youngs_modulus = 1e6;
+    parameters.poisson_ratio = 0.25;
+    parameters.horizon = 3.015 * dx;
+    parameters.critical_stretch = 0.05;
+    solid::SolidScene scene;
+    scene.model = std::make_unique<solid::SolidModel>(points, volumes, dx, parameters);
+    scene.time_step = 1e-4;
+    return scene;
+}
+
+TEST(FsiSolidInterface, FracturingSolidPutsEveryParticleInTheBand) {
+    const double dx = 0.01;
+    solid::SolidScene scene = fracturing_block(dx);
+    SolidCouplingSettings settings;
+    settings.band_width = dx;
+    EXPECT_EQ(select_band(*scene.model, settings).size(), 64u);
+    settings.whole_body = false; // band = "surface": the two outer rings (within dx of it)
+    EXPECT_EQ(select_band(*scene.model, settings).size(), 64u - 16u);
+    settings.whole_body = true;
+    settings.wetted_region = core::Box{Vec(-1.0, 0.04), Vec(1.0, 1.0)};
+    EXPECT_EQ(select_band(*scene.model, settings).size(), 32u);
+}
+
+TEST(FsiSolidInterface, ReleasedParticleStaysInTheBandAndMovesUnderItsFluidForce) {
+    const double dx = 0.01;
+    solid::SolidScene scene = fracturing_block(dx);
+    // Cut every bond of the corner particle (0.005, 0.005): all leave the square [0, dx]^2
+    // through its right or top edge (the notch runs slightly past the shared corner).
+    const double past = 1e-4 * dx;
+    scene.model->add_notch(Vec(dx, -dx), Vec(dx, dx + past));
+    scene.model->add_notch(Vec(-dx, dx), Vec(dx + past, dx));
+    SolidCouplingSettings settings;
+    settings.band_width = dx;
+    const std::vector<Index> band = select_band(*scene.model, settings);
+    const Index corner = 0; // fill_box order: x fastest, the first point is (dx/2, dx/2)
+    ASSERT_EQ(scene.model->reference_positions()[corner], Vec(0.5 * dx, 0.5 * dx));
+    const auto slot = std::find(band.begin(), band.end(), corner);
+    ASSERT_NE(slot, band.end());
+    const std::size_t k = static_cast<std::size_t>(slot - band.begin());
+
+    SolidAdapter adapter(std::move(scene), band, "");
+    coupling::InterfaceData received;
+    received.forces.assign(band.size(), Vec::Zero());
+    const Vec force(2e-3, 1e-3); // [N/m] on the corner particle only
+    received.forces[k] = force;
+    const double dt = 1e-4;
+    const int steps = 10;
+    for (int n = 0; n < steps; ++n) {
+        adapter.read_interface(received, n * dt, dt);
+        adapter.advance(n * dt, dt);
+    }
+    const solid::SolidModel& model = adapter.model();
+    EXPECT_EQ(model.released()[corner], 1);
+    EXPECT_EQ(model.released_count(), 1);
+    // Still exchanged: its state goes to the fluid as before.
+    coupling::InterfaceData sent;
+    adapter.write_interface(sent);
+    ASSERT_EQ(sent.positions.size(), band.size());
+    EXPECT_EQ(sent.positions[k],
+              model.reference_positions()[corner] + model.displacements()[corner]);
+    // Free particle: a = F / m exactly, and velocity Verlet integrates a constant acceleration
+    // exactly: u = a t^2 / 2.
+    const double mass = 1000.0 * dx * dx;
+    const Vec a = force / mass;
+    const double kRoundOff = 1e-12; // relative, sums of a few terms
+    EXPECT_NEAR((sent.accelerations[k] - a).norm(), 0.0, kRoundOff * a.norm());
+    const double t = steps * dt;
+    const Vec expected = 0.5 * a * t * t;
+    EXPECT_NEAR((model.displacements()[corner] - expected).norm(), 0.0,
+                1e-9 * expected.norm()); // a few ulps of the position sums
+    // The rest of the block, unloaded and no longer bonded to it, stays at rest.
+    for (Index i = 1; i < model.size(); ++i) {
+        EXPECT_LT(model.displacements()[i].norm(), 1e-3 * expected.norm());
+    }
+}
+
 } // namespace
 } // namespace fsi::adapters

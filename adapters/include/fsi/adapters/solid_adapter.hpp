@@ -14,6 +14,17 @@
 //                               dx of [fluid] (defaults 3, 1.2)
 //   wetted_lower / wetted_upper only particles inside this box belong to the band (e.g. leave
 //                               out a clamped root buried in the tank floor)
+//   band = "surface" | "all"    "all": every particle (inside the wetted box) is in the band,
+//                               so that a crack can open anywhere and the new faces are still
+//                               seen by the fluid. Default: "all" when the solid can fracture
+//                               ([solid.failure] with a critical stretch), else "surface".
+//                               Particles deeper than the fluid support below the water have
+//                               no fluid neighbour and cost only their exchange.
+//
+// Fracture: band membership is fixed at the start. A particle that loses its bonds (released
+// by the solid: a free particle under external and body forces only) stays in the band, keeps
+// being a ghost of the fluid and keeps receiving its fluid force, so broken-off pieces and the
+// faces of a crack are wetted like the original surface.
 
 #include "fsi/core/config.hpp"
 #include "fsi/core/output.hpp"
@@ -32,7 +43,13 @@ using core::Index;
 struct SolidCouplingSettings {
     double band_width = 0.0; // [m]
     std::optional<core::Box> wetted_region;
+    std::optional<bool> whole_body; // band = "all" (true) / "surface"; absent: by the failure
 };
+
+// Band of a model under these settings: every particle (inside the wetted box) if
+// whole_body (absent: if the model can fracture), else interface_band of the surface.
+std::vector<Index> select_band(const solid::SolidModel& model,
+                               const SolidCouplingSettings& settings);
 
 // [solid.coupling] of a case, with the default band width from [fluid] of the same case.
 SolidCouplingSettings read_solid_coupling_settings(const core::ConfigTable& root);

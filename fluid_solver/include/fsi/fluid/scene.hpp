@@ -8,6 +8,8 @@
 //                          time_step, gravity, h_over_dx, support_over_h,
 //                          expected_max_velocity, initial_pressure, ghost_shape_tensor, ...
 //   [[fluid.block]]        lower, upper               (rectangles of water)
+//   [[fluid.wall]]         lower, upper, slip         (internal rigid walls: boxes of fixed
+//                                                      ghosts, parts outside the tank dropped)
 //   [fluid.tank]           lower, upper, wall_layers, slip, closed_top, periodic_x
 //   [fluid.tank.motion]    type = "none" | "sinusoid", amplitude, period, direction
 //   [[fluid.probe]]        name, type, x | position, frame
@@ -40,8 +42,9 @@ struct FluidScene {
     FluidInit fluid;
     WallInit walls;
     WallMotion motion;
-    Box tank_inner;            // the water region of the tank at t = 0
-    double fluid_height = 0.0; // initial water depth H [m]
+    Box tank_inner;                  // the water region of the tank at t = 0
+    std::vector<Box> internal_walls; // [[fluid.wall]] boxes (their ghosts are in `walls`)
+    double fluid_height = 0.0;       // initial water depth H [m]
     bool closed_top = false;
     double expected_max_velocity = 0.0;
     std::vector<ProbeSpec> probes;

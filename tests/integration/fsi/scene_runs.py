@@ -1,0 +1,186 @@
+#!/usr/bin/python3
+"""Coupled runs of the FSI scenes with gates and a breaking baffle (fluid_solver + solid_solver +
+coupler through scripts/run_case.py). One scenario per invocation (one CTest each):
+
+    scene_runs.py SCENARIO --build-dir BUILD --source-dir SRC --work-dir DIR [--full]
+
+Scenarios (case files in cases/):
+    antoci_gate     Antoci et al. (2007) rubber gate
+    elastic_gate    the paper's sluice gate (§4.5)
+    breaking_baffle dam break on a Drucker-Prager baffle with bond failure (§4.4)
+
+Without --full: a short run (label integration, well under a minute each): the first
+hundredths of a second at a coarser fluid spacing. With --full: the case as it is, to its
+t_end (label slow).
+
+Checks, on every probe row and every snapshot:
+  - every process exits 0 and the probe files reach t_end;
+  - no NaN/Inf in any probe column;
+  - the fluid's wall guard never acted (diagnostics.wall_guard_events = 0) and no fluid
+    particle lies beyond a tank face (diagnostics.wall_penetration = 0);
+  - no fluid particle inside a rigid wall ([[fluid.wall]] boxes) or inside the solid
+    (closer than 0.75 solid dx to a solid particle: any point inside a lattice body of two or
+    more rows is within 0.71 dx of one of its particles, while water at the surface stays
+    about half the sum of the two spacings away);
+  - the breaking baffle, full run: the damage field grows (broken bonds, a crack).
+Prints the figures it checked.
+"""
+
+import argparse
+import math
+import os
+import subprocess
+import sys
+import tomllib
+from pathlib import Path
+
+os.environ.setdefault("HDF5_USE_FILE_LOCKING", "FALSE")
+import h5py  # noqa: E402
+import numpy as np  # noqa: E402
+
+# Short runs: fewer particles and a few hundredths of a second (each < ~60 s on two cores).
+SHORT = {
+    "antoci_gate": ["case.t_end=0.03", "fluid.dx=0.004", "solid.dx=0.00125",
+                    "coupling.window=6e-4", "case.output_interval=0.01"],
+    # water moved up to 2 cm from the gate so that it is hit within the short run
+    "elastic_gate": ["case.t_end=0.05", "fluid.dx=0.00625", "coupling.window=6e-4",
+                     "fluid.block[0].upper=[0.78, 0.2]",
+                     "case.output_interval=0.01"],
+    # a column 0.28 m wide (1.2 cm from the plate) so that the plate is hit at once
+    "breaking_baffle": ["case.t_end=0.04", "case.output_interval=0.01",
+                        "fluid.column.width=0.28"],
+}
+DEADLINE_SHORT = 240.0  # [s] one short coupled run on a loaded two-core machine
+DEADLINE_FULL = 3600.0
+INSIDE_SOLID = 0.75     # [solid dx] closer than this to a solid particle = inside the body
+
+
+class Failure(Exception):
+    pass
+
+
+def read_probes(path):
+    with open(path) as f:
+        header = f.readline().strip().split(",")
+    data = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
+    return {name: data[:, k] for k, name in enumerate(header)}
+
+
+def snapshots(path):
+    with h5py.File(path, "r") as h5:
+        for name, group in sorted(h5["snapshots"].items()):
+            arrays = {key: group[key][()] for key in group}
+            yield float(group.attrs["time"]), arrays
+
+
+def run(args, case, overrides, output, deadline):
+    command = [sys.executable, str(args.source_dir / "scripts" / "run_case.py"),
+               "--build-dir", str(args.build_dir), str(case), "--output", str(output),
+               "--force", "--quiet"]
+    for text in overrides:
+        command += ["--set", text]
+    result = subprocess.run(command, capture_output=True, text=True, timeout=deadline)
+    if result.returncode != 0:
+        raise Failure(f"run_case.py exited with {result.returncode}:\n{result.stdout}\n"
+                      f"{result.stderr}")
+    return result.stdout + result.stderr
+
+
+def check_probes(path, t_end, name):
+    probes = read_probes(path)
+    t = probes["t"]
+    if t[-1] < t_end * (1.0 - 1e-6) - 2e-3:
+        raise Failure(f"{path}: the probes end at t = {t[-1]} s, before t_end = {t_end} s")
+    for column, values in probes.items():
+        if not np.all(np.isfinite(values)):
+            raise Failure(f"{path}: column {column} holds NaN/Inf")
+    print(f"{name}: {len(t)} probe rows to t = {t[-1]:.4f} s, all finite")
+    return probes
+
+
+def check_fluid_positions(fluid_h5, solid_h5, walls, solid_dx):
+    solid_series = {round(t, 9): s for t, s in snapshots(solid_h5)}
+    worst_wall, worst_solid, checked = 0, 0, 0
+    closest = math.inf
+    for t, fluid in snapshots(fluid_h5):
+        x = fluid["position"][:, :2]
+        kind = fluid.get("kind")
+        water = x[kind == 0] if kind is not None else x
+        for lower, upper in walls:
+            inside = np.all((water > np.array(lower)) & (water < np.array(upper)), axis=1)
+            worst_wall = max(worst_wall, int(inside.sum()))
+        solid = solid_series.get(round(t, 9))
+        if solid is not None:
+            xs = solid["position"][:, :2]
+            lo, hi = xs.min(axis=0) - solid_dx, xs.max(axis=0) + solid_dx
+            near = water[np.all((water > lo) & (water < hi), axis=1)]
+            if len(near):
+                d2 = ((near[:, None, :] - xs[None, :, :]) ** 2).sum(axis=2).min(axis=1)
+                closest = min(closest, float(np.sqrt(d2.min())))
+                worst_solid = max(worst_solid,
+                                  int((d2 < (INSIDE_SOLID * solid_dx) ** 2).sum()))
+        checked += 1
+    print(f"{checked} snapshots: at most {worst_wall} fluid particles inside a rigid wall, "
+          f"{worst_solid} inside the solid; closest fluid-solid distance "
+          f"{closest / solid_dx:.2f} solid dx")
+    if checked == 0:
+        raise Failure(f"{fluid_h5}: no snapshot")
+    if worst_wall:
+        raise Failure(f"{worst_wall} fluid particles inside a rigid wall")
+    if worst_solid:
+        raise Failure(f"{worst_solid} fluid particles inside the solid "
+                      f"(closer than {INSIDE_SOLID} solid dx to a solid particle)")
+
+
+def main():
+    parser = argparse.ArgumentParser()
+    parser.add_argument("scenario", choices=sorted(SHORT))
+    parser.add_argument("--build-dir", type=Path, required=True)
+    parser.add_argument("--source-dir", type=Path, required=True)
+    parser.add_argument("--work-dir", type=Path, required=True)
+    parser.add_argument("--full", action="store_true")
+    args = parser.parse_args()
+    case = args.source_dir / "cases" / f"{args.scenario}.toml"
+    overrides = [] if args.full else SHORT[args.scenario]
+    output = args.work_dir / ("full" if args.full else "short")
+    try:
+        log = run(args, case, overrides, output, DEADLINE_FULL if args.full else DEADLINE_SHORT)
+        for line in log.splitlines():
+            if "finished" in line or "released" in line:
+                print(line)
+        with open(output / "fluid" / "config.resolved.toml", "rb") as f:
+            fluid_config = tomllib.load(f)
+        with open(output / "solid" / "config.resolved.toml", "rb") as f:
+            solid_config = tomllib.load(f)
+        t_end = fluid_config["case"]["t_end"]
+        fluid = check_probes(output / "fluid" / "probes.csv", t_end, "fluid")
+        solid = check_probes(output / "solid" / "probes.csv", t_end, "solid")
+        guard = fluid["diagnostics.wall_guard_events"].max()
+        depth = fluid["diagnostics.wall_penetration"].max()
+        print(f"fluid: {guard:.0f} wall-guard events, deepest particle beyond a tank face "
+              f"{depth:.3g} m")
+        if guard > 0 or depth > 0:
+            raise Failure("the fluid crossed a tank wall (guard events or penetration)")
+        walls = [(w["lower"], w["upper"]) for w in fluid_config["fluid"].get("wall", [])]
+        check_fluid_positions(output / "fluid" / "fluid.h5", output / "solid" / "solid.h5",
+                              walls, solid_config["solid"]["dx"])
+        ux, uy = solid["tip.ux"], solid["tip.uy"]
+        k = int(np.argmax(np.abs(ux)))
+        print(f"tip: max |ux| = {abs(ux[k]):.4g} m at t = {solid['t'][k]:.3f} s, "
+              f"uy there {uy[k]:.4g} m")
+        if args.scenario == "breaking_baffle" and args.full:
+            damage = solid["damage.max"]
+            broken = solid["damage.broken_bonds"]
+            print(f"damage: max {damage[-1]:.3f}, {broken[-1]:.0f} broken bonds, "
+                  f"{solid['damage.released'][-1]:.0f} released particles at t_end")
+            if broken[-1] <= 0 or damage[-1] < 0.3:
+                raise Failure("the baffle did not fracture (no crack in the damage field)")
+    except (Failure, subprocess.TimeoutExpired, OSError, KeyError) as error:
+        print(f"FAIL: {error}")
+        return 1
+    print("PASS")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

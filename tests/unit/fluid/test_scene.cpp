@@ -1,0 +1,143 @@
+// Scene building from a case file (fluid_solver/include/fsi/fluid/scene.hpp): internal rigid
+// walls ([[fluid.wall]]) and their checks against the tank and the water blocks.
+#include "fsi/core/error.hpp"
+#include "fsi/fluid/scene.hpp"
+
+#include <gtest/gtest.h>
+
+#include <string>
+
+namespace fsi::fluid {
+namespace {
+
+using core::Vec;
+
+// A 0.2 x 0.2 m tank, dx = 0.01 m, with water on the left and room for a wall on the right.
+std::string tank_case(const std::string& extra) {
+    return R"(
+[case]
+name = "scene"
+kind = "fluid"
+t_end = 0.1
+output_interval = 0.01
+probe_interval = 0.01
+[fluid]
+dx = 0.01
+sound_speed = 20.0
+[fluid.tank]
+lower = [0.0, 0.0]
+upper = [0.2, 0.2]
+wall_layers = 4
+[[fluid.block]]
+lower = [0.0, 0.0]
+upper = [0.08, 0.1]
+)" + extra;
+}
+
+FluidScene build(const std::string& text) {
+    const core::CaseConfig config = core::CaseConfig::parse(text, "scene.toml");
+    FluidScene scene = build_scene(config);
+    config.check_all_keys_used();
+    return scene;
+}
+
+std::string error_of(const std::string& text) {
+    try {
+        build(text);
+    } catch (const core::ConfigError& e) {
+        return e.what();
+    }
+    return "";
+}
+
+TEST(FluidScene, InternalWallAddsItsGhostsInsideTheTankOnly) {
+    const FluidScene plain = build(tank_case(""));
+    // A wall 4 dx thick from the floor to above the tank top: the part above the open top
+    // (y > 0.2) and below the floor is dropped, the rest is 4 x 15 lattice points.
+    const FluidScene walled = build(tank_case(R"(
+[[fluid.wall]]
+lower = [0.1, -0.05]
+upper = [0.14, 0.15]
+)"));
+    ASSERT_EQ(walled.internal_walls.size(), 1u);
+    EXPECT_EQ(walled.walls.position.size(), plain.walls.position.size() + 4u * 15u);
+    EXPECT_EQ(walled.walls.no_slip.size(), walled.walls.position.size());
+    EXPECT_EQ(walled.fluid.position.size(), plain.fluid.position.size());
+    for (std::size_t k = plain.walls.position.size(); k < walled.walls.position.size(); ++k) {
+        const Vec& x = walled.walls.position[k];
+        EXPECT_GT(x(0), 0.1);
+        EXPECT_LT(x(0), 0.14);
+        EXPECT_GT(x(1), 0.0);
+        EXPECT_LT(x(1), 0.15);
+    }
+}
+
+TEST(FluidScene, WallSlipConditionIsPerWall) {
+    const FluidScene scene = build(tank_case(R"(
+[[fluid.wall]]
+lower = [0.1, 0.0]
+upper = [0.14, 0.05]
+slip = "no"
+)"));
+    ASSERT_GT(scene.walls.no_slip.size(), 0u);
+    EXPECT_EQ(scene.walls.no_slip.back(), 1);
+    EXPECT_EQ(scene.walls.no_slip.front(), 0); // the tank's own walls stay free-slip
+}
+
+TEST(FluidScene, WaterBlockOverlappingAWallIsRefusedNamingTheBlock) {
+    const std::string message = error_of(tank_case(R"(
+[[fluid.wall]]
+lower = [0.05, 0.0]
+upper = [0.09, 0.05]
+)"));
+    EXPECT_NE(message.find("scene.toml"), std::string::npos) << message;
+    EXPECT_NE(message.find("block"), std::string::npos) << message;
+    EXPECT_NE(message.find("overlaps the rigid wall fluid.wall[0]"), std::string::npos) << message;
+}
+
+TEST(FluidScene, WallThinnerThanDxIsRefusedNamingTheKey) {
+    const std::string message = error_of(tank_case(R"(
+[[fluid.wall]]
+lower = [0.1, 0.0]
+upper = [0.105, 0.05]
+)"));
+    EXPECT_NE(message.find("wall"), std::string::npos) << message;
+    EXPECT_NE(message.find("upper"), std::string::npos) << message;
+    EXPECT_NE(message.find("thinner than fluid.dx"), std::string::npos) << message;
+}
+
+TEST(FluidScene, WallOutsideTheTankIsRefused) {
+    const std::string message = error_of(tank_case(R"(
+[[fluid.wall]]
+lower = [0.3, 0.0]
+upper = [0.35, 0.05]
+)"));
+    EXPECT_NE(message.find("outside the tank"), std::string::npos) << message;
+}
+
+TEST(FluidScene, OverlappingWallsAreRefused) {
+    const std::string message = error_of(tank_case(R"(
+[[fluid.wall]]
+lower = [0.1, 0.0]
+upper = [0.14, 0.05]
+[[fluid.wall]]
+lower = [0.12, 0.04]
+upper = [0.16, 0.08]
+)"));
+    EXPECT_NE(message.find("overlaps fluid.wall[0]"), std::string::npos) << message;
+}
+
+TEST(FluidScene, WallsThatOnlyTouchAreAccepted) {
+    const FluidScene scene = build(tank_case(R"(
+[[fluid.wall]]
+lower = [0.1, 0.0]
+upper = [0.14, 0.05]
+[[fluid.wall]]
+lower = [0.1, 0.05]
+upper = [0.14, 0.1]
+)"));
+    EXPECT_EQ(scene.internal_walls.size(), 2u);
+}
+
+} // namespace
+} // namespace fsi::fluid
