@@ -16,8 +16,9 @@ t_end (label slow).
 Checks, on every probe row and every snapshot:
   - every process exits 0 and the probe files reach t_end;
   - no NaN/Inf in any probe column;
-  - the fluid's wall guard never acted (diagnostics.wall_guard_events = 0) and no fluid
-    particle lies beyond a tank face (diagnostics.wall_penetration = 0);
+  - the fluid's wall guard never acted (diagnostics.wall_guard_events = 0; full baffle run:
+    counted only, see GUARD_ALLOWED_FULL) and no fluid particle lies beyond a tank face
+    (diagnostics.wall_penetration = 0);
   - no fluid particle inside a rigid wall ([[fluid.wall]] boxes) or inside the solid
     (closer than 0.75 solid dx to a solid particle: any point inside a lattice body of two or
     more rows is within 0.71 dx of one of its particles, while water at the surface stays
@@ -53,6 +54,11 @@ SHORT = {
 DEADLINE_SHORT = 240.0  # [s] one short coupled run on a loaded two-core machine
 DEADLINE_FULL = 3600.0
 INSIDE_SOLID = 0.75     # [solid dx] closer than this to a solid particle = inside the body
+# Full runs in which the wall guard may act: the baffle's tank is the reference's (4 L), and the
+# water hits its far wall from t ~ 0.3 s as in every dam break here (docs/fluid.md: particles
+# reach the wall faces in that impact and the guard keeps them in). The gates' tanks are long
+# enough that the water never reaches the far wall: zero events required.
+GUARD_ALLOWED_FULL = {"breaking_baffle"}
 
 
 class Failure(Exception):
@@ -99,7 +105,8 @@ def check_probes(path, t_end, name):
 
 
 def check_fluid_positions(fluid_h5, solid_h5, walls, solid_dx):
-    solid_series = {round(t, 9): s for t, s in snapshots(solid_h5)}
+    solid_series = list(snapshots(solid_h5))
+    solid_times = np.array([t for t, _ in solid_series])
     worst_wall, worst_solid, checked = 0, 0, 0
     closest = math.inf
     for t, fluid in snapshots(fluid_h5):
@@ -109,7 +116,9 @@ def check_fluid_positions(fluid_h5, solid_h5, walls, solid_dx):
         for lower, upper in walls:
             inside = np.all((water > np.array(lower)) & (water < np.array(upper)), axis=1)
             worst_wall = max(worst_wall, int(inside.sum()))
-        solid = solid_series.get(round(t, 9))
+        # The programs write at the first window end past each output time: nearest snapshot.
+        j = int(np.argmin(np.abs(solid_times - t))) if len(solid_times) else -1
+        solid = solid_series[j][1] if j >= 0 and abs(solid_times[j] - t) < 1e-3 else None
         if solid is not None:
             xs = solid["position"][:, :2]
             lo, hi = xs.min(axis=0) - solid_dx, xs.max(axis=0) + solid_dx
@@ -159,7 +168,7 @@ def main():
         depth = fluid["diagnostics.wall_penetration"].max()
         print(f"fluid: {guard:.0f} wall-guard events, deepest particle beyond a tank face "
               f"{depth:.3g} m")
-        if guard > 0 or depth > 0:
+        if depth > 0 or (guard > 0 and not (args.full and args.scenario in GUARD_ALLOWED_FULL)):
             raise Failure("the fluid crossed a tank wall (guard events or penetration)")
         walls = [(w["lower"], w["upper"]) for w in fluid_config["fluid"].get("wall", [])]
         check_fluid_positions(output / "fluid" / "fluid.h5", output / "solid" / "solid.h5",

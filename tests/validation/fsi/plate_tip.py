@@ -1,12 +1,14 @@
 #!/usr/bin/python3
 """Tip displacement of the dam break on an elastic plate against the published histories.
 
-    plate_tip.py RUN_DIR [--png FILE]
+    plate_tip.py RUN_DIR [RUN_DIR ...] [--labels L ...] [--time-logs LOG ...] [--png FILE]
 
 RUN_DIR is the output of `./fsi run cases/dam_break_elastic_plate.toml` (it reads
 RUN_DIR/solid/probes.csv, column tip.ux). Prints the peak u_x(A), its time and the first time
-|u_x| exceeds 1 mm, for the run and for each reference
-(../shared/refdata/walhorn_plate_tip_xdisp_*.csv), and draws them in one PNG.
+|u_x| exceeds 1 mm, for each run and for each reference
+(../shared/refdata/walhorn_plate_tip_xdisp_*.csv), and draws them in one PNG. Several runs
+(e.g. a resolution study) are drawn together, labelled by --labels; --time-logs gives, per
+run, a file ending with the report of `/usr/bin/time -v` (its wall time is printed).
 """
 
 import argparse
@@ -36,16 +38,41 @@ def summary(t, u):
     return u[k], t[k], onset
 
 
+def wall_time(log):
+    """Elapsed wall time [s] from the report of /usr/bin/time -v at the end of a log."""
+    for line in Path(log).read_text(errors="replace").splitlines():
+        if "Elapsed (wall clock) time" in line:
+            parts = [float(p) for p in line.rsplit(" ", 1)[1].split(":")]
+            seconds = 0.0
+            for p in parts:
+                seconds = 60.0 * seconds + p
+            return seconds
+    return float("nan")
+
+
 def main():
     parser = argparse.ArgumentParser()
-    parser.add_argument("run_dir", type=Path)
+    parser.add_argument("run_dirs", type=Path, nargs="+")
+    parser.add_argument("--labels", nargs="+")
+    parser.add_argument("--time-logs", type=Path, nargs="+")
     parser.add_argument("--png", type=Path)
     args = parser.parse_args()
-    t, u = read_columns(args.run_dir / "solid" / "probes.csv", "t", "tip.ux")
+    labels = args.labels or ["this run" if len(args.run_dirs) == 1 else d.name
+                             for d in args.run_dirs]
+    if len(labels) != len(args.run_dirs):
+        parser.error("give one label per run directory")
+    if args.time_logs and len(args.time_logs) != len(args.run_dirs):
+        parser.error("give one time log per run directory")
     fig, ax = plt.subplots(figsize=(7, 4))
-    peak, t_peak, onset = summary(t, u)
-    print(f"this run: peak u_x(A) = {peak:.4f} m at t = {t_peak:.3f} s, onset {onset:.3f} s")
-    ax.plot(t, u, "k-", lw=2, label="ULPH-NOSBPD (this run)")
+    styles = ["k-", "b-", "r-", "g-", "m-"]
+    for k, (run_dir, label) in enumerate(zip(args.run_dirs, labels)):
+        t, u = read_columns(run_dir / "solid" / "probes.csv", "t", "tip.ux")
+        peak, t_peak, onset = summary(t, u)
+        wall = f", wall {wall_time(args.time_logs[k]):.0f} s" if args.time_logs else ""
+        print(f"{label}: peak u_x(A) = {peak:.4f} m at t = {t_peak:.3f} s, onset {onset:.3f} s, "
+              f"end t = {t[-1]:.3f} s{wall}")
+        ax.plot(t, u, styles[k % len(styles)], lw=2 if k == 0 else 1.5,
+                label=f"ULPH-NOSBPD ({label})")
     for ref in sorted(REFDATA.glob("walhorn_plate_tip_xdisp_*.csv")):
         rt, ru = read_columns(ref)
         p, tp, o = summary(rt, ru)
@@ -58,7 +85,7 @@ def main():
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=8)
     fig.tight_layout()
-    png = args.png or args.run_dir / "plate_tip.png"
+    png = args.png or args.run_dirs[0] / "plate_tip.png"
     fig.savefig(png, dpi=120)
     print(f"wrote {png}")
 
