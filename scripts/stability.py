@@ -1,0 +1,586 @@
+#!/usr/bin/python3
+"""Stability tests: the classic failures of particle methods and of partitioned coupling
+(docs/stability.md). One subcommand per test; with --check the exit code is 1 when an
+acceptance criterion (printed as PASS/FAIL lines) fails.
+
+  stability.py still RUN_DIR [--check] [--out DIR]
+      still water (fluid_solver on cases/hydrostatic_tank.toml run to 20 s): kinetic energy
+      and peak speed do not grow after the start-up, particle pressures stay hydrostatic, no
+      particle crosses a wall. Figures still_water_pressure.png, still_water_energy.png.
+  stability.py tensile --driver BIN --case CASE --workdir DIR [--gradient ulph sph] [--check]
+      the sealed box under tension (tests/stability/tensile_box.*) once per pressure gradient:
+      nearest-neighbour distances at the end; ULPH must not clump, SPH must.
+      Figure tensile_box.png.
+  stability.py coupling --build-dir BUILD --case CASE --workdir DIR --ratio R... --window W...
+      [--expect R:W:stable|unstable ...] [--png FILE] [--csv FILE]
+      coupled runs over the solid-to-fluid density ratio and the coupling window, each
+      classified stable or unstable; a PNG map; --expect asserts the class of given points.
+  stability.py blowup KIND RUN_DIR --log LOG [--program NAME] [--check]
+      a run stopped by its solver: non-zero exit recorded, a clear message in LOG, the HDF5
+      file opens and its last snapshot is finite (the last good state).
+
+Python: /usr/bin/python3 with numpy, matplotlib (Agg), h5py.
+"""
+import argparse
+import csv
+import math
+import re
+import subprocess
+import sys
+import time
+import tomllib
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import h5py  # noqa: E402
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+# --- helpers ------------------------------------------------------------------------------------
+def verdict(ok, text, failures):
+    print(("PASS " if ok else "FAIL ") + text, flush=True)
+    if not ok:
+        failures.append(text)
+
+
+def load_probes(path):
+    with open(path) as f:
+        rows = list(csv.reader(f))
+    header = rows[0]
+    data = np.array([[float(v) for v in r] for r in rows[1:] if r])
+    if data.size == 0:
+        return {name: np.zeros(0) for name in header}
+    return {name: data[:, k] for k, name in enumerate(header)}
+
+
+def load_config(run):
+    with open(Path(run) / "config.resolved.toml", "rb") as f:
+        return tomllib.load(f)
+
+
+def snapshots(h5_path):
+    """(time, step, position, fields dict) of every snapshot, in time order."""
+    with h5py.File(h5_path, "r") as f:
+        group = f["snapshots"]
+        names = sorted(group.keys(), key=lambda n: float(group[n].attrs["time"]))
+        for name in names:
+            s = group[name]
+            fields = {key: s[key][:] for key in s.keys() if key != "position"}
+            yield float(s.attrs["time"]), name, s["position"][:], fields
+
+
+def last_snapshot(h5_path):
+    last = None
+    for snap in snapshots(h5_path):
+        last = snap
+    return last
+
+
+def nearest_distances(x):
+    """Distance of every point to its nearest other point (brute force in row blocks)."""
+    n = len(x)
+    out = np.empty(n)
+    for start in range(0, n, 512):
+        block = x[start:start + 512]
+        d2 = ((block[:, None, :] - x[None, :, :]) ** 2).sum(axis=2)
+        d2[np.arange(len(block)), np.arange(start, start + len(block))] = np.inf
+        out[start:start + 512] = np.sqrt(d2.min(axis=1))
+    return out
+
+
+# --- 1. still water ---------------------------------------------------------------------------
+# A growing spurious current would multiply the late maxima; round-off-level noise moves them
+# by tens of per cent from window to window. Factor 2 separates the two.
+STILL_GROWTH_LIMIT = 2.0
+# RMS of (p - rho g depth) over the fluid particles at the end, fraction of rho g H: the
+# coarse dx = H/10 lattice has a first-layer pressure error near the free surface of this
+# order; a noisy (checkerboard) pressure field is several times larger.
+STILL_PRESSURE_RMS_LIMIT = 0.05
+
+
+def still(args):
+    run = Path(args.run)
+    cfg = load_config(run)
+    fluid = cfg["fluid"]
+    rho0 = fluid.get("density", 1000.0)
+    g = abs(fluid.get("gravity", [0.0, -9.81])[1])
+    tank = fluid["tank"]
+    lower, upper = np.array(tank["lower"]), np.array(tank["upper"])
+    surface = max(b["upper"][1] for b in fluid["block"])
+    depth = surface - lower[1]
+    p_ref = rho0 * g * depth
+    u_ref = math.sqrt(g * depth)
+    t_end = cfg["case"]["t_end"]
+    probes = load_probes(run / "probes.csv")
+    t = probes["t"]
+    energy = probes["energy.energy"]
+
+    times, vmax, outside = [], [], 0
+    final = None
+    for time_s, _, x, fields in snapshots(run / "fluid.h5"):
+        fluid_mask = fields["kind"] == 0
+        xf = x[fluid_mask]
+        vf = fields["velocity"][fluid_mask]
+        times.append(time_s)
+        vmax.append(np.linalg.norm(vf, axis=1).max())
+        inside = np.all((xf > lower) & (xf < upper), axis=1)
+        outside = max(outside, int((~inside).sum()))
+        final = (time_s, xf, fields["pressure"][fluid_mask], x[~fluid_mask],
+                 fields["pressure"][~fluid_mask])
+    times, vmax = np.array(times), np.array(vmax)
+
+    failures = []
+    print(f"still water: H = {depth:.4g} m, dx = {fluid['dx']} m, t_end = {t_end} s, "
+          f"rho g H = {p_ref:.1f} Pa, sqrt(g H) = {u_ref:.3f} m/s")
+    verdict(t[-1] >= t_end * (1 - 1e-9), f"the run reached t_end: t = {t[-1]:.4g} s", failures)
+    # The windows are fractions of t_end, so a shortened run (e.g. --set case.t_end=4) keeps
+    # their meaning: early = [t_end/4, t_end/2], late = [3 t_end/4, t_end].
+    early_t = (0.25 * t_end, 0.5 * t_end)
+    late_t = (0.75 * t_end, t_end)
+
+    def window_max(series_t, series, lo_hi):
+        sel = (series_t >= lo_hi[0]) & (series_t <= lo_hi[1] + 1e-12)
+        return series[sel].max()
+
+    e_early, e_late = window_max(t, energy, early_t), window_max(t, energy, late_t)
+    v_early, v_late = window_max(times, vmax, early_t), window_max(times, vmax, late_t)
+    verdict(e_late <= STILL_GROWTH_LIMIT * e_early,
+            f"kinetic energy max over {late_t[0]:.4g}-{late_t[1]:.4g} s = {e_late:.3e} J/m, "
+            f"over {early_t[0]:.4g}-{early_t[1]:.4g} s = {e_early:.3e} J/m: ratio "
+            f"{e_late / e_early:.3f} (limit {STILL_GROWTH_LIMIT})", failures)
+    verdict(v_late <= STILL_GROWTH_LIMIT * v_early,
+            f"peak speed max over the late window {v_late / u_ref * 100:.3f} % of sqrt(gH), "
+            f"early {v_early / u_ref * 100:.3f} %: ratio {v_late / v_early:.3f} "
+            f"(limit {STILL_GROWTH_LIMIT})", failures)
+    t_final, xf, pf, xg, pg = final
+    p_exact = rho0 * g * (surface - xf[:, 1])
+    rms = math.sqrt(np.mean((pf - p_exact) ** 2)) / p_ref
+    worst = np.abs(pf - p_exact).max() / p_ref
+    verdict(rms < STILL_PRESSURE_RMS_LIMIT,
+            f"particle pressure at t = {t_final:.4g} s: RMS of p - rho g (H - y) = "
+            f"{100 * rms:.2f} % of rho g H (limit {100 * STILL_PRESSURE_RMS_LIMIT:.0f} %), "
+            f"max {100 * worst:.2f} %", failures)
+    guard = probes["diagnostics.wall_guard_events"].max()
+    penetration = probes["diagnostics.wall_penetration"].max()
+    verdict(guard == 0, f"wall-guard events: {guard:.0f} (limit 0)", failures)
+    verdict(penetration <= 0.0 and outside == 0,
+            f"deepest particle beyond a wall face {penetration:.3g} m, particles outside the "
+            f"tank in any snapshot: {outside} (limit 0)", failures)
+
+    out = Path(args.out or run)
+    out.mkdir(parents=True, exist_ok=True)
+    fig, ax = plt.subplots(1, 2, figsize=(11, 4.2))
+    s0 = ax[0].scatter(xf[:, 0], xf[:, 1], c=pf / p_ref, cmap="viridis", s=30, vmin=0, vmax=1.05)
+    ax[0].scatter(xg[:, 0], xg[:, 1], c="0.7", s=6, marker="s")
+    fig.colorbar(s0, ax=ax[0], label="p / (rho g H)")
+    ax[0].set_title(f"pressure at t = {t_final:.3g} s (grey: wall ghosts)")
+    ax[0].set_aspect("equal")
+    ax[0].set_xlabel("x [m]")
+    ax[0].set_ylabel("y [m]")
+    s1 = ax[1].scatter(xf[:, 0], xf[:, 1], c=(pf - p_exact) / p_ref, cmap="RdBu_r", s=30,
+                       vmin=-0.1, vmax=0.1)
+    fig.colorbar(s1, ax=ax[1], label="(p - rho g (H - y)) / (rho g H)")
+    ax[1].set_title(f"deviation from hydrostatic: RMS {100 * rms:.2f} %")
+    ax[1].set_aspect("equal")
+    ax[1].set_xlabel("x [m]")
+    fig.tight_layout()
+    fig.savefig(out / "still_water_pressure.png", dpi=120)
+    plt.close(fig)
+
+    fig, ax = plt.subplots(1, 2, figsize=(11, 4))
+    ax[0].semilogy(t, np.maximum(energy, 1e-30))
+    for lo_hi, colour in ((early_t, "tab:green"), (late_t, "tab:red")):
+        ax[0].axvspan(*lo_hi, color=colour, alpha=0.15)
+    ax[0].set_xlabel("t [s]")
+    ax[0].set_ylabel("kinetic energy [J/m]")
+    ax[0].set_title("kinetic energy (shaded: compared windows)")
+    ax[1].semilogy(times, vmax / u_ref)
+    ax[1].set_xlabel("t [s]")
+    ax[1].set_ylabel("max |v| / sqrt(g H)")
+    ax[1].set_title("peak particle speed")
+    for axis in ax:
+        axis.grid(alpha=0.3, which="both")
+    fig.suptitle(f"still water, dx = H/{depth / fluid['dx']:.0f}")
+    fig.tight_layout()
+    fig.savefig(out / "still_water_energy.png", dpi=120)
+    plt.close(fig)
+    print(f"figures: {out / 'still_water_pressure.png'}, {out / 'still_water_energy.png'}")
+    return failures
+
+
+# --- 2. tensile instability ---------------------------------------------------------------------
+# Nearest-neighbour distance / dx at the end. The start is a lattice at 0.99-1.0 dx (1 % jitter,
+# 1 % stretch); a lattice that only deforms keeps every distance above ~0.7 dx, while the tensile
+# instability pulls particles into pairs and clumps whose nearest distance falls to a few
+# hundredths of dx.
+REGULAR_MIN_NN = 0.7   # "regular": the smallest nearest distance stays above this
+CLUMPED_P1_NN = 0.5    # "clumped": the 1st percentile of nearest distances falls below this
+
+
+def tensile_run(args, gradient, out):
+    command = [str(args.driver), "--case", str(args.case), "--output", str(out), "--force",
+               "--quiet", "--set", f'fluid.pressure_gradient="{gradient}"',
+               "--set", f"tension.initial_density_ratio={args.density_ratio!r}"]
+    for text in args.set or []:
+        command += ["--set", text]
+    start = time.monotonic()
+    result = subprocess.run(command, capture_output=True, text=True, timeout=1800)
+    return result.returncode, result.stdout + result.stderr, time.monotonic() - start
+
+
+def tensile(args):
+    work = Path(args.workdir)
+    work.mkdir(parents=True, exist_ok=True)
+    expect = dict(e.split(":") for e in (args.expect or []))
+    failures = []
+    results = {}
+    for gradient in args.gradient:
+        out = work / gradient
+        rc, text, wall = tensile_run(args, gradient, out)
+        (work / f"{gradient}.log").write_text(text)
+        dx = load_config(out)["fluid"]["dx"]
+        series = []
+        for t, _, x, fields in snapshots(out / "fluid.h5"):
+            fluid = fields["kind"] == 0
+            nn = nearest_distances(x[fluid]) / dx
+            series.append((t, nn.min(), np.percentile(nn, 1), np.median(nn), x[fluid],
+                           fields["pressure"][fluid], x[~fluid]))
+        t, nn_min, nn_p1, nn_med = series[-1][:4]
+        state = ("regular" if nn_min >= REGULAR_MIN_NN else
+                 "clumped" if nn_p1 < CLUMPED_P1_NN else "disordered")
+        stop = "" if rc == 0 else " (stopped by the solver: " + text.strip().splitlines()[-1] + ")"
+        print(f"{gradient.upper()}: exit {rc}, t = {t:.4g} s, nearest distance / dx: min "
+              f"{nn_min:.3f}, 1st percentile {nn_p1:.3f}, median {nn_med:.3f} -> {state}; "
+              f"{wall:.0f} s wall{stop}", flush=True)
+        results[gradient] = dict(series=series, state=state, rc=rc, dx=dx)
+        wanted = expect.get(gradient)
+        if wanted == "regular":
+            verdict(rc == 0 and state == "regular",
+                    f"{gradient.upper()} runs to t_end and keeps its particles apart: min nearest "
+                    f"distance {nn_min:.3f} dx (limit >= {REGULAR_MIN_NN})", failures)
+        elif wanted == "clumped":
+            verdict(state == "clumped",
+                    f"{gradient.upper()} clumps: 1st percentile of nearest distances "
+                    f"{nn_p1:.3f} dx (limit < {CLUMPED_P1_NN})", failures)
+    if args.png:
+        draw_tensile(results, args)
+    return failures
+
+
+def draw_tensile(results, args):
+    n = len(results)
+    fig, ax = plt.subplots(1, n + 1, figsize=(5 * n + 5, 4.8))
+    for k, (gradient, r) in enumerate(results.items()):
+        t, nn_min, nn_p1, _, xf, pf, xg = r["series"][-1]
+        ax[k].scatter(xg[:, 0], xg[:, 1], s=1, c="0.75")
+        sc = ax[k].scatter(xf[:, 0], xf[:, 1], s=3, c=pf, cmap="coolwarm")
+        fig.colorbar(sc, ax=ax[k], label="p [Pa]", shrink=0.8)
+        ax[k].set_aspect("equal")
+        ax[k].set_title(f"{gradient.upper()} at t = {t:.3g} s: {r['state']}\n"
+                        f"nearest distance min {nn_min:.2f} dx, 1 % {nn_p1:.2f} dx", fontsize=10)
+        times = [s[0] for s in r["series"]]
+        ax[n].plot(times, [s[2] for s in r["series"]], label=f"{gradient.upper()} 1st percentile")
+        ax[n].plot(times, [s[1] for s in r["series"]], "--", label=f"{gradient.upper()} minimum")
+    ax[n].axhline(REGULAR_MIN_NN, color="tab:green", lw=0.8)
+    ax[n].axhline(CLUMPED_P1_NN, color="tab:red", lw=0.8)
+    ax[n].set_xlabel("t [s]")
+    ax[n].set_ylabel("nearest-neighbour distance / dx")
+    ax[n].set_ylim(0, 1.1)
+    ax[n].legend(fontsize=8)
+    ax[n].grid(alpha=0.3)
+    fig.suptitle(f"sealed box under tension, rho(0) = {args.density_ratio:g} rho0, no "
+                 "artificial viscosity, no density filter")
+    fig.tight_layout()
+    fig.savefig(args.png, dpi=110)
+    plt.close(fig)
+    print(f"figure: {args.png}")
+
+
+# --- 4. coupling stability ----------------------------------------------------------------------
+# A run is stable when it reaches t_end with every process exiting 0 and the fluid load on the
+# solid stays of the hydrostatic order: |F_x| <= COUPLING_LOAD_LIMIT * rho g H^2 / 2 at every
+# probe row. Stable runs of the plate scene peak at about 1.3 times it (the sudden start);
+# the added-mass instability multiplies it window after window until a solver stops.
+COUPLING_LOAD_LIMIT = 5.0
+# ... and its largest tip displacement stays within 25 % of that of the smallest window at the
+# same density ratio (stable windows agree within ~15 %; the unstable ones exceed it by 35 % to
+# several times).
+COUPLING_TIP_LIMIT = 1.25
+COUPLING_DEADLINE = 600.0  # [s] wall per coupled run on a loaded two-core machine
+# A stopped run must say who stopped and why: "<program> ... failed ... <cause>".
+FAILURE_MESSAGE = re.compile(r"(fluid|solid)[ _a-z']* failed in window \d+: .*(unstable|NaN|"
+                             r"density|outside|non-finite)", re.IGNORECASE)
+
+
+def h5_last_is_finite(path):
+    """(opens, snapshot count, time of the last snapshot, all its arrays finite)."""
+    try:
+        last = None
+        count = 0
+        for snap in snapshots(path):
+            last = snap
+            count += 1
+        if last is None:
+            return True, 0, float("nan"), False
+        finite = np.all(np.isfinite(last[2])) and all(np.all(np.isfinite(v))
+                                                     for v in last[3].values())
+        return True, count, last[0], bool(finite)
+    except (OSError, KeyError) as e:
+        print(f"  cannot read {path}: {e}")
+        return False, 0, float("nan"), False
+
+
+def coupled_run(args, ratio, window, rho_f, out):
+    command = [sys.executable, str(ROOT / "scripts" / "run_case.py"), "--build-dir",
+               str(args.build_dir), str(args.case), "--output", str(out), "--force", "--quiet",
+               "--set", f"solid.material.density={ratio * rho_f!r}",
+               "--set", f"coupling.window={window!r}",
+               "--set", f'coupling.scheme="{args.scheme}"']
+    if args.t_end:
+        command += ["--set", f"case.t_end={args.t_end!r}"]
+    start = time.monotonic()
+    try:
+        result = subprocess.run(command, capture_output=True, text=True,
+                                timeout=COUPLING_DEADLINE)
+        rc, text = result.returncode, result.stdout + result.stderr
+    except subprocess.TimeoutExpired as e:
+        rc, text = None, f"HUNG: no exit within {COUPLING_DEADLINE} s\n{e.stdout or ''}"
+    return rc, text, time.monotonic() - start
+
+
+def classify(args, ratio, window, cfg, out, rc, text, wall):
+    rho_f = cfg["fluid"].get("density", 1000.0)
+    g = abs(cfg["fluid"].get("gravity", [0.0, -9.81])[1])
+    depth = max(b["upper"][1] for b in cfg["fluid"]["block"]) - cfg["fluid"]["tank"]["lower"][1]
+    load_ref = 0.5 * rho_f * g * depth ** 2
+    t_end = args.t_end or cfg["case"]["t_end"]
+    row = dict(ratio=ratio, window=window, rc=rc, wall=wall, t=float("nan"), load=float("nan"),
+               tip=float("nan"), message="")
+    probes_path = out / "solid" / "probes.csv"
+    if probes_path.exists():
+        probes = load_probes(probes_path)
+        if probes["t"].size:
+            row["t"] = probes["t"][-1]
+            row["load"] = np.abs(probes["fluid_load.fx"]).max() / load_ref
+            tip = [k for k in probes if k.endswith(".ux")]
+            row["tip"] = np.abs(probes[tip[0]]).max() if tip else float("nan")
+            row["finite_probes"] = bool(all(np.all(np.isfinite(v)) for v in probes.values()))
+    match = FAILURE_MESSAGE.search(text)
+    row["message"] = match.group(0) if match else ""
+    reached = rc == 0 and row["t"] >= t_end * (1 - 1e-9)
+    row["stable"] = bool(reached and row["load"] <= COUPLING_LOAD_LIMIT)
+    return row
+
+
+def coupling(args):
+    args.case = Path(args.case).resolve()
+    with open(args.case, "rb") as f:
+        cfg = tomllib.load(f)
+    rho_f = cfg["fluid"].get("density", 1000.0)
+    work = Path(args.workdir)
+    work.mkdir(parents=True, exist_ok=True)
+    points = [(r, w) for r in args.ratio for w in args.window]
+    expect = {}
+    for text in args.expect or []:
+        r, w, what = text.split(":")
+        expect[(float(r), float(w))] = what
+        if (float(r), float(w)) not in points:
+            points.append((float(r), float(w)))
+    rows = []
+    failures = []
+    for ratio, window in points:
+        out = work / f"ratio{ratio:g}_window{window:g}"
+        rc, text, wall = coupled_run(args, ratio, window, rho_f, out)
+        (work / f"ratio{ratio:g}_window{window:g}.log").write_text(text)
+        row = classify(args, ratio, window, cfg, out, rc, text, wall)
+        row["out"] = out
+        rows.append(row)
+        print(f"ratio {ratio:5g} window {window:9.3g} s: exit {rc}, t = {row['t']:.4g} s, "
+              f"max |F_x| = {row['load']:.3g} rho g H^2/2, max |tip u_x| = {row['tip']:.3g} m, "
+              f"{wall:.1f} s wall" + (f"\n    {row['message']}" if row["message"] else ""),
+              flush=True)
+    # Reference of each density ratio: its smallest window that passed the load bound.
+    for ratio in sorted({r["ratio"] for r in rows}):
+        same = sorted((r for r in rows if r["ratio"] == ratio), key=lambda r: r["window"])
+        ref = next((r for r in same if r["stable"]), None)
+        for r in same:
+            r["tip_ratio"] = r["tip"] / ref["tip"] if ref else float("nan")
+            r["stable"] = bool(r["stable"] and ref is not None
+                               and r["tip_ratio"] <= COUPLING_TIP_LIMIT)
+    print(f"classification (stable: t_end reached, |F_x| <= {COUPLING_LOAD_LIMIT:g} rho g H^2/2, "
+          f"max |tip u_x| <= {COUPLING_TIP_LIMIT:g} x that of the smallest stable window):")
+    for row in rows:
+        ratio, window, rc, out = row["ratio"], row["window"], row["rc"], row["out"]
+        print(f"  ratio {ratio:5g} window {window:9.3g} s: "
+              f"{'stable' if row['stable'] else 'UNSTABLE'} (tip / reference "
+              f"{row['tip_ratio']:.3f})")
+        wanted = expect.get((ratio, window))
+        if wanted == "stable":
+            verdict(row["stable"], f"ratio {ratio:g}, window {window:g} s is stable", failures)
+        elif wanted == "unstable":
+            verdict(not row["stable"], f"ratio {ratio:g}, window {window:g} s is unstable",
+                    failures)
+            verdict(rc not in (0, None), f"the unstable run exited non-zero (exit {rc}; None = "
+                    "hung past the deadline)", failures)
+            verdict(bool(row["message"]), "a message names the process that stopped and the "
+                    f"cause: '{row['message'][:200]}'", failures)
+            for side in ("fluid", "solid"):
+                opens, count, t_last, finite = h5_last_is_finite(out / side / f"{side}.h5")
+                verdict(opens and count >= 2 and finite,
+                        f"{side}.h5 opens, {count} snapshots, the last (t = {t_last:.4g} s) is "
+                        "finite: the last good state is kept", failures)
+            verdict(row.get("finite_probes", False), "solid probes.csv holds no NaN/Inf",
+                    failures)
+            # The participant that stopped restores the state of the failing step's start and
+            # writes it: its last snapshot must be that step's predecessor.
+            stopped = re.search(r"(fluid|solid)[ _a-z']* failed in window \d+: .*?step (\d+)",
+                                row["message"])
+            if stopped:
+                side, step = stopped.group(1), int(stopped.group(2))
+                with h5py.File(out / side / f"{side}.h5", "r") as f:
+                    group = f["snapshots"]
+                    last = max(group.keys(), key=lambda n: float(group[n].attrs["time"]))
+                    last_step = int(group[last].attrs["step"])
+                verdict(last_step == step - 1, f"{side}.h5 ends with the last good state: step "
+                        f"{last_step} = failing step {step} - 1", failures)
+    if args.csv:
+        with open(args.csv, "w", newline="") as f:
+            writer = csv.writer(f)
+            writer.writerow(["ratio", "window", "stable", "exit", "t_reached", "max_load_over_hydro",
+                             "max_tip_ux", "wall_s", "message"])
+            for r in rows:
+                writer.writerow([r["ratio"], r["window"], int(r["stable"]), r["rc"], r["t"],
+                                 r["load"], r["tip"], f"{r['wall']:.1f}", r["message"]])
+        print(f"table: {args.csv}")
+    if args.png:
+        draw_coupling_map(rows, args)
+    return failures
+
+
+def draw_coupling_map(rows, args):
+    ratios = sorted({r["ratio"] for r in rows})
+    windows = sorted({r["window"] for r in rows})
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    for r in rows:
+        i, j = ratios.index(r["ratio"]), windows.index(r["window"])
+        colour = "tab:green" if r["stable"] else "tab:red"
+        ax.add_patch(plt.Rectangle((i - 0.45, j - 0.45), 0.9, 0.9, color=colour, alpha=0.8))
+        label = "stable" if r["stable"] else ("stopped" if r["rc"] else "diverged")
+        detail = f"t={r['t']:.3g} s" if not r["stable"] else f"|F|={r['load']:.2g}"
+        ax.text(i, j, f"{label}\n{detail}", ha="center", va="center", fontsize=7)
+    ax.set_xticks(range(len(ratios)), [f"{x:g}" for x in ratios])
+    ax.set_yticks(range(len(windows)), [f"{w:.3g}" for w in windows])
+    ax.set_xlim(-0.5, len(ratios) - 0.5)
+    ax.set_ylim(-0.5, len(windows) - 0.5)
+    ax.set_xlabel("solid-to-fluid density ratio rho_s / rho_f")
+    ax.set_ylabel("coupling window [s]")
+    ax.set_title(f"explicit {args.scheme} coupling: {Path(args.case).name}\n"
+                 f"green: reached t_end with |F_x| <= {COUPLING_LOAD_LIMIT:g} rho g H^2/2")
+    fig.tight_layout()
+    fig.savefig(args.png, dpi=120)
+    plt.close(fig)
+    print(f"figure: {args.png}")
+
+
+# --- 5. blow-ups --------------------------------------------------------------------------------
+BLOWUP_DEADLINE = 600.0  # [s] wall: a blow-up run that has not ended by then is "hung"
+CAUSE = re.compile(r"unstable|density collapse|NaN|non-finite|outside the domain", re.IGNORECASE)
+
+
+def blowup(args):
+    """Run COMMAND (a run that must blow up); check that the blow-up is detected and reported,
+    and that the HDF5 file keeps the last good state."""
+    failures = []
+    command = args.command_line[1:] if args.command_line[:1] == ["--"] else args.command_line
+    start = time.monotonic()
+    try:
+        result = subprocess.run(command, capture_output=True, text=True,
+                                timeout=BLOWUP_DEADLINE)
+        rc, text = result.returncode, result.stdout + result.stderr
+    except subprocess.TimeoutExpired:
+        rc, text = None, ""
+    wall = time.monotonic() - start
+    print(f"command exited with {rc} after {wall:.1f} s")
+    verdict(rc is not None, f"the run ended by itself within {BLOWUP_DEADLINE:.0f} s (no hang)",
+            failures)
+    verdict(rc is not None and rc > 0,
+            f"exit code {rc}: non-zero and not a signal (the solver stopped the run)", failures)
+    lines = [line for line in text.splitlines() if args.program in line and "error" in line]
+    message = lines[-1] if lines else ""
+    cause = CAUSE.search(message)
+    step_match = re.search(r"step (\d+)", message)
+    verdict(bool(message and cause and step_match),
+            f"an error line from {args.program} names the step and the cause: '{message[:300]}'",
+            failures)
+    opens, count, t_last, finite = h5_last_is_finite(args.h5)
+    verdict(opens and count >= 2 and finite,
+            f"{Path(args.h5).name} opens, {count} snapshots, the last (t = {t_last:.6g} s) holds "
+            "only finite values", failures)
+    if step_match and opens and count:
+        failing_step = int(step_match.group(1))
+        with h5py.File(args.h5, "r") as f:
+            group = f["snapshots"]
+            last = max(group.keys(), key=lambda n: float(group[n].attrs["time"]))
+            last_step = int(group[last].attrs["step"])
+        print(f"failing step {failing_step}, last snapshot: step {last_step}, t = {t_last:.6g} s")
+        if args.early_steps:
+            verdict(failing_step <= args.early_steps,
+                    f"detected early: at step {failing_step} (limit {args.early_steps})", failures)
+        if args.last_good:
+            verdict(last_step == failing_step - 1,
+                    f"the last snapshot is the last good state: step {last_step} = failing step "
+                    f"{failing_step} - 1", failures)
+    return failures
+
+
+def main(argv):
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    sub = parser.add_subparsers(dest="command", required=True)
+    p = sub.add_parser("still")
+    p.add_argument("run")
+    p.add_argument("--out")
+    p.add_argument("--check", action="store_true")
+    p = sub.add_parser("tensile")
+    p.add_argument("--driver", required=True)
+    p.add_argument("--case", required=True)
+    p.add_argument("--workdir", required=True)
+    p.add_argument("--gradient", nargs="+", default=["ulph", "sph"], choices=["ulph", "sph"])
+    p.add_argument("--density-ratio", type=float, default=0.99)
+    p.add_argument("--set", action="append", metavar="KEY=VALUE")
+    p.add_argument("--expect", nargs="*", metavar="GRADIENT:regular|clumped")
+    p.add_argument("--png")
+    p.add_argument("--check", action="store_true")
+    p = sub.add_parser("coupling")
+    p.add_argument("--build-dir", required=True)
+    p.add_argument("--case", required=True)
+    p.add_argument("--workdir", required=True)
+    p.add_argument("--ratio", type=float, nargs="+", default=[])
+    p.add_argument("--window", type=float, nargs="+", default=[])
+    p.add_argument("--scheme", default="serial", choices=["serial", "parallel"])
+    p.add_argument("--t-end", type=float)
+    p.add_argument("--expect", nargs="*", metavar="RATIO:WINDOW:stable|unstable")
+    p.add_argument("--png")
+    p.add_argument("--csv")
+    p.add_argument("--check", action="store_true")
+    p = sub.add_parser("blowup")
+    p.add_argument("--program", required=True, help="name in the error line, e.g. fluid")
+    p.add_argument("--h5", required=True, help="HDF5 file that must keep the last good state")
+    p.add_argument("--last-good", action="store_true",
+                   help="require the last snapshot to be the step before the failing one")
+    p.add_argument("--early-steps", type=int, help="the failing step must be at most this")
+    p.add_argument("--check", action="store_true")
+    p.add_argument("command_line", nargs=argparse.REMAINDER)
+    args = parser.parse_args(argv)
+    failures = {"blowup": blowup, "still": still, "tensile": tensile, "coupling": coupling}[args.command](args)
+    if failures:
+        print(f"{len(failures)} criterion/criteria failed")
+    return 1 if (failures and args.check) else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))

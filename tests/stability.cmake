@@ -1,0 +1,126 @@
+# Stability tests (docs/stability.md): the classic failures of particle methods and of explicit
+# partitioned coupling. Every test carries label "stability", plus "verification" when it is in
+# the default set (bounded: well under a minute or two each) or "slow" for the full studies.
+# The checks are scripts/stability.py; its subcommands print PASS/FAIL lines.
+set(FSI_STAB_PY /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/stability.py)
+set(FSI_STAB_SH "/usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/stability.py") # inside sh -c
+set(FSI_STAB_OUT ${CMAKE_BINARY_DIR}/stability_runs)
+set(FSI_STAB_DATA ${PROJECT_SOURCE_DIR}/tests/stability)
+
+if(TARGET fsi_fluid)
+  # Driver of the tensile-instability scene (a fluid scene with an initial state the case-file
+  # schema has no key for).
+  add_executable(stability_tensile_box ${FSI_STAB_DATA}/tensile_box.cpp)
+  target_link_libraries(stability_tensile_box PRIVATE fsi_fluid fsi_project_options)
+endif()
+
+if(TARGET fluid_solver)
+  set(_fluid $<TARGET_FILE:fluid_solver>)
+  set(_still ${PROJECT_SOURCE_DIR}/cases/hydrostatic_tank.toml)
+
+  # 1. Still water for 20 s at dx = H/10: energy and peak speed over 15-20 s not above twice
+  # their maxima over 5-10 s, particle pressure RMS deviation from rho g depth < 5 % of rho g H,
+  # no wall-guard event, no particle outside the tank.
+  add_test(NAME stability_still_water
+    COMMAND sh -c "${_fluid} --case ${_still} --output ${FSI_STAB_OUT}/still --force --quiet --set fluid.dx=0.02 --set case.t_end=20 --set case.output_interval=0.1 --set case.probe_interval=0.01 && ${FSI_STAB_SH} still ${FSI_STAB_OUT}/still --check")
+  set_tests_properties(stability_still_water PROPERTIES LABELS "stability;verification" TIMEOUT 900
+    ENVIRONMENT OMP_NUM_THREADS=1)
+  # The same at dx = H/20 (label slow).
+  add_test(NAME stability_still_water_fine
+    COMMAND sh -c "${_fluid} --case ${_still} --output ${FSI_STAB_OUT}/still_fine --force --quiet --set fluid.dx=0.01 --set case.t_end=20 --set case.output_interval=0.1 --set case.probe_interval=0.01 && ${FSI_STAB_SH} still ${FSI_STAB_OUT}/still_fine --check")
+  set_tests_properties(stability_still_water_fine PROPERTIES LABELS "stability;slow" TIMEOUT 3600
+    ENVIRONMENT OMP_NUM_THREADS=1)
+endif()
+
+if(TARGET stability_tensile_box)
+  set(_tensile ${FSI_STAB_PY} tensile --driver $<TARGET_FILE:stability_tensile_box> --case ${FSI_STAB_DATA}/tensile_box.toml)
+  string(REPLACE ";" " " _tensile_sh "${_tensile}") # the same, as one word for sh -c
+
+  # 2. Tensile instability, default set: in the sealed box under tension (rho = 0.99 rho0) the
+  # textbook SPH gradient clumps (1st percentile of nearest distances < 0.5 dx), and the same
+  # box under compression (rho = 1.01 rho0, control: the scene itself is sound) keeps the ULPH
+  # lattice regular (every nearest distance >= 0.7 dx).
+  add_test(NAME stability_tensile_sph_clumps
+    COMMAND sh -c "${_tensile_sh} --workdir ${FSI_STAB_OUT}/tensile_sph --gradient sph --expect sph:clumped --check && ${_tensile_sh} --workdir ${FSI_STAB_OUT}/tensile_control --gradient ulph --density-ratio 1.01 --set case.t_end=0.05 --expect ulph:regular --check")
+  set_tests_properties(stability_tensile_sph_clumps PROPERTIES LABELS "stability;verification"
+    TIMEOUT 600 ENVIRONMENT OMP_NUM_THREADS=1)
+
+  # 2. The full claim (label slow): under tension ULPH stays regular while SPH clumps, with the
+  # figure. FAILS at present: the ULPH pair force (sigma_I M_I^-1 + sigma_J M_J^-1) x_IJ w is a
+  # sum form like SPH's and clumps at the same rate (docs/stability.md, test 2).
+  add_test(NAME stability_tensile_instability
+    COMMAND ${_tensile} --workdir ${FSI_STAB_OUT}/tensile --expect ulph:regular sph:clumped --png ${FSI_STAB_OUT}/tensile_box.png --check)
+  set_tests_properties(stability_tensile_instability PROPERTIES LABELS "stability;slow"
+    TIMEOUT 1800 ENVIRONMENT OMP_NUM_THREADS=1)
+endif()
+
+if(TARGET fluid_solver)
+  # 5. Fluid: a fixed time step above the limit is refused, naming both (exit 2).
+  add_test(NAME stability_fluid_rejects_time_step
+    COMMAND sh -c "${_fluid} --case ${_still} --output ${FSI_STAB_OUT}/fluid_bad_dt --force --quiet --set fluid.time_step=0.01 2>&1; echo exit=$?")
+  set_tests_properties(stability_fluid_rejects_time_step PROPERTIES LABELS "stability;verification"
+    TIMEOUT 60 PASS_REGULAR_EXPRESSION "fluid.time_step = 0.01 s exceeds the stable limit [0-9.e-]+ s.*exit=2")
+  # 5. Fluid blow-up: the largest admissible CFL number (1.0, four times the default) makes
+  # still water blow up; stopped within 1000 steps with time, step, particle and cause, exit 1,
+  # and fluid.h5 ends with the state of the step before the failing one.
+  add_test(NAME stability_fluid_blowup
+    COMMAND ${FSI_STAB_PY} blowup --program fluid --h5 ${FSI_STAB_OUT}/fluid_blowup/fluid.h5 --last-good --early-steps 1000 --check -- ${_fluid} --case ${_still} --output ${FSI_STAB_OUT}/fluid_blowup --force --quiet --set fluid.dx=0.02 --set fluid.cfl=1.0)
+  set_tests_properties(stability_fluid_blowup PROPERTIES LABELS "stability;verification"
+    TIMEOUT 120 ENVIRONMENT OMP_NUM_THREADS=1)
+endif()
+
+if(TARGET solid_solver)
+  # 5. Solid: a fixed step above dt_crit is refused: solid_rejects_unstable_time_step
+  # (tests/solid.cmake). Blow-up: the vibrating beam struck at the P-wave speed (tip velocity
+  # 3000 m/s, Saint Venant-Kirchhoff, dt = dt_crit): stopped within 1000 steps with particle,
+  # time, step and cause, exit 1, solid.h5 opens and holds only finite values.
+  set(_solid_blowup ${FSI_STAB_PY} blowup --program solid --early-steps 1000 --check)
+  set(_solid_blowup_run $<TARGET_FILE:solid_solver> --case ${PROJECT_SOURCE_DIR}/cases/beam_vibration.toml --force --quiet --set solid.time_step_safety=1.0 --set solid.material.model=saint_venant_kirchhoff --set "solid.initial_velocity.velocity=[0.0, 3000.0]" --set case.t_end=0.01)
+  add_test(NAME stability_solid_blowup
+    COMMAND ${_solid_blowup} --h5 ${FSI_STAB_OUT}/solid_blowup/solid.h5 -- ${_solid_blowup_run} --output ${FSI_STAB_OUT}/solid_blowup)
+  set_tests_properties(stability_solid_blowup PROPERTIES LABELS "stability;verification"
+    TIMEOUT 120 ENVIRONMENT OMP_NUM_THREADS=1)
+  # The same, also requiring that the last snapshot is the last good step (label slow). FAILS
+  # at present: SolidModel::step does not restore the step-start state when it throws, so the
+  # final snapshot holds the failing state (finite, but > 10 P-wave speeds).
+  add_test(NAME stability_solid_blowup_last_good
+    COMMAND ${_solid_blowup} --last-good --h5 ${FSI_STAB_OUT}/solid_blowup_last_good/solid.h5 -- ${_solid_blowup_run} --output ${FSI_STAB_OUT}/solid_blowup_last_good)
+  set_tests_properties(stability_solid_blowup_last_good PROPERTIES LABELS "stability;slow"
+    TIMEOUT 120 ENVIRONMENT OMP_NUM_THREADS=1)
+endif()
+
+if(TARGET fluid_solver AND TARGET solid_solver AND TARGET coupler)
+  set(_run_case "/usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/run_case.py --build-dir ${PROJECT_BINARY_DIR}")
+  set(_plate ${PROJECT_SOURCE_DIR}/tests/data/fsi/plate_in_water.toml)
+  set(_coupled_bins "${PROJECT_BINARY_DIR}/coupler/coupler;${PROJECT_BINARY_DIR}/fluid_solver/fluid_solver;${PROJECT_BINARY_DIR}/solid_solver/solid_solver")
+
+  # 5. Coupled run: a fixed fluid or solid time step above its limit is refused by that
+  # program (both numbers in the message); run_case.py stops the others and exits non-zero.
+  add_test(NAME stability_fsi_rejects_fluid_time_step
+    COMMAND sh -c "${_run_case} ${_plate} --output ${FSI_STAB_OUT}/fsi_bad_fluid_dt --force --quiet --set fluid.time_step=0.01 2>&1; echo exit=$?")
+  set_tests_properties(stability_fsi_rejects_fluid_time_step PROPERTIES LABELS "stability;verification"
+    TIMEOUT 120 REQUIRED_FILES "${_coupled_bins}"
+    PASS_REGULAR_EXPRESSION "fluid_solver .*exited with code 2.*fluid.time_step = 0.01 s exceeds the stable limit [0-9.e-]+ s.*exit=1")
+  add_test(NAME stability_fsi_rejects_solid_time_step
+    COMMAND sh -c "${_run_case} ${_plate} --output ${FSI_STAB_OUT}/fsi_bad_solid_dt --force --quiet --set solid.time_step=0.01 2>&1; echo exit=$?")
+  set_tests_properties(stability_fsi_rejects_solid_time_step PROPERTIES LABELS "stability;verification"
+    TIMEOUT 120 REQUIRED_FILES "${_coupled_bins}"
+    PASS_REGULAR_EXPRESSION "solid_solver .*exited with code 2.*exceeds the stability limit dt_crit = [0-9.e-]+ s.*exit=1")
+
+  # 4. Coupling stability, default set: the plate in water at rho_s/rho_f = 0.5 is stable with
+  # windows of one fluid step (1.6e-4 s) and unstable with 1.28e-2 s windows; the unstable run
+  # must stop by itself (exit non-zero) with a message naming the process and the cause, both
+  # HDF5 files open with finite last snapshots, the stopped side's is its last good step.
+  set(_coupling ${FSI_STAB_PY} coupling --build-dir ${PROJECT_BINARY_DIR} --case ${_plate})
+  add_test(NAME stability_coupling_limit
+    COMMAND ${_coupling} --workdir ${FSI_STAB_OUT}/coupling_limit --t-end 0.15 --expect 0.5:1.6e-4:stable 0.5:1.28e-2:unstable --check)
+  set_tests_properties(stability_coupling_limit PROPERTIES LABELS "stability;verification"
+    TIMEOUT 900 ENVIRONMENT OMP_NUM_THREADS=1 REQUIRED_FILES "${_coupled_bins}")
+
+  # 4. The map (label slow): density ratio 0.5 ... 10 x five windows, serial scheme, 0.2 s;
+  # PNG and CSV (docs/stability/coupling_map_serial.png is this figure).
+  add_test(NAME stability_coupling_map
+    COMMAND ${_coupling} --workdir ${FSI_STAB_OUT}/coupling_map --t-end 0.2 --ratio 0.5 1 2 5 10 --window 1.6e-4 8e-4 3.2e-3 6.4e-3 1.28e-2 --png ${FSI_STAB_OUT}/coupling_map_serial.png --csv ${FSI_STAB_OUT}/coupling_map_serial.csv)
+  set_tests_properties(stability_coupling_map PROPERTIES LABELS "stability;slow"
+    TIMEOUT 7200 ENVIRONMENT OMP_NUM_THREADS=1 REQUIRED_FILES "${_coupled_bins}")
+endif()
