@@ -193,7 +193,9 @@ def still(args):
     plt.close(fig)
 
     fig, ax = plt.subplots(1, 2, figsize=(11, 4))
-    ax[0].semilogy(t, np.maximum(energy, 1e-30))
+    shown = t > 0.0  # E = 0 at rest at t = 0
+    ax[0].semilogy(t[shown], energy[shown])
+    ax[0].set_ylim(bottom=0.3 * energy[t >= 0.05 * t_end].min())
     for lo_hi, colour in ((early_t, "tab:green"), (late_t, "tab:red")):
         ax[0].axvspan(*lo_hi, color=colour, alpha=0.15)
     ax[0].set_xlabel("t [s]")
@@ -314,7 +316,7 @@ COUPLING_TIP_LIMIT = 1.25
 COUPLING_DEADLINE = 600.0  # [s] wall per coupled run on a loaded two-core machine
 # A stopped run must say who stopped and why: "<program> ... failed ... <cause>".
 FAILURE_MESSAGE = re.compile(r"(fluid|solid)[ _a-z']* failed in window \d+: .*(unstable|NaN|"
-                             r"density|outside|non-finite)", re.IGNORECASE)
+                             r"density|outside|left the domain|non-finite)", re.IGNORECASE)
 
 
 def h5_last_is_finite(path):
@@ -377,11 +379,47 @@ def classify(args, ratio, window, cfg, out, rc, text, wall):
     return row
 
 
+def classify_against_reference(rows, reference_rows=None):
+    """Final class: the load bound passed and the tip within COUPLING_TIP_LIMIT of the reference
+    of the same density ratio: its smallest window that passed the load bound, in
+    `reference_rows` if given (e.g. the serial sweep for the parallel one), else in `rows`."""
+    for ratio in sorted({r["ratio"] for r in rows}):
+        same = sorted((r for r in rows if r["ratio"] == ratio), key=lambda r: r["window"])
+        pool = same if reference_rows is None else sorted(
+            (r for r in reference_rows if r["ratio"] == ratio), key=lambda r: r["window"])
+        ref = next((r for r in pool if r["stable"]), None)
+        for r in same:
+            r["tip_ratio"] = r["tip"] / ref["tip"] if ref else float("nan")
+            r["stable"] = bool(r["stable"] and ref is not None
+                               and r["tip_ratio"] <= COUPLING_TIP_LIMIT)
+
+
+def rows_from_csv(path, t_end, reference_rows=None):
+    rows = []
+    with open(path, newline="") as f:
+        for r in csv.DictReader(f):
+            rc = None if r["exit"] in ("", "None") else int(r["exit"])
+            row = dict(ratio=float(r["ratio"]), window=float(r["window"]), rc=rc,
+                       t=float(r["t_reached"]), load=float(r["max_load_over_hydro"]),
+                       tip=float(r["max_tip_ux"]), wall=float(r["wall_s"]), message=r["message"])
+            row["stable"] = bool(rc == 0 and row["t"] >= t_end * (1 - 1e-9)
+                                 and row["load"] <= COUPLING_LOAD_LIMIT)
+            rows.append(row)
+    classify_against_reference(rows, reference_rows)
+    return rows
+
+
 def coupling(args):
     args.case = Path(args.case).resolve()
     with open(args.case, "rb") as f:
         cfg = tomllib.load(f)
     rho_f = cfg["fluid"].get("density", 1000.0)
+    t_end = args.t_end or cfg["case"]["t_end"]
+    reference = rows_from_csv(args.reference_csv, t_end) if args.reference_csv else None
+    if args.from_csv:  # redraw a finished sweep
+        rows = rows_from_csv(args.from_csv, t_end, reference)
+        draw_coupling_map(rows, args)
+        return []
     work = Path(args.workdir)
     work.mkdir(parents=True, exist_ok=True)
     points = [(r, w) for r in args.ratio for w in args.window]
@@ -404,14 +442,7 @@ def coupling(args):
               f"max |F_x| = {row['load']:.3g} rho g H^2/2, max |tip u_x| = {row['tip']:.3g} m, "
               f"{wall:.1f} s wall" + (f"\n    {row['message']}" if row["message"] else ""),
               flush=True)
-    # Reference of each density ratio: its smallest window that passed the load bound.
-    for ratio in sorted({r["ratio"] for r in rows}):
-        same = sorted((r for r in rows if r["ratio"] == ratio), key=lambda r: r["window"])
-        ref = next((r for r in same if r["stable"]), None)
-        for r in same:
-            r["tip_ratio"] = r["tip"] / ref["tip"] if ref else float("nan")
-            r["stable"] = bool(r["stable"] and ref is not None
-                               and r["tip_ratio"] <= COUPLING_TIP_LIMIT)
+    classify_against_reference(rows, reference)
     print(f"classification (stable: t_end reached, |F_x| <= {COUPLING_LOAD_LIMIT:g} rho g H^2/2, "
           f"max |tip u_x| <= {COUPLING_TIP_LIMIT:g} x that of the smallest stable window):")
     for row in rows:
@@ -429,17 +460,20 @@ def coupling(args):
                     "hung past the deadline)", failures)
             verdict(bool(row["message"]), "a message names the process that stopped and the "
                     f"cause: '{row['message'][:200]}'", failures)
+            stopped = re.search(r"(fluid|solid)[ _a-z']* failed in window \d+: .*?step (\d+)",
+                                row["message"])
             for side in ("fluid", "solid"):
+                # The side that stopped writes its restored state (>= 2 snapshots); the other,
+                # aborted by the coupler, keeps its periodic snapshots (>= the initial one).
+                least = 2 if stopped and stopped.group(1) == side else 1
                 opens, count, t_last, finite = h5_last_is_finite(out / side / f"{side}.h5")
-                verdict(opens and count >= 2 and finite,
-                        f"{side}.h5 opens, {count} snapshots, the last (t = {t_last:.4g} s) is "
-                        "finite: the last good state is kept", failures)
+                verdict(opens and count >= least and finite,
+                        f"{side}.h5 opens, {count} snapshots (limit >= {least}), the last "
+                        f"(t = {t_last:.4g} s) is finite", failures)
             verdict(row.get("finite_probes", False), "solid probes.csv holds no NaN/Inf",
                     failures)
             # The participant that stopped restores the state of the failing step's start and
             # writes it: its last snapshot must be that step's predecessor.
-            stopped = re.search(r"(fluid|solid)[ _a-z']* failed in window \d+: .*?step (\d+)",
-                                row["message"])
             if stopped:
                 side, step = stopped.group(1), int(stopped.group(2))
                 with h5py.File(out / side / f"{side}.h5", "r") as f:
@@ -470,9 +504,13 @@ def draw_coupling_map(rows, args):
         i, j = ratios.index(r["ratio"]), windows.index(r["window"])
         colour = "tab:green" if r["stable"] else "tab:red"
         ax.add_patch(plt.Rectangle((i - 0.45, j - 0.45), 0.9, 0.9, color=colour, alpha=0.8))
-        label = "stable" if r["stable"] else ("stopped" if r["rc"] else "diverged")
-        detail = f"t={r['t']:.3g} s" if not r["stable"] else f"|F|={r['load']:.2g}"
-        ax.text(i, j, f"{label}\n{detail}", ha="center", va="center", fontsize=7)
+        if r["stable"]:
+            text = f"stable\ntip x{r['tip_ratio']:.2f}"
+        elif r["rc"] not in (0, None):
+            text = f"stopped\nt = {r['t']:.3g} s"
+        else:
+            text = f"UNDETECTED\nexit {r['rc']}, tip x{r['tip_ratio']:.2f}"
+        ax.text(i, j, text, ha="center", va="center", fontsize=7)
     ax.set_xticks(range(len(ratios)), [f"{x:g}" for x in ratios])
     ax.set_yticks(range(len(windows)), [f"{w:.3g}" for w in windows])
     ax.set_xlim(-0.5, len(ratios) - 0.5)
@@ -480,7 +518,9 @@ def draw_coupling_map(rows, args):
     ax.set_xlabel("solid-to-fluid density ratio rho_s / rho_f")
     ax.set_ylabel("coupling window [s]")
     ax.set_title(f"explicit {args.scheme} coupling: {Path(args.case).name}\n"
-                 f"green: reached t_end with |F_x| <= {COUPLING_LOAD_LIMIT:g} rho g H^2/2")
+                 f"green: t_end reached, |F_x| <= {COUPLING_LOAD_LIMIT:g} rho g H^2/2, max tip u_x <= "
+                 f"{COUPLING_TIP_LIMIT:g} x reference\nred: stopped by a solver, or "
+                 "UNDETECTED (exit 0, wrong)", fontsize=9)
     fig.tight_layout()
     fig.savefig(args.png, dpi=120)
     plt.close(fig)
@@ -489,7 +529,8 @@ def draw_coupling_map(rows, args):
 
 # --- 5. blow-ups --------------------------------------------------------------------------------
 BLOWUP_DEADLINE = 600.0  # [s] wall: a blow-up run that has not ended by then is "hung"
-CAUSE = re.compile(r"unstable|density collapse|NaN|non-finite|outside the domain", re.IGNORECASE)
+CAUSE = re.compile(r"unstable|density collapse|NaN|non-finite|left the domain|lies outside",
+                   re.IGNORECASE)
 
 
 def blowup(args):
@@ -558,7 +599,7 @@ def main(argv):
     p = sub.add_parser("coupling")
     p.add_argument("--build-dir", required=True)
     p.add_argument("--case", required=True)
-    p.add_argument("--workdir", required=True)
+    p.add_argument("--workdir")
     p.add_argument("--ratio", type=float, nargs="+", default=[])
     p.add_argument("--window", type=float, nargs="+", default=[])
     p.add_argument("--scheme", default="serial", choices=["serial", "parallel"])
@@ -566,6 +607,9 @@ def main(argv):
     p.add_argument("--expect", nargs="*", metavar="RATIO:WINDOW:stable|unstable")
     p.add_argument("--png")
     p.add_argument("--csv")
+    p.add_argument("--reference-csv", help="table of a sweep whose smallest stable window at "
+                   "each ratio is the reference tip displacement (default: this sweep)")
+    p.add_argument("--from-csv", help="draw --png from the table of an earlier sweep, run nothing")
     p.add_argument("--check", action="store_true")
     p = sub.add_parser("blowup")
     p.add_argument("--program", required=True, help="name in the error line, e.g. fluid")

@@ -108,19 +108,28 @@ if(TARGET fluid_solver AND TARGET solid_solver AND TARGET coupler)
     PASS_REGULAR_EXPRESSION "solid_solver .*exited with code 2.*exceeds the stability limit dt_crit = [0-9.e-]+ s.*exit=1")
 
   # 4. Coupling stability, default set: the plate in water at rho_s/rho_f = 0.5 is stable with
-  # windows of one fluid step (1.6e-4 s) and unstable with 1.28e-2 s windows; the unstable run
-  # must stop by itself (exit non-zero) with a message naming the process and the cause, both
-  # HDF5 files open with finite last snapshots, the stopped side's is its last good step.
+  # windows of one fluid step (1.6e-4 s) and unstable with 1.28e-2 s windows (window limit);
+  # at rho_s/rho_f = 0.1 windows of one fluid step are unstable (added-mass limit). Each
+  # unstable run must stop by itself (exit non-zero) with a message naming the process and the
+  # cause, both HDF5 files open with finite last snapshots, the stopped side's is its last good
+  # step.
   set(_coupling ${FSI_STAB_PY} coupling --build-dir ${PROJECT_BINARY_DIR} --case ${_plate})
   add_test(NAME stability_coupling_limit
-    COMMAND ${_coupling} --workdir ${FSI_STAB_OUT}/coupling_limit --t-end 0.15 --expect 0.5:1.6e-4:stable 0.5:1.28e-2:unstable --check)
+    COMMAND ${_coupling} --workdir ${FSI_STAB_OUT}/coupling_limit --t-end 0.15 --expect 0.5:1.6e-4:stable 0.5:1.28e-2:unstable 0.1:1.6e-4:unstable --check)
   set_tests_properties(stability_coupling_limit PROPERTIES LABELS "stability;verification"
     TIMEOUT 900 ENVIRONMENT OMP_NUM_THREADS=1 REQUIRED_FILES "${_coupled_bins}")
 
-  # 4. The map (label slow): density ratio 0.5 ... 10 x five windows, serial scheme, 0.2 s;
-  # PNG and CSV (docs/stability/coupling_map_serial.png is this figure).
-  add_test(NAME stability_coupling_map
-    COMMAND ${_coupling} --workdir ${FSI_STAB_OUT}/coupling_map --t-end 0.2 --ratio 0.5 1 2 5 10 --window 1.6e-4 8e-4 3.2e-3 6.4e-3 1.28e-2 --png ${FSI_STAB_OUT}/coupling_map_serial.png --csv ${FSI_STAB_OUT}/coupling_map_serial.csv)
-  set_tests_properties(stability_coupling_map PROPERTIES LABELS "stability;slow"
-    TIMEOUT 7200 ENVIRONMENT OMP_NUM_THREADS=1 REQUIRED_FILES "${_coupled_bins}")
+  # 4. The maps (label slow): density ratio 0.1 ... 10 x six windows, 0.2 s, serial and
+  # parallel scheme; PNG and CSV (the figures of docs/stability.md). The parallel runs are
+  # judged against the serial reference (its smallest stable window at each ratio).
+  set(_map_args --t-end 0.2 --ratio 0.1 0.25 0.5 1 2 5 10 --window 1.6e-4 8e-4 1.6e-3 3.2e-3 6.4e-3 1.28e-2)
+  add_test(NAME stability_coupling_map_serial
+    COMMAND ${_coupling} --scheme serial --workdir ${FSI_STAB_OUT}/coupling_map_serial ${_map_args} --png ${FSI_STAB_OUT}/coupling_map_serial.png --csv ${FSI_STAB_OUT}/coupling_map_serial.csv)
+  add_test(NAME stability_coupling_map_parallel
+    COMMAND ${_coupling} --scheme parallel --workdir ${FSI_STAB_OUT}/coupling_map_parallel ${_map_args} --reference-csv ${FSI_STAB_OUT}/coupling_map_serial.csv --png ${FSI_STAB_OUT}/coupling_map_parallel.png --csv ${FSI_STAB_OUT}/coupling_map_parallel.csv)
+  set_tests_properties(stability_coupling_map_serial stability_coupling_map_parallel PROPERTIES
+    LABELS "stability;slow" TIMEOUT 7200 ENVIRONMENT OMP_NUM_THREADS=1
+    REQUIRED_FILES "${_coupled_bins}")
+  set_tests_properties(stability_coupling_map_parallel PROPERTIES
+    DEPENDS stability_coupling_map_serial)
 endif()
