@@ -1,8 +1,14 @@
-// Throughput of the ULPH fluid step on the tall dam break (cases/dam_break_tall.toml) at three
-// resolutions a/dx = 20, 40, 80. One iteration = one predictor-corrector step (two rate
-// evaluations, two neighbour searches); items = fluid particle-steps.
-//   build/<dir>/bench/bench_fluid --benchmark_min_time=2
-// Run with OMP_NUM_THREADS=1 and =2 to see the parallel speed-up.
+// Throughput of the ULPH fluid step on the tall dam break (cases/dam_break_tall.toml) at
+// about 10^4, 10^5 and 10^6 fluid particles (a/dx = 71, 224, 707; 2 (a/dx)^2 particles).
+// One iteration = one predictor-corrector step (two rate evaluations = two force passes).
+// Counters (rates per second of wall time):
+//   items_per_second  fluid particle-steps,
+//   pairs_per_second  pair evaluations per force pass: listed pairs of the fluid particles
+//                     (fluid-fluid counted from both ends, fluid-ghost once) x 2 passes per step,
+//   ns_per_particle_step, pairs_per_particle, searches_per_step (cell-list searches; the
+//   other evaluations reuse the Verlet candidates).
+//   OMP_NUM_THREADS=1 build/<dir>/bench/bench_fluid --benchmark_repetitions=3
+//   OMP_NUM_THREADS=2 build/<dir>/bench/bench_fluid --benchmark_repetitions=3
 #include "fsi/core/config.hpp"
 #include "fsi/fluid/scene.hpp"
 #include "fsi/fluid/solver.hpp"
@@ -27,18 +33,44 @@ void BM_FluidStepTallDamBreak(benchmark::State& state) {
     fsi::fluid::FluidSolver solver(scene.parameters, scene.fluid, scene.walls, scene.motion);
     solver.evaluate_rates();
     const double dt = solver.stable_time_step().value();
-    // Let the column start to collapse so that the state is not the lattice.
-    for (int k = 0; k < 20; ++k) {
+    // Let the column start to collapse so that the state is not the lattice (fewer steps for
+    // the largest set, whose setup would otherwise dominate).
+    const int warm_up = solver.fluid_count() > 500000 ? 4 : 20;
+    for (int k = 0; k < warm_up; ++k) {
         solver.step(dt);
     }
+    const std::int64_t searches_before = solver.neighbour_search_count();
+    std::int64_t pairs = 0;
     for (auto _ : state) {
         solver.step(dt);
+        const auto& list = solver.neighbour_list();
+        pairs += 2 * static_cast<std::int64_t>(list.offsets[solver.fluid_count()]);
     }
+    const double steps = static_cast<double>(state.iterations());
+    const double particle_steps = steps * static_cast<double>(solver.fluid_count());
     state.SetItemsProcessed(state.iterations() * solver.fluid_count());
-    state.counters["fluid_particles"] = solver.fluid_count();
-    state.counters["ghosts"] = solver.ghost_count();
+    state.counters["fluid_particles"] = static_cast<double>(solver.fluid_count());
+    state.counters["ghosts"] = static_cast<double>(solver.ghost_count());
+    state.counters["pairs_per_second"] =
+        benchmark::Counter(static_cast<double>(pairs), benchmark::Counter::kIsRate);
+    state.counters["pairs_per_particle"] = static_cast<double>(pairs) / (2.0 * particle_steps);
+    state.counters["ns_per_particle_step"] = benchmark::Counter(
+        1e-9 * particle_steps, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+    state.counters["searches_per_step"] =
+        static_cast<double>(solver.neighbour_search_count() - searches_before) / steps;
 }
 
 } // namespace
 
-BENCHMARK(BM_FluidStepTallDamBreak)->Arg(20)->Arg(40)->Arg(80)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_FluidStepTallDamBreak)
+    ->Arg(71)
+    ->Arg(224)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->MeasureProcessCPUTime();
+BENCHMARK(BM_FluidStepTallDamBreak)
+    ->Arg(707)
+    ->Iterations(3)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->MeasureProcessCPUTime();

@@ -66,6 +66,9 @@ FluidSolver::FluidSolver(const FluidParameters& parameters, const FluidInit& flu
     laplacian_viscosity_ =
         params_.viscous_operator == ViscousOperator::laplacian && params_.viscosity > 0.0;
     sph_pressure_ = params_.pressure_gradient == PressureGradient::sph;
+    artificial_viscosity_scale_ =
+        params_.artificial_viscosity * h_ * params_.sound_speed * params_.rest_density;
+    skin_ = params_.neighbour_skin * params_.support_radius();
     support_ = params_.support_radius();
     v0_ = std::pow(params_.dx, core::kDim);
     m0_ = lattice_shape_value(kernel_, params_.dx);
@@ -153,7 +156,11 @@ void FluidSolver::add_external_ghosts(std::span<const Vec> positions,
     p_over_rho2_.assign(n, 0.0);
     minv_.assign(n, Mat::Identity() / m0_);
     sigma_minv_.assign(n, Mat::Zero());
+    for (Index s = 0; s < ng_; ++s) {
+        vol_[nf_ + s] = gvol_[s];
+    }
     wall_shape_ready_ = false;
+    candidates_valid_ = false;
 }
 
 void FluidSolver::set_external_state(double time, std::span<const Vec> positions,
@@ -214,6 +221,7 @@ void FluidSolver::find_neighbours() {
     const Index n = nf_ + ng_;
     all_x_.resize(n);
     origin_.resize(n);
+#pragma omp parallel for schedule(static)
     for (Index i = 0; i < nf_; ++i) {
         all_x_[i] = x_[i];
         origin_[i] = i;
@@ -236,23 +244,78 @@ void FluidSolver::find_neighbours() {
             }
         }
     }
+    const double search_radius = support_ + skin_;
     if (!cells_) {
         Box box = params_.domain;
-        const double margin = 2.0 * support_;
+        const double margin = 2.0 * search_radius;
         box.lower.array() -= margin;
         box.upper.array() += margin;
-        cells_ = std::make_unique<core::CellList>(box, support_);
+        cells_ = std::make_unique<core::CellList>(box, search_radius);
     }
-    cells_->build(all_x_);
-    cells_->query(std::span<const Vec>(all_x_.data(), static_cast<std::size_t>(n)), support_, true,
-                  neighbours_);
-    // Kernel weight of every listed pair, computed once per search.
+    // Candidate pairs within support + skin (a Verlet list), searched again only when a point
+    // has moved by more than 0.45 skin since the last search: then every pair now within the
+    // support was a candidate (|x_IJ| grew or shrank by less than 0.9 skin).
+    bool search = params_.periodic_x || !candidates_valid_ || candidate_x_.size() != all_x_.size();
+    if (!search) {
+        double moved2 = 0.0;
+#pragma omp parallel for schedule(static) reduction(max : moved2)
+        for (Index k = 0; k < n; ++k) {
+            moved2 = std::max(moved2, core::squared_distance(all_x_[k], candidate_x_[k]));
+        }
+        const double limit = 0.45 * skin_;
+        search = !(moved2 < limit * limit);
+    }
+    if (search) {
+        cells_->build(all_x_);
+        cells_->query(std::span<const Vec>(all_x_.data(), static_cast<std::size_t>(n)),
+                      search_radius, true, candidates_);
+        candidate_x_.assign(all_x_.begin(), all_x_.end());
+        candidates_valid_ = true;
+        ++neighbour_searches_;
+    }
+
+    // The neighbour list proper: candidates with |x_IJ| < support (the same test as the cell
+    // list's, so the lists are those of a fresh search, in the same ascending order), and the
+    // kernel weight of every listed pair, computed once per evaluation. Ghost rows keep only
+    // their fluid neighbours unless a ghost-ghost sum needs the others (own-kind shape tensors,
+    // side axes of one-sided ghosts).
+    const double support2 = support_ * support_;
+    const bool ghost_pairs = params_.ghost_shape == GhostShape::own_kind ||
+                             (params_.one_sided_external && ng_ > n_wall_);
+    // Pass 1: the kept candidates of each row and their squared distances, packed at the start
+    // of the row's candidate range (branch-free: the cursor advances by the test).
+    candidate_kept_.resize(candidates_.indices.size());
+    candidate_r2_.resize(candidates_.indices.size());
+    neighbours_.offsets.resize(static_cast<std::size_t>(n) + 1);
+    neighbours_.offsets[0] = 0;
+#pragma omp parallel for schedule(static)
+    for (Index i = 0; i < n; ++i) {
+        const Vec xi = all_x_[i];
+        const bool fluid_row = i < nf_ || ghost_pairs;
+        Index out = candidates_.offsets[i];
+        for (Index q = candidates_.offsets[i]; q < candidates_.offsets[i + 1]; ++q) {
+            const Index k = candidates_.indices[q];
+            const double r2 = core::squared_distance(all_x_[k], xi);
+            candidate_kept_[out] = k;
+            candidate_r2_[out] = r2;
+            out += (r2 < support2) & (fluid_row | (origin_[k] < nf_));
+        }
+        neighbours_.offsets[i + 1] = out - candidates_.offsets[i];
+    }
+    for (Index i = 0; i < n; ++i) {
+        neighbours_.offsets[i + 1] += neighbours_.offsets[i];
+    }
+    // Pass 2: copy them to the CSR rows with their kernel weights.
+    neighbours_.indices.resize(static_cast<std::size_t>(neighbours_.offsets[n]));
     pair_w_.resize(neighbours_.indices.size());
 #pragma omp parallel for schedule(static)
     for (Index i = 0; i < n; ++i) {
-        for (Index q = neighbours_.offsets[i]; q < neighbours_.offsets[i + 1]; ++q) {
-            pair_w_[q] =
-                kernel_.value_squared((all_x_[neighbours_.indices[q]] - all_x_[i]).squaredNorm());
+        const Index from = candidates_.offsets[i];
+        const Index begin = neighbours_.offsets[i];
+        const Index count = neighbours_.offsets[i + 1] - begin;
+        for (Index c = 0; c < count; ++c) {
+            neighbours_.indices[begin + c] = candidate_kept_[from + c];
+            pair_w_[begin + c] = kernel_.value_squared(candidate_r2_[from + c]);
         }
     }
     blocked_pairs_ = 0;
@@ -378,20 +441,22 @@ const Mat& FluidSolver::sigma_minv_seen(Index a, Index b, const Vec& xab) const 
 Vec FluidSolver::pair_force(Index a, Index b, const Vec& xab, double w) const {
     // xab is exactly -xba (IEEE subtraction), so the side tests of the two orders agree and
     // f_ab = -f_ba holds bit for bit with one-sided ghost pressures too.
-    Vec f = (sigma_minv_seen(a, b, xab) + sigma_minv_seen(b, a, -xab)) * xab;
-    if (params_.artificial_viscosity > 0.0) {
-        const double pi = artificial_viscosity_pi(cont_v_[b] - cont_v_[a], xab, h_);
-        if (pi != 0.0) {
-            const double coefficient =
-                params_.artificial_viscosity * h_ * params_.sound_speed * params_.rest_density * pi;
-            f += (coefficient * 0.5) * ((minv_[a] + minv_[b]) * xab);
-        }
+    Vec f = params_.one_sided_external
+                ? Vec((sigma_minv_seen(a, b, xab) + sigma_minv_seen(b, a, -xab)) * xab)
+                : Vec((sigma_minv_[a] + sigma_minv_[b]) * xab);
+    const Mat minv_sum = minv_[a] + minv_[b];
+    if (artificial_viscosity_scale_ > 0.0) {
+        // pi_IJ of (2-27) without a branch (0 for receding pairs: adds an exact zero);
+        // alpha h c0 rho0 pi_IJ is the coefficient of (2-26).
+        const double vx = (cont_v_[b] - cont_v_[a]).dot(xab);
+        const double pi = std::min(vx, 0.0) / (xab.squaredNorm() + 0.01 * h_ * h_);
+        const double coefficient = artificial_viscosity_scale_ * pi;
+        f += (coefficient * 0.5) * (minv_sum * xab);
     }
     if (laplacian_viscosity_) {
         // mu lap(v) as a pair sum: lap v ~ sum_J w (v_J - v_I) tr(M_I^-1 + M_J^-1) / d V_J,
         // exact for a quadratic field on a full isotropic lattice (M = m0 I: 2 / m0).
-        f += (params_.viscosity * (minv_[a] + minv_[b]).trace() / core::kDim) *
-             (visc_v_[b] - visc_v_[a]);
+        f += (params_.viscosity * minv_sum.trace() / core::kDim) * (visc_v_[b] - visc_v_[a]);
     }
     f *= vol_[a] * vol_[b] * w;
     if (sph_pressure_) {
@@ -436,6 +501,7 @@ void FluidSolver::evaluate_at(double t) {
     const double gamma = params_.gamma;
     const double mu = params_.viscosity;
 
+#pragma omp parallel for schedule(static)
     for (Index i = 0; i < nf_; ++i) {
         vol_[i] = m_[i] / rho_[i];
         mass_all_[i] = m_[i];
@@ -445,24 +511,6 @@ void FluidSolver::evaluate_at(double t) {
     }
     // The pressure enters sigma M^-1 of the ULPH pair force, or (sph) only the SPH term.
     const double p_in_stress = sph_pressure_ ? 0.0 : 1.0;
-
-    // Fluid shape tensors (2-15) over fluid and ghost neighbours.
-    Index fallbacks = 0;
-#pragma omp parallel for schedule(static) reduction(+ : fallbacks)
-    for (Index i = 0; i < nf_; ++i) {
-        Mat shape = Mat::Zero();
-        const Index count = neighbours_.count(i);
-        for (Index q = neighbours_.offsets[i]; q < neighbours_.offsets[i + 1]; ++q) {
-            const Index k = neighbours_.indices[q];
-            const Vec xij = all_x_[k] - all_x_[i];
-            shape += (pair_w_[q] * vol_[origin_[k]]) * (xij * xij.transpose());
-        }
-        const ShapeInverse inv = invert_shape_tensor(
-            shape, static_cast<int>(count), params_.min_neighbours, params_.rcond_min, m0_);
-        minv_[i] = inv.inverse;
-        fallbacks += inv.fallback ? 1 : 0;
-    }
-    fallbacks_ = fallbacks;
 
     // Ghost shape tensors from ghosts of their own group only (rigid walls: once).
     const bool walls_done = wall_shape_ready_;
@@ -495,7 +543,7 @@ void FluidSolver::evaluate_at(double t) {
 
     // Ghost pressure (2-42), density (inverse EOS), mass (2-45), velocities (2-40/2-41).
     const Vec g = params_.gravity;
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(dynamic, 64)
     for (Index s = 0; s < ng_; ++s) {
         const Index i = nf_ + s;
         double sum_w = 0.0;
@@ -560,29 +608,47 @@ void FluidSolver::evaluate_at(double t) {
         sigma_minv_[i] = (-p_in_stress * p) * minv_[i];
     }
 
-    // Fluid strain rate (2-25), stress (2-3), continuity (2-16).
-#pragma omp parallel for schedule(static)
+    // One pass over the neighbours of each fluid particle: shape tensor (2-15), and the sums
+    // D = sum_J w V_J (v_J - v_I) x_IJ^T of the velocity gradient (2-25) and of the divergence
+    // in the continuity equation (2-16), so that grad v = D M^-1 (M^-1 is symmetric) and
+    // div v = sum_ab (M^-1)_ab D_ab, once M^-1 is known.
+    const bool need_velocity_gradient = !laplacian_viscosity_ && mu > 0.0;
+    Index fallbacks = 0;
+#pragma omp parallel for schedule(static) reduction(+ : fallbacks)
     for (Index i = 0; i < nf_; ++i) {
-        Mat grad_v = Mat::Zero();
-        double div_v = 0.0;
-        for (Index q = neighbours_.offsets[i]; q < neighbours_.offsets[i + 1]; ++q) {
+        Mat shape = Mat::Zero();
+        Mat visc_sum = Mat::Zero();
+        Mat cont_sum = Mat::Zero();
+        const Vec xi = all_x_[i];
+        const Vec vi = v_[i];
+        const Index begin = neighbours_.offsets[i];
+        const Index end = neighbours_.offsets[i + 1];
+        for (Index q = begin; q < end; ++q) {
             const Index k = neighbours_.indices[q];
             const Index o = origin_[k];
-            const Vec xij = all_x_[k] - all_x_[i];
+            const Vec xij = all_x_[k] - xi;
             const double wv = pair_w_[q] * vol_[o];
-            const Vec mx = minv_[i] * xij;
-            grad_v += (wv * (visc_v_[o] - v_[i])) * mx.transpose();
-            div_v += wv * (cont_v_[o] - v_[i]).dot(mx);
+            shape += wv * (xij * xij.transpose());
+            cont_sum += (wv * (cont_v_[o] - vi)) * xij.transpose();
+            if (need_velocity_gradient) {
+                visc_sum += (wv * (visc_v_[o] - vi)) * xij.transpose();
+            }
         }
+        const ShapeInverse inv = invert_shape_tensor(
+            shape, static_cast<int>(end - begin), params_.min_neighbours, params_.rcond_min, m0_);
+        minv_[i] = inv.inverse;
+        fallbacks += inv.fallback ? 1 : 0;
+        const double div_v = (inv.inverse.array() * cont_sum.array()).sum();
         drhodt_[i] = -rho_[i] * div_v;
-        if (laplacian_viscosity_) {
-            sigma_minv_[i] = (-p_in_stress * p_[i]) * minv_[i];
+        if (need_velocity_gradient) {
+            const Mat eps_dot = strain_rate(visc_sum * inv.inverse);
+            tau_[i] = 2.0 * mu * eps_dot;
+            sigma_minv_[i] = newtonian_stress(p_in_stress * p_[i], mu, eps_dot) * inv.inverse;
         } else {
-            tau_[i] = 2.0 * mu * strain_rate(grad_v);
-            sigma_minv_[i] =
-                newtonian_stress(p_in_stress * p_[i], mu, strain_rate(grad_v)) * minv_[i];
+            sigma_minv_[i] = (-p_in_stress * p_[i]) * inv.inverse;
         }
     }
+    fallbacks_ = fallbacks;
 
     // No-slip ghosts carry the wall shear stress: Shepard average of the fluid viscous
     // stress (without it the stress would jump to zero at the wall and the divergence in
@@ -629,7 +695,7 @@ void FluidSolver::evaluate_at(double t) {
     }
 
     // Reaction on every ghost: sum over its fluid neighbours of f_sI = -f_Is.
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(dynamic, 64)
     for (Index s = 0; s < ng_; ++s) {
         const Index i = nf_ + s;
         Vec force = Vec::Zero();
@@ -703,6 +769,7 @@ void FluidSolver::step(double dt) {
         throw core::SimulationError("fluid: t = " + std::to_string(time_) +
                                     " s: invalid time step " + std::to_string(dt));
     }
+#pragma omp parallel for schedule(static)
     for (Index i = 0; i < nf_; ++i) {
         x_start_[i] = x_[i];
         v_start_[i] = v_[i];

@@ -117,6 +117,11 @@ struct FluidParameters {
     // Fluid-fluid pairs whose segment passes a ghost closer than 0.71 of its spacing with the
     // two particles on opposite sides of it are removed (weight 0). Off: plain Shepard.
     bool one_sided_external = false;
+    // Verlet skin of the neighbour search as a fraction of the support: candidate pairs within
+    // (1 + skin) support are searched again only when a point has moved by 0.45 skin; every
+    // evaluation keeps the pairs within the support (the same lists as a fresh search).
+    // 0 = search at every evaluation.
+    double neighbour_skin = 0.1;
 
     double smoothing_length() const { return h_over_dx * dx; }
     double support_radius() const { return support_over_h * smoothing_length(); }
@@ -206,6 +211,8 @@ class FluidSolver {
     // Shape-tensor fallbacks among the fluid particles at the last evaluation / in total.
     Index fallback_count() const { return fallbacks_; }
     std::int64_t total_fallbacks() const { return total_fallbacks_; }
+    // Cell-list searches since the start (the other evaluations reuse the Verlet candidates).
+    std::int64_t neighbour_search_count() const { return neighbour_searches_; }
     // Wall-guard events since the start.
     std::int64_t guard_events() const { return guard_events_; }
     // Neighbour list and kernel weights of the last evaluation (points: fluid, then ghosts,
@@ -268,6 +275,10 @@ class FluidSolver {
     bool wall_shape_ready_ = false;
     bool laplacian_viscosity_ = false;
     bool sph_pressure_ = false;
+    double artificial_viscosity_scale_ = 0.0; // alpha h c0 rho0
+    double skin_ = 0.0;                       // Verlet skin [m]
+    bool candidates_valid_ = false;
+    std::int64_t neighbour_searches_ = 0;
     std::int64_t guard_events_ = 0;
     void guard_walls(double t);
 
@@ -305,6 +316,10 @@ class FluidSolver {
     std::vector<Mat> minv_;           // shape tensor inverse
     std::vector<Mat> sigma_minv_;
     std::unique_ptr<core::CellList> cells_;
+    core::NeighbourList candidates_;    // pairs within support + skin at the last search
+    std::vector<Vec> candidate_x_;      // all_x_ at the last search
+    std::vector<Index> candidate_kept_; // per-evaluation filter buffers (candidate-sized)
+    std::vector<double> candidate_r2_;
     core::NeighbourList neighbours_;
     std::vector<double> pair_w_; // kernel weight per listed pair
 };
