@@ -509,7 +509,9 @@ def draw_coupling_map(rows, args):
         elif r["rc"] not in (0, None):
             text = f"stopped\nt = {r['t']:.3g} s"
         else:
-            text = f"UNDETECTED\nexit {r['rc']}, tip x{r['tip_ratio']:.2f}"
+            measure = (f"tip x{r['tip_ratio']:.2f}" if math.isfinite(r["tip_ratio"])
+                       else f"load x{r['load']:.3g}")  # no stable reference at this ratio
+            text = f"UNDETECTED\nexit {r['rc']}, {measure}"
         ax.text(i, j, text, ha="center", va="center", fontsize=7)
     ax.set_xticks(range(len(ratios)), [f"{x:g}" for x in ratios])
     ax.set_yticks(range(len(windows)), [f"{w:.3g}" for w in windows])
