@@ -107,6 +107,29 @@ if(TARGET fluid_solver AND TARGET solid_solver AND TARGET coupler)
     TIMEOUT 120 REQUIRED_FILES "${_coupled_bins}"
     PASS_REGULAR_EXPRESSION "solid_solver .*exited with code 2.*exceeds the stability limit dt_crit = [0-9.e-]+ s.*exit=1")
 
+  # 5. Coupled blow-up of the solid: solid substeps at dt_crit (time_step_safety = 1.0, the
+  # largest admitted) with windows of one fluid step; the fluid load makes the plate unstable
+  # (docs/fsi.md). The solid stops within 1000 steps, the coupler forwards it, every process
+  # exits non-zero and the message names solid_solver, particle, step and cause; solid.h5
+  # opens with a finite last snapshot. The last-good-step requirement is the slow variant
+  # (fails: the solid writes its failing state, docs/stability.md test 5).
+  set(_fsi_solid_blowup ${FSI_STAB_PY} blowup --program solid_solver --early-steps 1000 --check)
+  foreach(_variant default last_good)
+    set(_dir ${FSI_STAB_OUT}/fsi_solid_blowup_${_variant})
+    set(_extra "")
+    set(_labels "stability;verification")
+    set(_name stability_fsi_solid_blowup)
+    if(_variant STREQUAL "last_good")
+      set(_extra --last-good)
+      set(_labels "stability;slow")
+      set(_name stability_fsi_solid_blowup_last_good)
+    endif()
+    add_test(NAME ${_name}
+      COMMAND ${_fsi_solid_blowup} ${_extra} --h5 ${_dir}/solid/solid.h5 -- /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/run_case.py --build-dir ${PROJECT_BINARY_DIR} ${_plate} --output ${_dir} --force --quiet --set solid.time_step_safety=1.0 --set coupling.window=1.6e-4 --set case.t_end=0.05)
+    set_tests_properties(${_name} PROPERTIES LABELS "${_labels}" TIMEOUT 300
+      ENVIRONMENT OMP_NUM_THREADS=1 REQUIRED_FILES "${_coupled_bins}")
+  endforeach()
+
   # 4. Coupling stability, default set: the plate in water at rho_s/rho_f = 0.5 is stable with
   # windows of one fluid step (1.6e-4 s) and unstable with 1.28e-2 s windows (window limit);
   # at rho_s/rho_f = 0.1 windows of one fluid step are unstable (added-mass limit). Each
