@@ -130,10 +130,45 @@ SolidCouplingSettings read_solid_coupling_settings(const core::ConfigTable& root
         }
         settings.wetted_region = box;
     }
+    if (table && (table->has("contact_lower") || table->has("contact_upper"))) {
+        core::Box box;
+        box.lower = table->vector("contact_lower");
+        box.upper = table->vector("contact_upper");
+        if ((box.upper - box.lower).minCoeff() <= 0.0) {
+            table->fail("contact_upper", "must exceed contact_lower in every component");
+        }
+        settings.contact_box = box;
+    }
     if (table && table->has("band")) {
         settings.whole_body = table->choice("band", {"surface", "all"}) == "all";
     }
     return settings;
+}
+
+Index apply_box_contact(std::span<const Vec> reference_positions, const core::Box& box,
+                        solid::SolidModel::State& state) {
+    Index moved = 0;
+    for (std::size_t i = 0; i < reference_positions.size(); ++i) {
+        const Vec& X = reference_positions[i];
+        if (!box.contains(X)) {
+            continue;
+        }
+        bool hit = false;
+        for (int d = 0; d < core::kDim; ++d) {
+            const double x = X(d) + state.displacement[i](d);
+            if (x < box.lower(d)) {
+                state.displacement[i](d) = box.lower(d) - X(d);
+                state.velocity[i](d) = std::max(state.velocity[i](d), 0.0);
+                hit = true;
+            } else if (x > box.upper(d)) {
+                state.displacement[i](d) = box.upper(d) - X(d);
+                state.velocity[i](d) = std::min(state.velocity[i](d), 0.0);
+                hit = true;
+            }
+        }
+        moved += hit ? 1 : 0;
+    }
+    return moved;
 }
 
 std::vector<Index> select_band(const solid::SolidModel& model,
@@ -263,6 +298,22 @@ void SolidAdapter::read_interface(const coupling::InterfaceData& data, double /*
 void SolidAdapter::advance(double /*t*/, double dt) {
     try {
         scene_.model->step(dt);
+        if (contact_box_) {
+            // Only when some particle is beyond a face: copy the state, correct, restore.
+            const solid::SolidModel& model = *scene_.model;
+            bool outside = false;
+            for (Index i = 0; i < model.size() && !outside; ++i) {
+                const Vec& X = model.reference_positions()[i];
+                const Vec x = X + model.displacements()[i];
+                outside = contact_box_->contains(X) && !contact_box_->contains(x);
+            }
+            if (outside) {
+                contact_state_ = model.checkpoint();
+                contact_events_ +=
+                    apply_box_contact(model.reference_positions(), *contact_box_, contact_state_);
+                scene_.model->restore(contact_state_);
+            }
+        }
     } catch (const core::SimulationError&) {
         if (snapshots_) {
             snapshot_->write(*snapshots_, *scene_.model, forces_, pressures_);
@@ -297,6 +348,9 @@ void SolidAdapter::finish(double /*t*/) {
     s << "solid coupled run finished: t = " << scene_.model->time() << " s, "
       << scene_.model->step_count() << " steps, " << scene_.model->size() << " particles, "
       << band_.size() << " interface particles";
+    if (contact_box_) {
+        s << ", " << contact_events_ << " contact corrections";
+    }
     core::log_info("solid", s.str());
 }
 
@@ -339,6 +393,9 @@ int run_coupled_solid(const core::RunOptions& options) {
     }
 
     SolidAdapter adapter(std::move(scene), std::move(band), options.output_dir);
+    if (settings.contact_box) {
+        adapter.set_contact_box(*settings.contact_box);
+    }
     coupling::CoupledRunOptions coupled;
     coupled.endpoint = options.coupler_endpoint;
     coupled.role = coupling::Role::solid;

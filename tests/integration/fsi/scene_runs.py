@@ -16,7 +16,7 @@ t_end (label slow).
 Checks, on every probe row and every snapshot:
   - every process exits 0 and the probe files reach t_end;
   - no NaN/Inf in any probe column;
-  - the fluid's wall guard never acted (diagnostics.wall_guard_events = 0; full baffle run:
+  - the fluid's wall guard never acted (diagnostics.wall_guard_events = 0; full runs:
     counted only, see GUARD_ALLOWED_FULL) and no fluid particle lies beyond a tank face
     (diagnostics.wall_penetration = 0);
   - no fluid particle inside a rigid wall ([[fluid.wall]] boxes) or inside the solid
@@ -54,11 +54,12 @@ SHORT = {
 DEADLINE_SHORT = 240.0  # [s] one short coupled run on a loaded two-core machine
 DEADLINE_FULL = 3600.0
 INSIDE_SOLID = 0.75     # [solid dx] closer than this to a solid particle = inside the body
-# Full runs in which the wall guard may act: the baffle's tank is the reference's (4 L), and the
-# water hits its far wall from t ~ 0.3 s as in every dam break here (docs/fluid.md: particles
-# reach the wall faces in that impact and the guard keeps them in). The gates' tanks are long
-# enough that the water never reaches the far wall: zero events required.
-GUARD_ALLOWED_FULL = {"breaking_baffle"}
+# Full runs: the wall guard may act and its events are only counted. The baffle's water hits
+# the far wall of the reference's 4 L tank from t ~ 0.3 s as in every dam break here, and in
+# the gates' runs particles of the thin sheet of water downstream of the gate settle onto the
+# floor (Antoci, dx = 2 mm: from t = 0.33 s, x = 0.15-0.5 m, |v_y| < 0.07 m/s; docs/fsi.md).
+# The guard keeps them in: wall_penetration stays 0 and is required to.
+GUARD_ALLOWED_FULL = {"breaking_baffle", "antoci_gate", "elastic_gate"}
 
 
 class Failure(Exception):

@@ -164,5 +164,47 @@ TEST(FsiSolidInterface, ReleasedParticleStaysInTheBandAndMovesUnderItsFluidForce
     }
 }
 
+// Kinematic contact with the tank: a released particle driven into the floor stops on it (no
+// velocity into it) and keeps sliding along it; a particle that starts below the floor (a
+// buried root) is left alone.
+TEST(FsiSolidInterface, BoxContactKeepsAFreePieceOnTheFloor) {
+    const double dx = 0.01;
+    solid::SolidScene scene = fracturing_block(dx);
+    const double past = 1e-4 * dx;
+    scene.model->add_notch(Vec(dx, -dx), Vec(dx, dx + past));
+    scene.model->add_notch(Vec(-dx, dx), Vec(dx + past, dx));
+    SolidCouplingSettings settings;
+    settings.band_width = dx;
+    const std::vector<Index> band = select_band(*scene.model, settings);
+    SolidAdapter adapter(std::move(scene), band, "");
+    const core::Box tank{Vec(-1.0, 0.0), Vec(1.0, 1.0)};
+    adapter.set_contact_box(tank);
+    coupling::InterfaceData received;
+    received.forces.assign(band.size(), Vec::Zero());
+    // Corner particle (index 0 and band slot 0): 0.005 m above the floor; a = F/m = (1e3, -2e4)
+    // m/s^2 reaches the floor after 0.71 ms.
+    ASSERT_EQ(band.front(), 0);
+    received.forces[0] = Vec(100.0, -2000.0);
+    const double dt = 1e-4;
+    for (int n = 0; n < 20; ++n) {
+        adapter.read_interface(received, n * dt, dt);
+        adapter.advance(n * dt, dt);
+    }
+    const solid::SolidModel& model = adapter.model();
+    const Vec x = model.reference_positions()[0] + model.displacements()[0];
+    EXPECT_EQ(x(1), 0.0);                        // on the floor, not below it
+    EXPECT_GE(model.velocities()[0](1), 0.0);    // not moving into it
+    EXPECT_GT(model.displacements()[0](0), 0.0); // sliding along it under F_x
+    EXPECT_GT(adapter.contact_events(), 0);
+    // The pure function exempts particles that start outside the box.
+    solid::SolidModel::State state = model.checkpoint();
+    std::vector<Vec> reference(model.reference_positions().begin(),
+                               model.reference_positions().end());
+    reference[1](1) = -0.05; // pretend particle 1 is buried below the floor
+    state.displacement[1] = Vec(0.0, 0.0);
+    EXPECT_EQ(apply_box_contact(reference, tank, state), 0);
+    EXPECT_EQ(state.displacement[1], Vec(0.0, 0.0));
+}
+
 } // namespace
 } // namespace fsi::adapters

@@ -20,6 +20,11 @@
 //                               ([solid.failure] with a critical stretch), else "surface".
 //                               Particles deeper than the fluid support below the water have
 //                               no fluid neighbour and cost only their exchange.
+//   contact_lower / contact_upper  optional rigid box (the tank) the solid stays in: after each
+//                               step a particle found beyond a face of it is put back on the
+//                               face and its outward normal velocity removed (kinematic
+//                               contact for pieces broken free; particles that start outside,
+//                               e.g. a root buried in the floor, are exempt). Off by default.
 //
 // Fracture: band membership is fixed at the start. A particle that loses its bonds (released
 // by the solid: a free particle under external and body forces only) stays in the band, keeps
@@ -43,8 +48,16 @@ using core::Index;
 struct SolidCouplingSettings {
     double band_width = 0.0; // [m]
     std::optional<core::Box> wetted_region;
-    std::optional<bool> whole_body; // band = "all" (true) / "surface"; absent: by the failure
+    std::optional<bool> whole_body;       // band = "all" (true) / "surface"; absent: by the failure
+    std::optional<core::Box> contact_box; // rigid box the solid is kept in
 };
+
+// Kinematic contact with the faces of `box`: every particle of `state` whose reference position
+// lies inside the box and whose current position X + u lies beyond a face is put back on that
+// face, and its velocity component out of the box is removed. Returns the number of particles
+// moved.
+Index apply_box_contact(std::span<const core::Vec> reference_positions, const core::Box& box,
+                        solid::SolidModel::State& state);
 
 // Band of a model under these settings: every particle (inside the wetted box) if
 // whole_body (absent: if the model can fracture), else interface_band of the surface.
@@ -98,6 +111,14 @@ class SolidAdapter : public coupling::SolverAdapter {
     std::unique_ptr<Snapshot> snapshot_;
     std::vector<double> probe_values_;
     solid::SolidModel::State saved_;
+    std::optional<core::Box> contact_box_;
+    solid::SolidModel::State contact_state_;
+    std::int64_t contact_events_ = 0;
+
+  public:
+    // Kinematic contact with a rigid box (SolidCouplingSettings::contact_box), after each step.
+    void set_contact_box(const core::Box& box) { contact_box_ = box; }
+    std::int64_t contact_events() const { return contact_events_; }
 };
 
 // solid_solver --coupler ENDPOINT: build the model from the case file exactly as the
