@@ -3,9 +3,11 @@
 
   solid_validation.py cantilever OUT [--png F] [--max-tip-error E] [--max-field-error E]
   solid_validation.py convergence --solver BIN --case CASE --dx 0.04 0.02 0.01 --workdir DIR
-                                  [--png F] [--max-final-error E] [--set k=v ...]
+                                  [--png F] [--max-final-error E] [--monotone] [--set k=v ...]
   solid_validation.py vibration OUT [--png F] [--max-drift D]
   solid_validation.py notch OUT [--png F] [--check]
+  solid_validation.py drucker_prager OUT [--png F] [--max-plateau-error E]
+  solid_validation.py hourglass OFF_OUT ON_OUT [--png F] [--check]
 
 OUT is the output directory of a finished solid_solver run. With a --max-* option (or
 --check) the script exits with status 1 and a message when the figure is outside the bound,
@@ -170,6 +172,8 @@ def cmd_convergence(args):
         ax.grid(True, which="both", alpha=0.3)
         fig.savefig(args.png, dpi=110)
     errors = [abs(r[1]) for r in rows]
+    if args.monotone and any(b >= a for a, b in zip(errors, errors[1:])):
+        fail(f"tip error does not shrink at every refinement: {errors}")
     if errors[-1] >= errors[0]:
         fail(f"tip error does not shrink from the coarsest to the finest dx: {errors}")
     if args.max_final_error is not None and errors[-1] > args.max_final_error:
@@ -262,6 +266,114 @@ def cmd_notch(args):
             fail(f"the crack stopped at x = {reach:.4f} m")
 
 
+# ---- Drucker-Prager compression ----------------------------------------------------------
+def drucker_prager_limit(c, phi, psi):
+    """Axial stress q of plane-strain compression with sigma_xx = 0 at the plastic limit:
+    f = sqrt(J2) + alpha I1 - k = 0 and s_zz / (2 sqrt(J2)) + beta = 0 (no plastic eps_zz),
+    with the plane-strain Mohr-Coulomb match of constitutive.hpp. Returns (q, sigma_zz).
+    For associated flow (psi = phi) this is the Mohr-Coulomb unconfined strength
+    2 c cos(phi) / (1 - sin(phi)), which the plane-strain match reproduces exactly."""
+    tf, td = np.tan(phi), np.tan(psi)
+    alpha = tf / np.sqrt(9.0 + 12.0 * tf * tf)
+    k = 3.0 * c / np.sqrt(9.0 + 12.0 * tf * tf)
+    beta = td / np.sqrt(9.0 + 12.0 * td * td)
+
+    def residual(t):  # t = sqrt(J2): I1 from f = 0, s_zz from the flow rule, then J2(t) - t^2
+        i1 = (k - t) / alpha if alpha > 0 else None
+        m = i1 / 3.0
+        s_xx, s_yy, s_zz = -m, 2.0 * beta * t + m, -2.0 * beta * t
+        return 0.5 * (s_xx**2 + s_yy**2 + s_zz**2) - t * t, i1
+
+    # Compressive root: I1 < 0, i.e. t > k (J2 - t^2 < 0 at t = k, > 0 for large t when
+    # alpha < 1/3).
+    lo, hi = k, 1e3 * k
+    if not (residual(lo)[0] < 0 < residual(hi)[0]):
+        fail("no compressive plastic limit for these Drucker-Prager parameters")
+    for _ in range(200):
+        mid = 0.5 * (lo + hi)
+        (lo, hi) = (lo, mid) if residual(mid)[0] > 0 else (mid, hi)
+    t = 0.5 * (lo + hi)
+    i1 = residual(t)[1]
+    q = -(2.0 * beta * t + 2.0 * i1 / 3.0)  # q = -sigma_yy = -(s_yy + I1 / 3)
+    return q, -2.0 * beta * t + i1 / 3.0
+
+
+def cmd_drucker_prager(args):
+    config = resolved(args.out)
+    solid = config["solid"]
+    m = solid["material"]
+    deg = np.pi / 180.0
+    q, szz = drucker_prager_limit(float(m["cohesion"]), float(m["friction_angle"]) * deg,
+                                  float(m["dilatancy_angle"]) * deg)
+    E, nu = float(m["youngs_modulus"]), float(m["poisson_ratio"])
+    body = solid["body"][0]
+    width = float(body["upper"][0]) - float(body["lower"][0])
+    d = probes(args.out)
+    t, fy, top = d["t"], d["bottomfy"], d["topuy"]
+    # Platens: the top and bottom particle rows; the strain is over the distance between them.
+    dx = float(solid["dx"])
+    height = float(body["upper"][1]) - float(body["lower"][1]) - dx
+    strain = -top / height
+    stress = np.abs(fy) / width
+    elastic = (strain > 0) & (strain < 0.3 * q * (1.0 - nu * nu) / E)
+    slope = np.polyfit(strain[elastic], stress[elastic], 1)[0] if elastic.sum() > 2 else float("nan")
+    plateau_window = strain > 0.7 * strain.max()
+    plateau = stress[plateau_window].mean()
+    spread = (stress[plateau_window].max() - stress[plateau_window].min()) / q
+    error = plateau / q - 1.0
+    modulus = E / (1.0 - nu * nu)
+    print(f"drucker_prager: analytic plateau q = {q / 1e3:.3f} kPa (sigma_zz = {szz / 1e3:.3f} kPa), "
+          f"measured {plateau / 1e3:.3f} kPa over strain > {0.7 * strain.max():.4f}: error {100 * error:+.2f} %, "
+          f"spread {100 * spread:.2f} % of q; elastic slope {slope / 1e6:.2f} MPa "
+          f"(E/(1-nu^2) = {modulus / 1e6:.2f} MPa, {100 * (slope / modulus - 1):+.2f} %)")
+    if args.png:
+        fig, ax = plt.subplots(figsize=(6, 4.5), constrained_layout=True)
+        ax.plot(100 * strain, stress / 1e3, "o-", ms=3, label="NOSB-PD, bottom reaction / width")
+        ax.axhline(q / 1e3, color="k", ls="--", label=f"analytic limit q = {q / 1e3:.1f} kPa")
+        e = np.linspace(0, q / modulus, 10)
+        ax.plot(100 * e, modulus * e / 1e3, "k:", label="elastic E/(1-nu^2)")
+        ax.set_xlabel("axial strain [%]")
+        ax.set_ylabel("axial stress [kPa]")
+        ax.set_title(f"plane-strain Drucker-Prager compression: plateau {100 * error:+.2f} %")
+        ax.legend()
+        fig.savefig(args.png, dpi=110)
+    if args.max_plateau_error is not None:
+        if abs(error) > args.max_plateau_error:
+            fail(f"plateau {plateau:.1f} Pa differs from q = {q:.1f} Pa by {100 * error:+.2f} %")
+        if spread > args.max_plateau_error:
+            fail(f"stress not flat on the plateau: spread {100 * spread:.2f} % of q")
+        if abs(slope / modulus - 1.0) > 0.05:
+            fail(f"elastic slope {slope:.4g} Pa differs from E/(1-nu^2) = {modulus:.4g} Pa by more than 5 %")
+
+
+# ---- hourglass over a long run -----------------------------------------------------------
+def cmd_hourglass(args):
+    off, on = probes(args.off), probes(args.on)
+    n_off, n_on = len(off["t"]), len(on["t"])
+    def summary(d):  # medians over the first and the last tenth of the run, overall max
+        h = d["hourglassindicator"][1:]  # row 0 is the undeformed state (indicator 0)
+        q = max(len(h) // 10, 1)
+        return np.median(h[:q]), np.median(h[-q:]), h.max()
+    first_off, last_off, max_off = summary(off)
+    first_on, last_on, max_on = summary(on)
+    print(f"hourglass indicator (median of the first / last tenth of the run), control off: "
+          f"{first_off:.3g} -> {last_off:.3g} ({n_off} rows, t_end = {off['t'][-1]:.3g} s); control "
+          f"on: {first_on:.3g} -> {last_on:.3g}, max {max_on:.3g} ({n_on} rows)")
+    if args.png:
+        fig, ax = plt.subplots(figsize=(7, 4.5), constrained_layout=True)
+        ax.semilogy(off["t"] * 1e3, off["hourglassindicator"], label="control off (G_s = 0)")
+        ax.semilogy(on["t"] * 1e3, on["hourglassindicator"], label="control on")
+        ax.set_xlabel("t [ms]")
+        ax.set_ylabel("hourglass indicator sqrt(sum|z|^2 / sum|Y - xi|^2)")
+        ax.legend()
+        fig.savefig(args.png, dpi=110)
+    if args.check:
+        if not (last_on < 0.1 and last_on < 2.0 * first_on + 0.02):
+            fail(f"with control the indicator grows: {first_on:.3g} -> {last_on:.3g}")
+        if not (last_off > 3.0 * first_off and last_off > 5.0 * last_on):
+            fail(f"without control the indicator does not grow: {first_off:.3g} -> {last_off:.3g}")
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = parser.add_subparsers(dest="command", required=True)
@@ -277,6 +389,7 @@ def main():
     p.add_argument("--workdir", required=True)
     p.add_argument("--png")
     p.add_argument("--max-final-error", type=float)
+    p.add_argument("--monotone", action="store_true")
     p.add_argument("--set", action="append")
     p = sub.add_parser("vibration")
     p.add_argument("out")
@@ -286,9 +399,19 @@ def main():
     p.add_argument("out")
     p.add_argument("--png")
     p.add_argument("--check", action="store_true")
+    p = sub.add_parser("drucker_prager")
+    p.add_argument("out")
+    p.add_argument("--png")
+    p.add_argument("--max-plateau-error", type=float)
+    p = sub.add_parser("hourglass")
+    p.add_argument("off")
+    p.add_argument("on")
+    p.add_argument("--png")
+    p.add_argument("--check", action="store_true")
     args = parser.parse_args()
     {"cantilever": cmd_cantilever, "convergence": cmd_convergence, "vibration": cmd_vibration,
-     "notch": cmd_notch}[args.command](args)
+     "notch": cmd_notch, "drucker_prager": cmd_drucker_prager,
+     "hourglass": cmd_hourglass}[args.command](args)
 
 
 if __name__ == "__main__":

@@ -4,6 +4,7 @@
 #include "fsi/core/geometry.hpp"
 #include "fsi/core/output.hpp"
 
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <iostream>
@@ -69,8 +70,24 @@ SolidParameters read_parameters(const core::ConfigTable& solid, double dx) {
     } else {
         p.stabilisation = 1.0;
     }
+    p.time_step_safety = solid.number_or("time_step_safety", 0.8, {0.0, 1.0, true, false, ""});
     if (const auto damping = solid.optional_table("damping")) {
-        p.damping = damping->number_or("coefficient", 0.0, core::non_negative("1/s"));
+        const std::string type = damping->choice_or(
+            "type", "mass_proportional", {"mass_proportional", "adaptive_dynamic_relaxation"});
+        if (type == "adaptive_dynamic_relaxation") {
+            p.damping_type = DampingType::adaptive_dynamic_relaxation;
+            if (damping->has("coefficient")) {
+                damping->fail("coefficient", "adaptive dynamic relaxation computes its own "
+                                             "damping coefficient; remove this key");
+            }
+            if (solid.number_or("time_step", 0.0, core::non_negative("s")) > 0.0) {
+                solid.fail("time_step", "adaptive dynamic relaxation uses a pseudo time step "
+                                        "of 1 per iteration; set 0 (t_end and ramp_time then "
+                                        "count iterations)");
+            }
+        } else {
+            p.damping = damping->number_or("coefficient", 0.0, core::non_negative("1/s"));
+        }
     }
     if (const auto failure = solid.optional_table("failure")) {
         if (failure->boolean_or("enabled", true)) {
@@ -199,7 +216,15 @@ void read_boundaries(const core::ConfigTable& solid, SolidModel& model) {
         } else {
             const Vec velocity = bc.vector("velocity");
             const double ramp = bc.number_or("ramp_time", 0.0, core::non_negative("s"));
-            model.add_velocity_region(selected, velocity, ramp);
+            // components = "xy" (default) or "x" / "y": a roller prescribes one component.
+            const std::string components = bc.choice_or("components", "xy", {"xy", "x", "y"});
+            std::array<bool, kDim> constrained;
+            constrained.fill(true);
+            if (components != "xy") {
+                constrained.fill(false);
+                constrained[components == "x" ? 0 : 1] = true;
+            }
+            model.add_velocity_region(selected, velocity, ramp, constrained);
         }
     }
 }
@@ -256,6 +281,44 @@ void read_loads(const core::ConfigTable& solid, SolidModel& model) {
         for (std::size_t k = 0; k < selected.size(); ++k) {
             forces[k] = force * (weight[k] / total);
         }
+        // at_face = true: the traction acts on the face of the body, dx/2 beyond the outer
+        // particle layer, not on the particles themselves. Moving each force f_k from the face
+        // point to its particle adds the moment r x f_k (r = dx/2 along the face normal), which
+        // is applied as a couple of normal forces linear in the tangential coordinate t:
+        //   f_n,k = alpha (t_k - t_mean),  zero net force, moment sum r x f_k.
+        // Without it the lever arm of an end load is short by dx/2 (an O(dx) stiffening).
+        if (load.boolean_or("at_face", false)) {
+            if (face == "none") {
+                load.fail("at_face", "needs outer_face (\"+x\", \"-x\", \"+y\" or \"-y\")");
+            }
+            if constexpr (kDim == 2) {
+                const int axis = (face[1] == 'x') ? 0 : 1;
+                const int tangent = 1 - axis;
+                const double r = (face[0] == '+' ? 1.0 : -1.0) * 0.5 * model.dx();
+                double moment = 0.0; // z component of sum r e_axis x f_k
+                double mean = 0.0;
+                for (std::size_t k = 0; k < selected.size(); ++k) {
+                    moment += axis == 0 ? r * forces[k][1] : -r * forces[k][0];
+                    mean += X[selected[k]][tangent];
+                }
+                mean /= static_cast<double>(selected.size());
+                double second = 0.0;
+                for (Index i : selected) {
+                    second += (X[i][tangent] - mean) * (X[i][tangent] - mean);
+                }
+                if (!(second > 0.0)) {
+                    load.fail("at_face", "the loaded face has a single particle");
+                }
+                // Moment of normal forces alpha (t - mean): -alpha sum (t - mean)^2 for a face
+                // normal to x (forces along x at height y), +alpha sum for a face normal to y.
+                const double alpha = (axis == 0 ? -moment : moment) / second;
+                for (std::size_t k = 0; k < selected.size(); ++k) {
+                    forces[k][axis] += alpha * (X[selected[k]][tangent] - mean);
+                }
+            } else {
+                load.fail("at_face", "is implemented in 2D only");
+            }
+        }
         model.add_load(selected, forces, ramp);
     }
 }
@@ -299,8 +362,8 @@ std::vector<SolidProbe> read_probes(const core::ConfigTable& solid, const SolidM
                 table.fail("name", "probe names must be unique");
             }
         }
-        const std::string type =
-            table.choice("type", {"point", "reaction", "energy", "damage", "hourglass"});
+        const std::string type = table.choice(
+            "type", {"point", "reaction", "energy", "damage", "hourglass", "residual"});
         if (type == "point") {
             probe.type = SolidProbe::Type::point;
             probe.particle =
@@ -312,6 +375,8 @@ std::vector<SolidProbe> read_probes(const core::ConfigTable& solid, const SolidM
             probe.type = SolidProbe::Type::energy;
         } else if (type == "damage") {
             probe.type = SolidProbe::Type::damage;
+        } else if (type == "residual") {
+            probe.type = SolidProbe::Type::residual;
         } else {
             probe.type = SolidProbe::Type::hourglass;
         }
@@ -343,7 +408,13 @@ SolidScene build_solid_scene(const core::ConfigTable& solid) {
 
     scene.critical_time_step = model.stable_time_step();
     const double fixed = solid.number_or("time_step", 0.0, core::non_negative("s"));
-    const double safety = solid.number_or("time_step_safety", 0.8, {0.0, 1.0, true, false, ""});
+    const double safety = parameters.time_step_safety;
+    if (const auto damping = solid.optional_table("damping")) {
+        // Stop criterion of a quasi-static run: relative residual below `tolerance` once every
+        // ramp has ended (0 = run to t_end).
+        scene.residual_tolerance =
+            damping->number_or("tolerance", 0.0, core::in_range(0.0, 1.0, ""));
+    }
     if (fixed > 0.0) {
         if (fixed > scene.critical_time_step) {
             std::ostringstream what;
@@ -382,6 +453,9 @@ std::vector<std::string> probe_columns(const std::vector<SolidProbe>& probes) {
             break;
         case SolidProbe::Type::hourglass:
             add({"indicator"});
+            break;
+        case SolidProbe::Type::residual:
+            add({"relative", "force", "damping"});
             break;
         }
     }
@@ -426,6 +500,10 @@ void sample_probes(const std::vector<SolidProbe>& probes, const SolidModel& mode
         }
         case SolidProbe::Type::hourglass:
             values.push_back(model.hourglass_indicator());
+            break;
+        case SolidProbe::Type::residual:
+            values.insert(values.end(), {model.relative_residual(), model.out_of_balance_force(),
+                                         model.damping_coefficient()});
             break;
         }
     }
@@ -540,6 +618,7 @@ SolidRunSummary run_solid_case(const core::RunOptions& options) {
 
     const auto start = std::chrono::steady_clock::now();
     buffers.write(snapshots, model);
+    std::int64_t last_snapshot_step = model.step_count();
     sample_probes(scene.probes, model, values);
     probe_writer.write(model.time(), values);
     double next_output = output_interval;
@@ -547,7 +626,9 @@ SolidRunSummary run_solid_case(const core::RunOptions& options) {
     core::Progress progress("solid", t_end, options.quiet);
     const double eps = 1e-9 * t_end;
     std::int64_t released = 0;
-    while (model.time() < t_end - eps) {
+    const double settled = model.last_ramp_time();
+    bool converged = false;
+    while (model.time() < t_end - eps && !converged) {
         const double dt = std::min(scene.time_step, t_end - model.time());
         try {
             model.step(dt);
@@ -563,20 +644,40 @@ SolidRunSummary run_solid_case(const core::RunOptions& options) {
             core::log_info("solid", s.str());
             released = model.released_count();
         }
-        if (model.time() >= next_probe - eps) {
+        if (scene.residual_tolerance > 0.0 && model.time() >= settled - eps &&
+            model.relative_residual() < scene.residual_tolerance) {
+            converged = true;
+            std::ostringstream s;
+            s << "converged: relative residual " << model.relative_residual() << " < "
+              << scene.residual_tolerance << " after " << model.step_count()
+              << " steps (t = " << model.time() << ")";
+            core::log_info("solid", s.str());
+        }
+        if (model.time() >= next_probe - eps || converged) {
             sample_probes(scene.probes, model, values);
             probe_writer.write(model.time(), values);
             next_probe +=
                 probe_interval * std::floor((model.time() - next_probe) / probe_interval + 1.0);
         }
-        if (model.time() >= next_output - eps) {
+        if (model.time() >= next_output - eps || converged) {
             buffers.write(snapshots, model);
+            last_snapshot_step = model.step_count();
             next_output +=
                 output_interval * std::floor((model.time() - next_output) / output_interval + 1.0);
         }
         progress.update(model.time(), model.step_count());
     }
     progress.finish(model.time(), model.step_count());
+    if (scene.residual_tolerance > 0.0 && !converged) {
+        std::ostringstream s;
+        s << "not converged: relative residual " << model.relative_residual()
+          << " is above [solid.damping] tolerance = " << scene.residual_tolerance
+          << " at t_end = " << t_end;
+        core::log_warning("solid", s.str());
+    }
+    if (last_snapshot_step != model.step_count()) {
+        buffers.write(snapshots, model); // the final state is always in the file
+    }
 
     SolidRunSummary summary;
     summary.steps = model.step_count();

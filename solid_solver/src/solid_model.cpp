@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <sstream>
 
@@ -43,6 +44,8 @@ SolidModel::SolidModel(std::vector<Vec> reference_positions, std::vector<double>
     require(p.stabilisation >= 0.0, "stabilisation coefficient must be >= 0");
     require(p.damping >= 0.0, "damping coefficient must be >= 0 [1/s]");
     require(p.critical_stretch >= 0.0, "critical stretch must be >= 0 (0 = no failure)");
+    require(p.time_step_safety > 0.0 && p.time_step_safety <= 1.0,
+            "time step safety must be in (0, 1]");
     for (double v : volume_) {
         require(v > 0.0, "particle volumes must be > 0");
     }
@@ -98,22 +101,51 @@ SolidModel::SolidModel(std::vector<Vec> reference_positions, std::vector<double>
     const double wave_speed_squared = elastic_.p_wave_modulus() / p.density;
     stable_time_step_ = 1.0 / std::sqrt(wave_speed_squared / (dx * dx) +
                                         4.0 * stabilisation_modulus_ * max_weight / p.density);
+    step_mass_ = mass_;
+    damping_now_ = p.damping;
+    if (p.damping_type == DampingType::adaptive_dynamic_relaxation) {
+        // Fictitious density: dt = 1 is time_step_safety times the stability estimate.
+        const double stiffness = elastic_.p_wave_modulus() / (dx * dx) +
+                                 4.0 * stabilisation_modulus_ * max_weight; // [Pa/m^2]
+        const double fictitious_density =
+            stiffness / (p.time_step_safety * p.time_step_safety); // [kg/m^3 per s^2]
+        for (Index i = 0; i < n; ++i) {
+            step_mass_[i] = fictitious_density * volume_[i];
+        }
+        stable_time_step_ = 1.0 / p.time_step_safety;
+        damping_now_ = 0.0;
+        relaxation_acceleration_.assign(n, Vec::Zero());
+    }
     update_shape_tensors();
     update_internal_forces();
     for (Index i = 0; i < n; ++i) {
-        acceleration_[i] = internal_force_[i] / mass_[i] + p.body_acceleration;
+        acceleration_[i] =
+            internal_force_[i] / step_mass_[i] + p.body_acceleration * (mass_[i] / step_mass_[i]);
     }
 }
 
 void SolidModel::add_velocity_region(std::span<const Index> particles, const Vec& velocity,
                                      double ramp_time) {
+    std::array<bool, kDim> all;
+    all.fill(true);
+    add_velocity_region(particles, velocity, ramp_time, all);
+}
+
+void SolidModel::add_velocity_region(std::span<const Index> particles, const Vec& velocity,
+                                     double ramp_time, const std::array<bool, kDim>& constrained) {
     const Index region = static_cast<Index>(velocity_regions_.size());
-    velocity_regions_.push_back({velocity, ramp_time});
+    Vec mask;
+    for (int d = 0; d < kDim; ++d) {
+        mask[d] = constrained[d] ? 1.0 : 0.0;
+    }
+    velocity_regions_.push_back({velocity, ramp_time, mask});
+    const Vec free = Vec::Ones() - mask;
     for (Index i : particles) {
         FSI_ASSERT(i >= 0 && i < size());
         velocity_region_of_[i] = region;
-        velocity_[i] = prescribed_velocity(i, time_);
-        acceleration_[i] = Vec::Zero();
+        velocity_[i] =
+            mask.cwiseProduct(prescribed_velocity(i, time_)) + free.cwiseProduct(velocity_[i]);
+        acceleration_[i] = free.cwiseProduct(acceleration_[i]);
     }
 }
 
@@ -192,8 +224,9 @@ void SolidModel::set_external_forces(std::span<const Index> particles,
     for (Index i = 0; i < size(); ++i) {
         if (velocity_region_of_[i] < 0) {
             acceleration_[i] =
-                (internal_force_[i] + load_force_[i] + coupling_force_[i]) / mass_[i] +
-                parameters_.body_acceleration - parameters_.damping * velocity_[i];
+                (internal_force_[i] + load_force_[i] + coupling_force_[i]) / step_mass_[i] +
+                parameters_.body_acceleration * (mass_[i] / step_mass_[i]) -
+                damping_now_ * velocity_[i];
         }
     }
 }
@@ -315,6 +348,7 @@ void SolidModel::update_shape_tensors() {
             }
         }
         if (unusable == 0) {
+            update_bond_sums();
             return;
         }
         // Release the points whose shape tensor is singular: break all their bonds (both
@@ -337,6 +371,34 @@ void SolidModel::update_shape_tensors() {
             energy_density_[i] = 0.0;
         }
     }
+}
+
+void SolidModel::update_bond_sums() {
+    const Index n = size();
+    const double inverse_delta = 1.0 / parameters_.horizon;
+    back_gradient_.resize(bonds_.bond_count());
+    sum_weighted_gradient_.resize(n);
+    sum_weighted_basis_.resize(n);
+    int second = 0;
+#pragma omp parallel for schedule(static) reduction(+ : second) if (n >= kParallelMinParticles)
+    for (Index i = 0; i < n; ++i) {
+        second += order_[i] == 2 ? 1 : 0;
+        Vec g_sum = Vec::Zero();
+        Basis p_sum = Basis::Zero();
+        for (Index b = bonds_.begin(i); b < bonds_.end(i); ++b) {
+            if (!bonds_.intact[b]) {
+                back_gradient_[b] = Vec::Zero();
+                continue;
+            }
+            back_gradient_[b] = dual_[bonds_.mirror[b]].head<kDim>() * inverse_delta;
+            const double w = bonds_.weighted_volume[b];
+            g_sum += w * dual_[b].head<kDim>() * inverse_delta;
+            p_sum += w * taylor_basis(bonds_.xi[b], parameters_.horizon);
+        }
+        sum_weighted_gradient_[i] = g_sum;
+        sum_weighted_basis_[i] = p_sum;
+    }
+    any_second_order_ = second > 0;
 }
 
 bool SolidModel::break_overstretched_bonds() {
@@ -365,6 +427,17 @@ bool SolidModel::break_overstretched_bonds() {
 }
 
 void SolidModel::compute_stress() {
+    if (any_second_order_) {
+        compute_stress_kernel<true>();
+    } else {
+        compute_stress_kernel<false>();
+    }
+}
+
+// F_I = C_I[:, :kDim] / delta with C_I = sum_b omega V Y_b q_b^T; a first-order model has
+// q_b = (K^-1 xi delta, 0), so only the first kDim columns are accumulated.
+template <bool kSecondOrder> void SolidModel::compute_stress_kernel() {
+    constexpr int kColumns = kSecondOrder ? kBasis : kDim;
     const Index n = size();
     const MaterialModel model = parameters_.model;
     const double delta = parameters_.horizon;
@@ -373,16 +446,22 @@ void SolidModel::compute_stress() {
         if (released_[i]) {
             continue;
         }
-        Coefficients C = Coefficients::Zero();
+        Eigen::Matrix<double, kDim, kColumns> C = Eigen::Matrix<double, kDim, kColumns>::Zero();
         const Vec yi = current_[i];
-        for (Index b = bonds_.begin(i); b < bonds_.end(i); ++b) {
+        const Index end = bonds_.end(i);
+        for (Index b = bonds_.begin(i); b < end; ++b) {
             if (bonds_.intact[b]) {
                 const Vec Y = current_[bonds_.neighbour[b]] - yi;
-                C.noalias() += bonds_.weighted_volume[b] * Y * dual_[b].transpose();
+                C.noalias() +=
+                    (bonds_.weighted_volume[b] * Y) * dual_[b].head<kColumns>().transpose();
             }
         }
-        fit_[i] = C;
-        const Mat F = C.leftCols<kDim>() / delta; // (2-36)
+        Coefficients& fit = fit_[i];
+        fit.leftCols<kColumns>() = C;
+        if constexpr (!kSecondOrder) {
+            fit.rightCols<kBasis - kDim>().setZero();
+        }
+        const Mat F = C.template leftCols<kDim>() / delta; // (2-36)
         deformation_gradient_[i] = F;
         Mat P;
         switch (model) {
@@ -411,33 +490,60 @@ void SolidModel::compute_stress() {
 }
 
 void SolidModel::compute_forces() {
+    if (any_second_order_) {
+        compute_forces_kernel<true>();
+    } else {
+        compute_forces_kernel<false>();
+    }
+}
+
+// f_I = V_I sum_b omega V_J [P_I g_IJ - P_J g_JI + G (2 Y - C_I p(xi) + C_J p(-xi))]
+//     = V_I [P_I S_g + G (2 sum omega V Y - C_I S_p) - sum_b omega V_J (P_J g_JI - G C_J p(-xi))]
+// with S_g = sum omega V g_IJ and S_p = sum omega V p(xi) precomputed (update_bond_sums):
+// one pass over the bonds of I, reading only I's contiguous bond rows and P_J, C_J, y_J.
+template <bool kSecondOrder> void SolidModel::compute_forces_kernel() {
+    constexpr int kColumns = kSecondOrder ? kBasis : kDim;
     const Index n = size();
     const double G = stabilisation_modulus_;
-    const double inverse_delta = 1.0 / parameters_.horizon;
+    const double delta = parameters_.horizon;
+    const double inverse_delta = 1.0 / delta;
 #pragma omp parallel for schedule(static) if (n >= kParallelMinParticles)
     for (Index i = 0; i < n; ++i) {
-        Vec force = Vec::Zero();
-        const Mat& Pi = piola_[i];
-        const Coefficients& Ci = fit_[i];
+        if (released_[i]) {
+            internal_force_[i] = Vec::Zero();
+            continue;
+        }
+        Vec neighbour_sum = Vec::Zero(); // sum omega V (P_J g_JI - G C_J p(-xi))
+        Vec bond_sum = Vec::Zero();      // sum omega V Y
         const Vec yi = current_[i];
-        for (Index b = bonds_.begin(i); b < bonds_.end(i); ++b) {
+        const Index end = bonds_.end(i);
+        for (Index b = bonds_.begin(i); b < end; ++b) {
             if (!bonds_.intact[b]) {
                 continue;
             }
             const Index j = bonds_.neighbour[b];
-            // (T_I<xi_IJ> - T_J<xi_JI>) V_J with T<xi> = omega P g (2-33).
-            const Vec gi = dual_[b].head<kDim>() * inverse_delta;
-            const Vec gj = dual_[bonds_.mirror[b]].head<kDim>() * inverse_delta;
-            Vec pair = Pi * gi - piola_[j] * gj;
+            const double w = bonds_.weighted_volume[b];
+            Vec term = piola_[j] * back_gradient_[b];
             if (G > 0.0) {
-                // z_I<xi_IJ> - z_J<xi_JI> = 2 Y - C_I p(xi) + C_J p(-xi).
-                const Vec Y = current_[j] - yi;
-                const Basis p = taylor_basis(bonds_.xi[b], parameters_.horizon);
-                Basis p_back = p;
-                p_back.head<kDim>() = -p.head<kDim>();
-                pair += G * (2.0 * Y - Ci * p + fit_[j] * p_back);
+                const Vec s = bonds_.xi[b] * inverse_delta;
+                Eigen::Matrix<double, kColumns, 1> p_back;
+                p_back.template head<kDim>() = -s;
+                if constexpr (kSecondOrder) {
+                    int k = kDim;
+                    for (int a = 0; a < kDim; ++a) {
+                        for (int c = a; c < kDim; ++c) {
+                            p_back[k++] = s[a] * s[c];
+                        }
+                    }
+                }
+                term.noalias() -= G * (fit_[j].leftCols<kColumns>() * p_back);
+                bond_sum.noalias() += w * (current_[j] - yi);
             }
-            force.noalias() += bonds_.weighted_volume[b] * pair;
+            neighbour_sum.noalias() += w * term;
+        }
+        Vec force = piola_[i] * sum_weighted_gradient_[i] - neighbour_sum;
+        if (G > 0.0) {
+            force.noalias() += G * (2.0 * bond_sum - fit_[i] * sum_weighted_basis_[i]);
         }
         internal_force_[i] = volume_[i] * force;
     }
@@ -462,7 +568,7 @@ void SolidModel::set_displacements(std::span<const Vec> displacements) {
 void SolidModel::step(double dt) {
     FSI_ASSERT(dt > 0.0);
     const Index n = size();
-    const double c = parameters_.damping;
+    const bool relaxation = parameters_.damping_type == DampingType::adaptive_dynamic_relaxation;
     const Vec& b = parameters_.body_acceleration;
     const double t_half = time_ + 0.5 * dt;
     const double t_new = time_ + dt;
@@ -477,19 +583,27 @@ void SolidModel::step(double dt) {
         }
     }
 
-    // First half kick and drift.
+    // First half kick and drift. A velocity region prescribes its constrained components; the
+    // others move freely.
     double external_work = 0.0;
     double dissipated = 0.0;
+    const double c_old = damping_now_;
     for (Index i = 0; i < n; ++i) {
         Vec v_half;
-        if (velocity_region_of_[i] >= 0) {
-            v_half = prescribed_velocity(i, t_half);
-        } else if (mirror_of_[i] != -1) {
+        if (mirror_of_[i] != -1) {
             v_half = velocity_[i]; // mirrored or displaced: replaced below
         } else {
             v_half = velocity_[i] + 0.5 * dt * acceleration_[i];
-            external_work += dt * (load_force_[i] + coupling_force_[i] + mass_[i] * b).dot(v_half);
-            dissipated += dt * c * mass_[i] * v_half.squaredNorm();
+            Vec free = Vec::Ones();
+            if (velocity_region_of_[i] >= 0) {
+                const Vec& mask = velocity_regions_[velocity_region_of_[i]].constrained;
+                free -= mask;
+                v_half =
+                    mask.cwiseProduct(prescribed_velocity(i, t_half)) + free.cwiseProduct(v_half);
+            }
+            const Vec v_free = free.cwiseProduct(v_half);
+            external_work += dt * (load_force_[i] + coupling_force_[i] + mass_[i] * b).dot(v_free);
+            dissipated += dt * c_old * step_mass_[i] * v_free.squaredNorm();
         }
         velocity_[i] = v_half;
         displacement_[i] += dt * v_half;
@@ -523,24 +637,61 @@ void SolidModel::step(double dt) {
     }
     update_internal_forces();
 
+    if (relaxation) {
+        // Rayleigh's quotient of the local diagonal stiffness (Kilic & Madenci 2010), from the
+        // change of the internal acceleration over the step; serial sum (deterministic).
+        double numerator = 0.0;
+        double denominator = 0.0;
+        for (Index i = 0; i < n; ++i) {
+            if (velocity_region_of_[i] >= 0 || mirror_of_[i] != -1 || released_[i]) {
+                continue;
+            }
+            const Vec a = internal_force_[i] / step_mass_[i];
+            const Vec& u = displacement_[i];
+            for (int d = 0; d < kDim; ++d) {
+                const double v = velocity_[i][d];
+                if (relaxation_started_ && v != 0.0) {
+                    const double k = -(a[d] - relaxation_acceleration_[i][d]) / (dt * v);
+                    numerator += u[d] * k * u[d];
+                }
+                denominator += u[d] * u[d];
+            }
+            relaxation_acceleration_[i] = a;
+        }
+        relaxation_started_ = true;
+        double c = 0.0;
+        if (denominator > 0.0 && numerator > 0.0) {
+            c = 2.0 * std::sqrt(numerator / denominator);
+        }
+        damping_now_ = std::min(c, 1.9 / dt);
+    }
+
     // Second half kick (damping implicit), prescribed velocities. A particle faster than ten
     // P-wave speeds means the integration has become unstable.
-    const double max_speed_squared = 100.0 * elastic_.p_wave_modulus() / parameters_.density;
+    const double c = damping_now_;
+    const double max_speed_squared = relaxation
+                                         ? std::numeric_limits<double>::infinity()
+                                         : 100.0 * elastic_.p_wave_modulus() / parameters_.density;
     int bad = 0;
 #pragma omp parallel for schedule(static) reduction(+ : bad) if (n >= kParallelMinParticles)
     for (Index i = 0; i < n; ++i) {
+        const Vec a = (internal_force_[i] + load_force_[i] + coupling_force_[i]) / step_mass_[i] +
+                      b * (mass_[i] / step_mass_[i]);
+        Vec v = (velocity_[i] + 0.5 * dt * a) / (1.0 + 0.5 * c * dt);
+        Vec acceleration = a - c * v;
         if (velocity_region_of_[i] >= 0) {
             const VelocityRegion& region = velocity_regions_[velocity_region_of_[i]];
-            velocity_[i] = prescribed_velocity(i, t_new);
-            acceleration_[i] = (region.ramp_time > 0.0 && t_new < region.ramp_time)
-                                   ? Vec(region.velocity / region.ramp_time)
-                                   : Vec(Vec::Zero());
-            continue;
+            const Vec& mask = region.constrained;
+            const Vec free = Vec::Ones() - mask;
+            const Vec prescribed_acceleration = (region.ramp_time > 0.0 && t_new < region.ramp_time)
+                                                    ? Vec(region.velocity / region.ramp_time)
+                                                    : Vec(Vec::Zero());
+            v = mask.cwiseProduct(prescribed_velocity(i, t_new)) + free.cwiseProduct(v);
+            acceleration =
+                mask.cwiseProduct(prescribed_acceleration) + free.cwiseProduct(acceleration);
         }
-        const Vec a = (internal_force_[i] + load_force_[i] + coupling_force_[i]) / mass_[i] + b;
-        const Vec v = (velocity_[i] + 0.5 * dt * a) / (1.0 + 0.5 * c * dt);
         velocity_[i] = v;
-        acceleration_[i] = a - c * v;
+        acceleration_[i] = acceleration;
         if (!v.allFinite() || !displacement_[i].allFinite() ||
             v.squaredNorm() > max_speed_squared) {
             ++bad;
@@ -650,6 +801,53 @@ double SolidModel::hourglass_indicator() const {
         }
     }
     return relative > 0.0 ? std::sqrt(non_affine / relative) : 0.0;
+}
+
+double SolidModel::out_of_balance_force() const {
+    const Vec& b = parameters_.body_acceleration;
+    double sum = 0.0;
+    for (Index i = 0; i < size(); ++i) {
+        if (mirror_of_[i] != -1 || released_[i]) {
+            continue;
+        }
+        Vec r = internal_force_[i] + load_force_[i] + coupling_force_[i] + mass_[i] * b;
+        if (velocity_region_of_[i] >= 0) {
+            r = (Vec::Ones() - velocity_regions_[velocity_region_of_[i]].constrained)
+                    .cwiseProduct(r);
+        }
+        sum += r.squaredNorm();
+    }
+    return std::sqrt(sum);
+}
+
+double SolidModel::relative_residual() const {
+    double scale = 0.0;
+    for (Index i = 0; i < size(); ++i) {
+        scale += (load_force_[i] + coupling_force_[i]).squaredNorm();
+        if (mirror_of_[i] != -1) {
+            scale += internal_force_[i].squaredNorm();
+        } else if (velocity_region_of_[i] >= 0) {
+            scale += velocity_regions_[velocity_region_of_[i]]
+                         .constrained.cwiseProduct(internal_force_[i])
+                         .squaredNorm();
+        }
+    }
+    const double r = out_of_balance_force();
+    return scale > 0.0 ? r / std::sqrt(scale) : (r > 0.0 ? 1.0 : 0.0);
+}
+
+double SolidModel::last_ramp_time() const {
+    double t = 0.0;
+    for (const Load& load : loads_) {
+        t = std::max(t, load.ramp_time);
+    }
+    for (double r : displacement_ramp_) {
+        t = std::max(t, r);
+    }
+    for (const VelocityRegion& region : velocity_regions_) {
+        t = std::max(t, region.ramp_time);
+    }
+    return t;
 }
 
 Vec SolidModel::reaction(std::span<const Index> particles) const {

@@ -173,3 +173,101 @@ TEST(SolidDruckerPrager, ApexReturnUnderTriaxialTension) {
 TEST(SolidDruckerPrager, RejectsDilatancyAboveFriction) {
     EXPECT_THROW(drucker_prager_parameters(1e6, 0.2, 0.3), fsi::core::ConfigError);
 }
+
+namespace {
+// Material-point driver of plane-strain compression with a free lateral side: eps_yy is
+// decreased in steps, eps_xx found at each step so that sigma_xx = 0 (secant iterations),
+// eps_zz = 0 (plane strain). Returns q = -sigma_yy at the end.
+double unconfined_plane_strain_strength(const ElasticConstants& c,
+                                        const DruckerPragerParameters& dp, double final_strain,
+                                        int increments) {
+    Mat3 plastic = Mat3::Zero();
+    double exx = 0.0;
+    double q = 0.0;
+    for (int n = 1; n <= increments; ++n) {
+        const double eyy = -final_strain * n / increments;
+        auto sxx = [&](double e) {
+            Mat F = Mat::Identity();
+            F(0, 0) += e;
+            F(1, 1) += eyy;
+            return drucker_prager_update(F, plastic, c, dp);
+        };
+        double a = exx, b = exx + 1e-6;
+        double fa = sxx(a).stress(0, 0), fb = sxx(b).stress(0, 0);
+        for (int it = 0; it < 60 && std::abs(fb) > 1e-9 * dp.k && fb != fa; ++it) {
+            const double next = b - fb * (b - a) / (fb - fa);
+            a = b;
+            fa = fb;
+            b = next;
+            fb = sxx(b).stress(0, 0);
+        }
+        exx = b;
+        const PlasticUpdate u = sxx(exx);
+        plastic = u.plastic_strain;
+        q = -u.stress(1, 1);
+    }
+    return q;
+}
+} // namespace
+
+TEST(SolidDruckerPrager, AssociatedPlaneStrainStrengthIsMohrCoulomb) {
+    // With the plane-strain match and psi = phi, the unconfined plane-strain limit is the
+    // Mohr-Coulomb strength 2 c cos(phi) / (1 - sin(phi)) (a consistency check of the
+    // return mapping, the flow rule and the parameter match together).
+    const double phi = 30.0 * std::numbers::pi / 180.0;
+    const double cohesion = 20e3;
+    const ElasticConstants c = elastic_constants(50e6, 0.3, PlaneModel::plane_strain);
+    const DruckerPragerParameters dp = drucker_prager_parameters(cohesion, phi, phi);
+    const double q = unconfined_plane_strain_strength(c, dp, 0.01, 200);
+    const double mohr_coulomb = 2.0 * cohesion * std::cos(phi) / (1.0 - std::sin(phi));
+    // Secant iterations to 1e-9 k, then the plateau is exact up to round-off.
+    EXPECT_NEAR(q / mohr_coulomb, 1.0, 1e-6);
+}
+
+TEST(SolidDruckerPrager, NonDilatantPlaneStrainStrengthIsClosedForm) {
+    // psi = 0: no plastic volume change, s_zz = 0 at the limit, so sigma_zz = sigma_yy / 2,
+    // sqrt(J2) = q / 2, and f = 0 gives q = 2 k / (1 - 3 alpha) -- below the associated value
+    // (non-associated flow is weaker in plane strain).
+    const double phi = 30.0 * std::numbers::pi / 180.0;
+    const ElasticConstants c = elastic_constants(50e6, 0.3, PlaneModel::plane_strain);
+    const DruckerPragerParameters dp = drucker_prager_parameters(20e3, phi, 0.0);
+    // sigma_zz approaches its limit gradually (elastic zz strain is traded for plastic x-y
+    // flow): 5 % strain brings q to within 1e-6 of the limit.
+    const double q = unconfined_plane_strain_strength(c, dp, 0.05, 1000);
+    EXPECT_NEAR(q / (2.0 * dp.k / (1.0 - 3.0 * dp.alpha)), 1.0, 1e-6);
+    const DruckerPragerParameters associated = drucker_prager_parameters(20e3, phi, phi);
+    EXPECT_LT(q, unconfined_plane_strain_strength(c, associated, 0.01, 200));
+}
+
+TEST(SolidDruckerPrager, ReturnIsConsistentWithElasticLawAndFlowDirection) {
+    const ElasticConstants c = elastic_constants(22e9, 0.2, PlaneModel::plane_strain);
+    const double phi = 30.0 * std::numbers::pi / 180.0;
+    for (double psi : {0.0, 10.0 * std::numbers::pi / 180.0, phi}) {
+        const DruckerPragerParameters dp = drucker_prager_parameters(3e6, phi, psi);
+        Mat F = Mat::Identity();
+        F(0, 1) = 2e-3;
+        F(1, 0) = 1e-3;
+        F(1, 1) -= 4e-4;
+        const PlasticUpdate u = drucker_prager_update(F, Mat3::Zero(), c, dp);
+        ASSERT_TRUE(u.yielded);
+        // sigma = C : (eps - eps_p) with the updated plastic strain (in-plane part).
+        Mat3 eps = Mat3::Zero();
+        eps.topLeftCorner<kDim, kDim>() = 0.5 * (F + F.transpose()) - Mat::Identity();
+        const Mat3 e = eps - u.plastic_strain;
+        const Mat3 sigma = c.lambda * e.trace() * Mat3::Identity() + 2.0 * c.mu * e;
+        EXPECT_LT((sigma.topLeftCorner<kDim, kDim>() - u.stress).norm(), 1e-9 * dp.k);
+        // Flow direction dg/dsigma = s / (2 sqrt(J2)) + beta I at the returned stress (radial
+        // return: s is parallel to the trial deviator): deviatoric part of d eps_p is
+        // parallel to s, volumetric part 3 beta dgamma (0 for psi = 0, dilatant for psi > 0).
+        const Mat3 s = sigma - sigma.trace() / 3.0 * Mat3::Identity();
+        const double sqrt_j2 = std::sqrt(0.5 * (s.array() * s.array()).sum());
+        const Mat3 expected =
+            u.equivalent_plastic_increment * (s / (2.0 * sqrt_j2) + dp.beta * Mat3::Identity());
+        EXPECT_LT((u.plastic_strain - expected).norm(), 1e-9 * u.plastic_strain.norm()) << psi;
+        if (psi == 0.0) {
+            EXPECT_NEAR(u.plastic_strain.trace(), 0.0, 1e-15);
+        } else {
+            EXPECT_GT(u.plastic_strain.trace(), 0.0);
+        }
+    }
+}

@@ -432,3 +432,109 @@ TEST(SolidModel, SecondOrderPairForcesConserveMomentumAndVanishForLinearFields) 
     }
     EXPECT_LT(total.norm(), 1e-12 * magnitude);
 }
+
+namespace {
+// Block whose outer layer, two horizons thick, carries the linear field u = A X (prescribed
+// displacement, no ramp); the interior starts at rest from u = 0. The static solution is
+// u = A X everywhere: a linear field gives zero internal force on every particle whose
+// neighbours all have complete families, i.e. farther than 2 delta from the free surface.
+SolidModel patch_block(const SolidParameters& p, const Mat& A) {
+    constexpr double kSide = 0.3;
+    SolidModel model = block(p, kSide, kSide);
+    const auto X = model.reference_positions();
+    std::vector<Index> edge;
+    std::vector<Vec> target;
+    for (Index i = 0; i < model.size(); ++i) {
+        if (distance_to_edge(X[i], kSide, kSide) < 2.0 * p.horizon) {
+            edge.push_back(i);
+            target.push_back(A * X[i]);
+        }
+    }
+    model.add_displacement_region(edge, target, 0.0);
+    return model;
+}
+
+double patch_error(const SolidModel& model, const Mat& A) {
+    double error = 0.0;
+    double scale = 0.0;
+    for (Index i = 0; i < model.size(); ++i) {
+        const Vec exact = A * model.reference_positions()[i];
+        error = std::max(error, (model.displacements()[i] - exact).norm());
+        scale = std::max(scale, exact.norm());
+    }
+    return error / scale;
+}
+} // namespace
+
+TEST(SolidRelaxation, AdaptiveDynamicRelaxationConvergesToStaticLinearField) {
+    const Mat A = gradient_sample();
+    SolidParameters p = concrete();
+    p.stabilisation = 1.0;
+    p.damping_type = DampingType::adaptive_dynamic_relaxation;
+    SolidModel model = patch_block(p, A);
+    EXPECT_DOUBLE_EQ(model.stable_time_step(), 1.0 / p.time_step_safety); // pseudo time
+    // Tolerance of the stop criterion, and the resulting field error it implies (the
+    // residual is a force, the error a displacement: a few orders of conditioning apart).
+    constexpr double kTolerance = 1e-8;
+    constexpr double kFieldError = 1e-5;
+    int iterations = 0;
+    while (iterations < 20000) {
+        model.step(1.0);
+        ++iterations;
+        if (model.relative_residual() < kTolerance) {
+            break;
+        }
+    }
+    std::cout << "ADR: " << iterations << " iterations to relative residual "
+              << model.relative_residual() << ", field error " << patch_error(model, A)
+              << ", last c = " << model.damping_coefficient() << "\n";
+    EXPECT_LT(model.relative_residual(), kTolerance);
+    EXPECT_LT(patch_error(model, A), kFieldError);
+    // The adaptive coefficient is positive and below the cap 1.9 / dt.
+    EXPECT_GT(model.damping_coefficient(), 0.0);
+    EXPECT_LT(model.damping_coefficient(), 1.9);
+}
+
+TEST(SolidRelaxation, UndampedRunDoesNotConvergeWhereRelaxationDoes) {
+    // The same problem without any damping oscillates about the static state: its residual
+    // stays large after as many steps as the relaxation needed (so the test above is not
+    // trivially satisfied by the initial state or by the plain integrator).
+    const Mat A = gradient_sample();
+    SolidParameters p = concrete();
+    SolidModel model = patch_block(p, A);
+    const double dt = 0.8 * model.stable_time_step();
+    for (int s = 0; s < 1000; ++s) { // ~4x the relaxation's iteration count
+        model.step(dt);
+    }
+    EXPECT_GT(model.relative_residual(), 1e-3);
+}
+
+TEST(SolidModel, RollerPrescribesOnlyItsComponent) {
+    SolidModel model = block(concrete());
+    const auto X = model.reference_positions();
+    std::vector<Index> bottom;
+    for (Index i = 0; i < model.size(); ++i) {
+        if (X[i][1] < kDx) {
+            bottom.push_back(i);
+        }
+    }
+    // Rollers on the bottom row: v_y = -0.01 m/s prescribed, the x entry (0.3 m/s) ignored.
+    model.add_velocity_region(bottom, Vec(0.3, -0.01), 0.0, {false, true});
+    // A force along x on one roller moves it along x, which a full clamp would forbid.
+    const std::vector<Index> pushed{bottom.front()};
+    const std::vector<Vec> force{Vec(1e4, 0.0)};
+    model.add_load(pushed, force, 0.0);
+    const double dt = 0.5 * model.stable_time_step();
+    for (int s = 0; s < 40; ++s) {
+        model.step(dt);
+    }
+    for (Index i : bottom) {
+        EXPECT_DOUBLE_EQ(model.velocities()[i][1], -0.01);
+        EXPECT_NEAR(model.displacements()[i][1], -0.01 * model.time(), 1e-15);
+        // x is free: nowhere near the ignored 0.3 m/s drift.
+        EXPECT_GT(std::abs(model.displacements()[i][0] - 0.3 * model.time()),
+                  0.5 * 0.3 * model.time())
+            << i;
+    }
+    EXPECT_GT(model.displacements()[bottom.front()][0], 0.0);
+}

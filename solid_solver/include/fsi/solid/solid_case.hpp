@@ -14,7 +14,7 @@
 namespace fsi::solid {
 
 struct SolidProbe {
-    enum class Type { point, reaction, energy, damage, hourglass };
+    enum class Type { point, reaction, energy, damage, hourglass, residual };
     Type type = Type::point;
     std::string name;
     Index particle = -1;          // point: particle nearest to the requested position
@@ -27,6 +27,9 @@ struct SolidScene {
     double critical_time_step = 0.0; // [s] stability estimate
     std::vector<SolidProbe> probes;
     std::size_t notch_bonds = 0; // bonds broken by pre-notches
+    // [solid.damping] tolerance: a stand-alone run stops once the relative residual is below
+    // it after the last ramp (0 = run to t_end).
+    double residual_tolerance = 0.0;
 };
 
 // Read the [solid] table (and everything below it) and build the model. Throws

@@ -31,10 +31,26 @@
 // Time integration: velocity Verlet (2-46); the mass-proportional damping -c v is integrated
 // implicitly in the second half kick, v_{n+1} = (v_{n+1/2} + dt/2 a_{n+1}) / (1 + c dt/2).
 // Prescribed-velocity regions (clamps are v = 0) override v at t + dt/2 and t + dt.
+//
+// Adaptive dynamic relaxation (Kilic & Madenci 2010, Theor. Appl. Fract. Mech. 53:194), the
+// damping option for quasi-static runs: time becomes a pseudo time with dt = 1 per iteration,
+// the masses are replaced by a fictitious diagonal density Lambda_I = rho~ V_I chosen so that
+// dt = 1 is `time_step_safety` times the stability estimate,
+//   rho~ = (lambda + 2 mu) / dx^2 + 4 G max_I sum_J omega V_J   [kg/m^3 per s^2 of pseudo time]
+//          divided by safety^2,
+// and the damping coefficient is updated every iteration from Rayleigh's quotient of the
+// local diagonal stiffness,
+//   c_n = 2 sqrt( (U^T K_n U) / (U^T U) ),  K_n,ii = -(a_i^n - a_i^(n-1)) / (dt v_i^(n-1/2)),
+// a = f / Lambda (without damping), over free particles and components with v != 0; c = 0
+// when the quotient is not positive, and c <= 1.9 / dt. The velocity-Verlet update with the
+// implicit damping above is then exactly Kilic's
+//   v^(n+1/2) = ((2 - c dt) v^(n-1/2) + 2 dt a^n) / (2 + c dt).
+// Only the converged (static) state is physical: velocities and kinetic energy are not.
 
 #include "fsi/solid/bond_family.hpp"
 #include "fsi/solid/constitutive.hpp"
 
+#include <array>
 #include <cstdint>
 #include <span>
 #include <string>
@@ -43,6 +59,10 @@
 namespace fsi::solid {
 
 enum class MaterialModel { linear_elastic, saint_venant_kirchhoff, drucker_prager };
+
+// Damping of the equation of motion: `mass_proportional` -c v with a fixed c (SolidParameters::
+// damping, 0 = none), or `adaptive_dynamic_relaxation` for static solutions (see above).
+enum class DampingType { mass_proportional, adaptive_dynamic_relaxation };
 
 struct SolidParameters {
     double density = 0.0;        // rho0 [kg/m^3]
@@ -61,6 +81,8 @@ struct SolidParameters {
     double critical_stretch = 0.0;       // s0 [-], 0 = no failure
     double min_shape_conditioning = 0.1; // release threshold of normalised det K [-]
     Vec body_acceleration = Vec::Zero(); // b [m/s^2]
+    DampingType damping_type = DampingType::mass_proportional;
+    double time_step_safety = 0.8; // ADR: dt = 1 is this fraction of the stability estimate
 };
 
 struct SolidEnergies {
@@ -84,6 +106,10 @@ class SolidModel {
     // velocity zero). A particle in two regions keeps the last one.
     void add_velocity_region(std::span<const Index> particles, const Vec& velocity,
                              double ramp_time);
+    // The same for the components d with constrained[d] only (a roller: e.g. {false, true}
+    // prescribes v_y and leaves x free).
+    void add_velocity_region(std::span<const Index> particles, const Vec& velocity,
+                             double ramp_time, const std::array<bool, kDim>& constrained);
     // Prescribed displacement u_i(t) = displacements[k] * min(t / ramp_time, 1) on
     // particles[k] (e.g. the closed-form field on the support layer of a verification case).
     void add_displacement_region(std::span<const Index> particles,
@@ -165,6 +191,16 @@ class SolidModel {
     double hourglass_indicator() const;
     // Net force of the supports on `particles`: -sum (internal + external) force [N/m].
     Vec reaction(std::span<const Index> particles) const;
+    // Out-of-balance force: ||r|| = sqrt(sum |f_int + f_ext + m b|^2) over the free components
+    // of the free particles [N/m], and the same divided by the load scale sqrt(sum |f_ext|^2
+    // + sum |f_int|^2 over the constrained components) (reactions included): the relative
+    // residual of a static solution, 0 at equilibrium.
+    double out_of_balance_force() const;
+    double relative_residual() const;
+    // Current damping coefficient c [1/s] (fixed, or the adaptive one).
+    double damping_coefficient() const { return damping_now_; }
+    // Latest end of any load or displacement ramp [s] (0 if none).
+    double last_ramp_time() const;
 
     // Recompute F, stresses and internal forces for the current positions (after the caller
     // has imposed displacements, e.g. in tests); does not advance time.
@@ -177,6 +213,9 @@ class SolidModel {
     bool break_overstretched_bonds();
     void compute_stress();
     void compute_forces();
+    template <bool kSecondOrder> void compute_stress_kernel();
+    template <bool kSecondOrder> void compute_forces_kernel();
+    void update_bond_sums();
     Vec prescribed_velocity(Index i, double t) const;
 
     SolidParameters parameters_;
@@ -190,11 +229,23 @@ class SolidModel {
     std::vector<Vec> reference_, current_, displacement_, velocity_, acceleration_;
     std::vector<Vec> internal_force_, load_force_, coupling_force_;
     std::vector<double> volume_, mass_;
+    // Mass used by the time stepping: mass_ (physical) or the ADR fictitious diagonal mass.
+    std::vector<double> step_mass_;
+    double damping_now_ = 0.0;                 // c used in the current step [1/s]
+    std::vector<Vec> relaxation_acceleration_; // ADR: a^(n-1) = f / Lambda without damping
+    bool relaxation_started_ = false;
     // Per bond: dual basis vector q_b = M_I^-1 p(xi_b) (quadratic part zero for a
     // first-order particle); F_I = sum_b omega V Y_b g_b^T with g_b = q_b.head / delta.
     std::vector<Basis> dual_;
     std::vector<Coefficients> fit_;   // C_I = sum_b omega V Y_b q_b^T: Y ~ C_I p(xi)
     std::vector<std::uint8_t> order_; // 2 or 1 per particle (second order falls back to 1)
+    bool any_second_order_ = false;
+    // Per bond: g of the mirror bond, g_JI (contiguous, so the force pass reads no other row);
+    // per particle over intact bonds: sum omega V g and sum omega V p(xi) (the parts of the
+    // pair sums that depend on I only). Refreshed whenever the intact set changes.
+    std::vector<Vec> back_gradient_;
+    std::vector<Vec> sum_weighted_gradient_;
+    std::vector<Basis> sum_weighted_basis_;
     std::vector<Mat> deformation_gradient_, piola_, cauchy_;
     std::vector<double> energy_density_;
     std::vector<Mat3> plastic_strain_, plastic_strain_trial_;
@@ -205,6 +256,7 @@ class SolidModel {
     struct VelocityRegion {
         Vec velocity;
         double ramp_time;
+        Vec constrained; // 1 for a prescribed component, 0 for a free one
     };
     std::vector<VelocityRegion> velocity_regions_;
     std::vector<Index> velocity_region_of_; // -1 = free
