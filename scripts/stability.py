@@ -94,9 +94,9 @@ def nearest_distances(x):
 
 
 # --- 1. still water ---------------------------------------------------------------------------
-# A growing spurious current would multiply the late maxima; round-off-level noise moves them
-# by tens of per cent from window to window. Factor 2 separates the two.
-STILL_GROWTH_LIMIT = 2.0
+# "Does not grow": the late maxima may exceed the early ones by at most 25 % (the maximum of
+# an oscillating signal over a 5 s window varies by that much); a growing current exceeds it.
+STILL_GROWTH_LIMIT = 1.25
 # RMS of (p - rho g depth) over the fluid particles at the end, fraction of rho g H: the
 # coarse dx = H/10 lattice has a first-layer pressure error near the free surface of this
 # order; a noisy (checkerboard) pressure field is several times larger.
@@ -131,7 +131,7 @@ def still(args):
         inside = np.all((xf > lower) & (xf < upper), axis=1)
         outside = max(outside, int((~inside).sum()))
         final = (time_s, xf, fields["pressure"][fluid_mask], x[~fluid_mask],
-                 fields["pressure"][~fluid_mask])
+                 fields["pressure"][~fluid_mask], vf)
     times, vmax = np.array(times), np.array(vmax)
 
     failures = []
@@ -157,7 +157,7 @@ def still(args):
             f"peak speed max over the late window {v_late / u_ref * 100:.3f} % of sqrt(gH), "
             f"early {v_early / u_ref * 100:.3f} %: ratio {v_late / v_early:.3f} "
             f"(limit {STILL_GROWTH_LIMIT})", failures)
-    t_final, xf, pf, xg, pg = final
+    t_final, xf, pf, xg, pg, vf = final
     p_exact = rho0 * g * (surface - xf[:, 1])
     rms = math.sqrt(np.mean((pf - p_exact) ** 2)) / p_ref
     worst = np.abs(pf - p_exact).max() / p_ref
@@ -211,7 +211,21 @@ def still(args):
     fig.tight_layout()
     fig.savefig(out / "still_water_energy.png", dpi=120)
     plt.close(fig)
-    print(f"figures: {out / 'still_water_pressure.png'}, {out / 'still_water_energy.png'}")
+    fig, ax = plt.subplots(figsize=(8, 4.4))
+    speed = np.linalg.norm(vf, axis=1)
+    q = ax.quiver(xf[:, 0], xf[:, 1], vf[:, 0], vf[:, 1], speed / u_ref, cmap="viridis")
+    fig.colorbar(q, ax=ax, label="|v| / sqrt(g H)")
+    ax.set_aspect("equal")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.set_title(f"velocity at t = {t_final:.3g} s: mean |v| = {speed.mean() * 1e3:.3g} mm/s, "
+                 f"max {speed.max() * 1e3:.3g} mm/s")
+    fig.tight_layout()
+    fig.savefig(out / "still_water_velocity.png", dpi=120)
+    plt.close(fig)
+    print(f"mean particle speed at t = {t_final:.4g} s: {speed.mean():.3e} m/s")
+    print(f"figures: {out / 'still_water_pressure.png'}, {out / 'still_water_energy.png'}, "
+          f"{out / 'still_water_velocity.png'}")
     return failures
 
 

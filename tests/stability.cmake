@@ -18,14 +18,15 @@ if(TARGET fluid_solver)
   set(_fluid $<TARGET_FILE:fluid_solver>)
   set(_still ${PROJECT_SOURCE_DIR}/cases/hydrostatic_tank.toml)
 
-  # 1. Still water for 20 s at dx = H/10: energy and peak speed over 15-20 s not above twice
-  # their maxima over 5-10 s, particle pressure RMS deviation from rho g depth < 5 % of rho g H,
+  # 1. Still water for 20 s at dx = H/10: energy and peak speed over 15-20 s not above 1.25
+  # times their maxima over 5-10 s, particle pressure RMS deviation from rho g depth < 5 % of rho g H,
   # no wall-guard event, no particle outside the tank.
   add_test(NAME stability_still_water
     COMMAND sh -c "${_fluid} --case ${_still} --output ${FSI_STAB_OUT}/still --force --quiet --set fluid.dx=0.02 --set case.t_end=20 --set case.output_interval=0.1 --set case.probe_interval=0.01 && ${FSI_STAB_SH} still ${FSI_STAB_OUT}/still --check")
   set_tests_properties(stability_still_water PROPERTIES LABELS "stability;verification" TIMEOUT 900
     ENVIRONMENT OMP_NUM_THREADS=1)
-  # The same at dx = H/20 (label slow).
+  # The same at dx = H/20 (label slow). FAILS at present: two slowly growing circulation cells
+  # raise the kinetic energy 1.8 times between the windows (docs/stability.md, test 1).
   add_test(NAME stability_still_water_fine
     COMMAND sh -c "${_fluid} --case ${_still} --output ${FSI_STAB_OUT}/still_fine --force --quiet --set fluid.dx=0.01 --set case.t_end=20 --set case.output_interval=0.1 --set case.probe_interval=0.01 && ${FSI_STAB_SH} still ${FSI_STAB_OUT}/still_fine --check")
   set_tests_properties(stability_still_water_fine PROPERTIES LABELS "stability;slow" TIMEOUT 3600
