@@ -376,29 +376,53 @@ void SolidModel::update_shape_tensors() {
 void SolidModel::update_bond_sums() {
     const Index n = size();
     const double inverse_delta = 1.0 / parameters_.horizon;
-    back_gradient_.resize(bonds_.bond_count());
+    const std::size_t bonds = bonds_.bond_count();
     sum_weighted_gradient_.resize(n);
     sum_weighted_basis_.resize(n);
     int second = 0;
-#pragma omp parallel for schedule(static) reduction(+ : second) if (n >= kParallelMinParticles)
     for (Index i = 0; i < n; ++i) {
         second += order_[i] == 2 ? 1 : 0;
+    }
+    any_second_order_ = second > 0;
+    // Only the arrays of the kernel in use are kept.
+    if (any_second_order_) {
+        weighted_dual_.resize(bonds);
+        weighted_back_basis_.resize(bonds);
+        weighted_dual_head_ = {};
+        weighted_back_basis_head_ = {};
+    } else {
+        weighted_dual_head_.resize(bonds);
+        weighted_back_basis_head_.resize(bonds);
+        weighted_dual_ = {};
+        weighted_back_basis_ = {};
+    }
+    weighted_back_gradient_.resize(bonds);
+    intact_weight_.resize(bonds);
+    const bool second_order = any_second_order_;
+#pragma omp parallel for schedule(static) if (n >= kParallelMinParticles)
+    for (Index i = 0; i < n; ++i) {
         Vec g_sum = Vec::Zero();
         Basis p_sum = Basis::Zero();
         for (Index b = bonds_.begin(i); b < bonds_.end(i); ++b) {
-            if (!bonds_.intact[b]) {
-                back_gradient_[b] = Vec::Zero();
-                continue;
+            const double w = bonds_.intact[b] ? bonds_.weighted_volume[b] : 0.0;
+            const Basis p = taylor_basis(bonds_.xi[b], parameters_.horizon);
+            Basis p_back = p;
+            p_back.head<kDim>() = -p.head<kDim>();
+            intact_weight_[b] = w;
+            weighted_back_gradient_[b] = w * dual_[bonds_.mirror[b]].head<kDim>() * inverse_delta;
+            if (second_order) {
+                weighted_dual_[b] = w * dual_[b];
+                weighted_back_basis_[b] = w * p_back;
+            } else {
+                weighted_dual_head_[b] = w * dual_[b].head<kDim>();
+                weighted_back_basis_head_[b] = w * p_back.head<kDim>();
             }
-            back_gradient_[b] = dual_[bonds_.mirror[b]].head<kDim>() * inverse_delta;
-            const double w = bonds_.weighted_volume[b];
             g_sum += w * dual_[b].head<kDim>() * inverse_delta;
-            p_sum += w * taylor_basis(bonds_.xi[b], parameters_.horizon);
+            p_sum += w * p;
         }
         sum_weighted_gradient_[i] = g_sum;
         sum_weighted_basis_[i] = p_sum;
     }
-    any_second_order_ = second > 0;
 }
 
 bool SolidModel::break_overstretched_bonds() {
@@ -450,10 +474,12 @@ template <bool kSecondOrder> void SolidModel::compute_stress_kernel() {
         const Vec yi = current_[i];
         const Index end = bonds_.end(i);
         for (Index b = bonds_.begin(i); b < end; ++b) {
-            if (bonds_.intact[b]) {
-                const Vec Y = current_[bonds_.neighbour[b]] - yi;
-                C.noalias() +=
-                    (bonds_.weighted_volume[b] * Y) * dual_[b].head<kColumns>().transpose();
+            // Broken bonds carry weight 0 (update_bond_sums).
+            const Vec Y = current_[bonds_.neighbour[b]] - yi;
+            if constexpr (kSecondOrder) {
+                C.noalias() += Y * weighted_dual_[b].transpose();
+            } else {
+                C.noalias() += Y * weighted_dual_head_[b].transpose();
             }
         }
         Coefficients& fit = fit_[i];
@@ -500,13 +526,11 @@ void SolidModel::compute_forces() {
 // f_I = V_I sum_b omega V_J [P_I g_IJ - P_J g_JI + G (2 Y - C_I p(xi) + C_J p(-xi))]
 //     = V_I [P_I S_g + G (2 sum omega V Y - C_I S_p) - sum_b omega V_J (P_J g_JI - G C_J p(-xi))]
 // with S_g = sum omega V g_IJ and S_p = sum omega V p(xi) precomputed (update_bond_sums):
-// one pass over the bonds of I, reading only I's contiguous bond rows and P_J, C_J, y_J.
+// one pass over the bonds of I, reading only I's contiguous (pre-weighted) bond rows and
+// P_J, C_J, y_J.
 template <bool kSecondOrder> void SolidModel::compute_forces_kernel() {
-    constexpr int kColumns = kSecondOrder ? kBasis : kDim;
     const Index n = size();
     const double G = stabilisation_modulus_;
-    const double delta = parameters_.horizon;
-    const double inverse_delta = 1.0 / delta;
 #pragma omp parallel for schedule(static) if (n >= kParallelMinParticles)
     for (Index i = 0; i < n; ++i) {
         if (released_[i]) {
@@ -517,29 +541,23 @@ template <bool kSecondOrder> void SolidModel::compute_forces_kernel() {
         Vec bond_sum = Vec::Zero();      // sum omega V Y
         const Vec yi = current_[i];
         const Index end = bonds_.end(i);
-        for (Index b = bonds_.begin(i); b < end; ++b) {
-            if (!bonds_.intact[b]) {
-                continue;
-            }
-            const Index j = bonds_.neighbour[b];
-            const double w = bonds_.weighted_volume[b];
-            Vec term = piola_[j] * back_gradient_[b];
-            if (G > 0.0) {
-                const Vec s = bonds_.xi[b] * inverse_delta;
-                Eigen::Matrix<double, kColumns, 1> p_back;
-                p_back.template head<kDim>() = -s;
+        // Broken bonds carry weight 0 (update_bond_sums): no branch in the loop.
+        if (G > 0.0) {
+            for (Index b = bonds_.begin(i); b < end; ++b) {
+                const Index j = bonds_.neighbour[b];
+                Vec term = piola_[j] * weighted_back_gradient_[b];
                 if constexpr (kSecondOrder) {
-                    int k = kDim;
-                    for (int a = 0; a < kDim; ++a) {
-                        for (int c = a; c < kDim; ++c) {
-                            p_back[k++] = s[a] * s[c];
-                        }
-                    }
+                    term.noalias() -= G * (fit_[j] * weighted_back_basis_[b]);
+                } else {
+                    term.noalias() -= G * (fit_[j].leftCols<kDim>() * weighted_back_basis_head_[b]);
                 }
-                term.noalias() -= G * (fit_[j].leftCols<kColumns>() * p_back);
-                bond_sum.noalias() += w * (current_[j] - yi);
+                neighbour_sum += term;
+                bond_sum.noalias() += intact_weight_[b] * (current_[j] - yi);
             }
-            neighbour_sum.noalias() += w * term;
+        } else {
+            for (Index b = bonds_.begin(i); b < end; ++b) {
+                neighbour_sum.noalias() += piola_[bonds_.neighbour[b]] * weighted_back_gradient_[b];
+            }
         }
         Vec force = piola_[i] * sum_weighted_gradient_[i] - neighbour_sum;
         if (G > 0.0) {

@@ -243,9 +243,18 @@ class SolidModel {
     // Per bond: g of the mirror bond, g_JI (contiguous, so the force pass reads no other row);
     // per particle over intact bonds: sum omega V g and sum omega V p(xi) (the parts of the
     // pair sums that depend on I only). Refreshed whenever the intact set changes.
-    std::vector<Vec> back_gradient_;
     std::vector<Vec> sum_weighted_gradient_;
     std::vector<Basis> sum_weighted_basis_;
+    // Per bond, pre-multiplied by omega V_J and the intact flag (0 for a broken bond), so the
+    // two bond passes of a step are branch-free and stream as few bytes per bond as possible:
+    // the dual vector (second order) or its first kDim entries (first order), g_JI, omega V,
+    // and p(-xi) (second order) or -xi / delta (first order).
+    std::vector<Basis> weighted_dual_;
+    std::vector<Vec> weighted_dual_head_;
+    std::vector<Vec> weighted_back_gradient_;
+    std::vector<double> intact_weight_;
+    std::vector<Basis> weighted_back_basis_;
+    std::vector<Vec> weighted_back_basis_head_;
     std::vector<Mat> deformation_gradient_, piola_, cauchy_;
     std::vector<double> energy_density_;
     std::vector<Mat3> plastic_strain_, plastic_strain_trial_;
