@@ -20,7 +20,8 @@ Checks, on every probe row and every snapshot:
     counted only, see GUARD_ALLOWED_FULL) and no fluid particle lies beyond a tank face
     (diagnostics.wall_penetration = 0);
   - no fluid particle inside a rigid wall ([[fluid.wall]] boxes) or inside the solid
-    (closer than 0.75 solid dx to a solid particle: any point inside a lattice body of two or
+    (closer than 0.75 solid dx to a solid particle with damage < 1 - a particle with every
+    bond broken is a free point in the water: any point inside a lattice body of two or
     more rows is within 0.71 dx of one of its particles, while water at the surface stays
     about half the sum of the two spacings away);
   - the breaking baffle, full run: the damage field grows (broken bonds, a crack).
@@ -122,6 +123,9 @@ def check_fluid_positions(fluid_h5, solid_h5, walls, solid_dx):
         solid = solid_series[j][1] if j >= 0 and abs(solid_times[j] - t) < 1e-3 else None
         if solid is not None:
             xs = solid["position"][:, :2]
+            if "damage" in solid:
+                # Fully broken particles are free points in the water, not part of a body.
+                xs = xs[solid["damage"] < 1.0]
             lo, hi = xs.min(axis=0) - solid_dx, xs.max(axis=0) + solid_dx
             near = water[np.all((water > lo) & (water < hi), axis=1)]
             if len(near):
