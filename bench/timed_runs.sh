@@ -42,11 +42,13 @@ run() {
     echo "$name: threads $threads, dx $dx, t_end $t_end, load $load: wall $wall, max RSS $rss kB; $summary"
 }
 
-run mem_dx0.01 1 0.01 2e-3
-run mem_dx0.005 1 0.005 1e-3
-run mem_dx0.0025 1 0.0025 2.5e-4
-run threads1_dx0.005 1 0.005 2e-3
-run threads2_dx0.005 2 0.005 2e-3
+if [ -z "${SUMMARY_ONLY:-}" ]; then  # SUMMARY_ONLY=1: only re-read the reports in WORK_DIR
+    run mem_dx0.01 1 0.01 2e-3
+    run mem_dx0.005 1 0.005 1e-3
+    run mem_dx0.0025 1 0.0025 2.5e-4
+    run threads1_dx0.005 1 0.005 2e-3
+    run threads2_dx0.005 2 0.005 2e-3
+fi
 
 /usr/bin/python3 - "$WORK" <<'EOF'
 import re, sys
@@ -58,8 +60,13 @@ def parse(name):
     m = re.search(r"t = ([0-9.e+-]+) s, (\d+) steps, (\d+) fluid \+ (\d+) ghost particles, "
                   r"([0-9.e+-]+) s wall, ([0-9.e+-]+) particle-steps/s", log)
     rss = int(re.search(r"Maximum resident set size \(kbytes\): (\d+)", rep).group(1))
-    return dict(t=float(m.group(1)), steps=int(m.group(2)), fluid=int(m.group(3)),
-                ghosts=int(m.group(4)), wall=float(m.group(5)), rate=float(m.group(6)), rss=rss)
+    cpu = sum(float(v) for v in re.findall(r"(?:User|System) time \(seconds\): ([0-9.]+)", rep))
+    r = dict(t=float(m.group(1)), steps=int(m.group(2)), fluid=int(m.group(3)),
+             ghosts=int(m.group(4)), wall=float(m.group(5)), rate=float(m.group(6)), rss=rss,
+             cpu=cpu)
+    # per CPU second of the whole process (set-up included): what a loaded machine can show
+    r["cpu_rate"] = r["fluid"] * r["steps"] / cpu
+    return r
 mem = [parse(n) for n in ("mem_dx0.01", "mem_dx0.005", "mem_dx0.0025")]
 for a, b in zip(mem, mem[1:]):
     n_a, n_b = a["fluid"] + a["ghosts"], b["fluid"] + b["ghosts"]
@@ -68,7 +75,8 @@ for a, b in zip(mem, mem[1:]):
 for r in mem:
     n = r["fluid"] + r["ghosts"]
     print(f"max RSS {r['rss'] / 1024:.1f} MB at {n} particles: {r['rss'] * 1024 / n:.0f} bytes "
-          f"per particle including the fixed part")
+          f"per particle including the fixed part; {r['rate']:.4g} fluid particle-steps per "
+          f"wall second, {r['cpu_rate']:.4g} per CPU second (set-up included)")
 one, two = parse("threads1_dx0.005"), parse("threads2_dx0.005")
 print(f"1 -> 2 threads (dx 0.005, {one['fluid']} fluid particles, {one['steps']} steps): "
       f"{one['rate']:.4g} -> {two['rate']:.4g} particle-steps/s, speed-up "
@@ -77,8 +85,9 @@ base = mem[0]
 dt = base["t"] / base["steps"]
 for r, label in ((base, "1 thread"),):
     steps_2s = 2.0 / dt
+    minutes = steps_2s * base["fluid"] / r["cpu_rate"] / 60
     print(f"1 m x 2 m dam break, dx 0.01 ({base['fluid']} fluid particles), mean dt {dt:.3g} s "
-          f"over the first {base['steps']} steps: 2 s = {steps_2s:.0f} steps, at "
-          f"{r['rate']:.4g} particle-steps/s ({label}) about {steps_2s * base['fluid'] / r['rate'] / 60:.0f} "
-          f"min (extrapolated; the time step shrinks when the front speeds up)")
+          f"over the first {base['steps']} steps: 2 s = {steps_2s:.0f} steps; at "
+          f"{r['cpu_rate']:.4g} particle-steps per CPU second ({label}) about {minutes:.0f} min "
+          f"of one core (extrapolated; the time step shrinks when the front speeds up)")
 EOF

@@ -40,6 +40,7 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+import matplotlib.ticker  # noqa: E402
 import numpy as np  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -54,7 +55,7 @@ PLATE_CASE = "cases/dam_break_elastic_plate.toml"
 
 # Validation tolerances used to call a cheaper model setting "still valid" (docs/performance.md):
 DAM_FRONT_TOLERANCE = 0.10  # mean |dZ| (T <= 3): the band of the validated runs (0.07-0.12)
-CANTILEVER_TIP_TOLERANCE = 0.01  # |tip error| at dx = 0.02: tests/solid.cmake verification
+CANTILEVER_TIP_TOLERANCE = 0.02  # |tip error| at dx = 0.02: solid_cantilever_coarse (tests/)
 PLATE_PEAK_TOLERANCE = 0.10  # peak u_x(A) at most 10 % outside the published peaks' band
 
 
@@ -95,7 +96,8 @@ RUNS = {
     "cant_dx0.02": ("cantilever", cantilever(0.02), "default"),
     "cant_dx0.01": ("cantilever", cantilever(0.01), ""),
     "cant_dx0.005": ("cantilever", cantilever(0.005), ""),
-    "cant_dx0.02_gs0": ("models_solid", cantilever(0.02, **{"solid.stabilisation.coefficient": 0.0}),
+    "cant_dx0.02_gs0": ("models_solid",
+                        cantilever(0.02, **{"solid.stabilisation.coefficient": 0.0}),
                         "zero-energy control G_s = 0"),
     "cant_dx0.02_gs0.5": ("models_solid",
                           cantilever(0.02, **{"solid.stabilisation.coefficient": 0.5}),
@@ -107,17 +109,19 @@ RUNS = {
     "plate_w2e-4": ("window", plate(**{"coupling.window": 2e-4}), "window 2e-4 s"),
     "plate_w8e-4": ("window", plate(**{"coupling.window": 8e-4}), "window 8e-4 s"),
     "plate_w1.6e-3": ("window", plate(**{"coupling.window": 1.6e-3}), "window 1.6e-3 s"),
-    "plate_band0.004": ("band", plate(**{"solid.coupling.band_width": 0.004}),
-                        "exchanged band 0.004 m (2 solid dx)"),
-    "plate_band0.008": ("band", plate(**{"solid.coupling.band_width": 0.008}),
-                        "exchanged band 0.008 m (4 solid dx)"),
+    # The plate is 6 solid dx thick: the default band (3 h = 0.0144 m) and any width >= 2 solid
+    # dx hold every particle; 0.002 m keeps 2 rows per face, 0.001 m the surface row only.
+    "plate_band0.002": ("band", plate(**{"solid.coupling.band_width": 0.002}),
+                        "exchanged band 0.002 m (2 rows per face)"),
+    "plate_band0.001": ("band", plate(**{"solid.coupling.band_width": 0.001}),
+                        "exchanged band 0.001 m (surface row)"),
 }
 GROUPS = ("dam", "cantilever", "plate", "window", "models_fluid", "models_solid", "band")
 # Runs a group needs besides its own (the baseline it is compared with).
 GROUP_NEEDS = {"models_fluid": ["dam_n20"], "models_solid": ["cant_dx0.02"],
                "window": ["plate_default"], "band": ["plate_default"]}
 # Runs done only when asked for by name or group "fine" (long on two shared cores).
-FINE = {"plate_dx0.003", "plate_dx0.002", "cant_dx0.005", "dam_n40", "plate_band0.008"}
+FINE = {"plate_dx0.003", "plate_dx0.002", "cant_dx0.005", "dam_n40", "plate_band0.001"}
 
 
 # --- running ----------------------------------------------------------------------------------
@@ -231,8 +235,10 @@ def evaluate(name, definition, run):
         front = fluid_validation.load_ref(REFDATA / "mm1952_n2eq2_a225in_front_table2.csv")
         s = fluid_validation.dam_series(run)
         dz, nz = fluid_validation.compare(s["T"], s["Z"], front, 3.0)
-        row.update(error=dz, error_name="mean |dZ| (T <= 3)", points=nz,
-                   particles=int(round(s["a"] / s["dx"])) ** 2 * 2)
+        height = fluid_validation.load_ref(REFDATA / "mm1952_n2eq2_a225in_height_table6.csv")
+        dh, _ = fluid_validation.compare(s["tau"], s["H"], height, s["tau"].max())
+        row.update(error=dz, error_name="mean |dZ| (T <= 3)", points=nz, height_error=dh,
+                   guard=int(s["guard"]), particles=int(round(s["a"] / s["dx"])) ** 2 * 2)
     elif scene == "cantilever":
         r = solid_validation.cantilever_errors(run)
         row.update(error=abs(r["tip_error"]), signed=r["tip_error"], field=r["field_error"],
@@ -260,6 +266,10 @@ def evaluate(name, definition, run):
             row.update(coupler_wall=c["wall"], fluid_compute=c["fluid"], solid_compute=c["solid"],
                        windows=c["windows"],
                        overhead=(c["wall"] - c["fluid"] - c["solid"]) / c["wall"])
+    log = run / "run.log"
+    steps = re.findall(r"(\d+) steps, ", log.read_text(errors="replace")) if log.is_file() else []
+    if steps and scene != "plate":  # a plate log holds both solvers' lines
+        row["steps"] = int(steps[-1])
     return row
 
 
@@ -273,6 +283,19 @@ def loglog_chart(ax, points, xlabel, ylabel="", title=""):
     ax.set_ylabel(ylabel)
     ax.set_title(title, fontsize=10)
     ax.grid(True, which="both", alpha=0.3)
+    widen_log_axes(ax)
+
+
+def widen_log_axes(ax):
+    """At least a factor 10 on each log axis (runs of similar cost bunch up otherwise), no
+    minor tick labels."""
+    for get, set_, axis in ((ax.get_xlim, ax.set_xlim, ax.xaxis), (ax.get_ylim, ax.set_ylim,
+                                                                   ax.yaxis)):
+        lo, hi = get()
+        if hi / lo < 10.0:
+            centre = math.sqrt(lo * hi)
+            set_(centre / math.sqrt(10.0), centre * math.sqrt(10.0))
+        axis.set_minor_formatter(matplotlib.ticker.NullFormatter())
 
 
 def figures(results, out, cost="wall"):
@@ -302,7 +325,8 @@ def figures(results, out, cost="wall"):
                      ylabel="|tip error| vs Timoshenko & Goodier",
                      title="Cantilever: tip error vs cost")
         ax.plot([r["wall"] for r in cant], [r["error"] for r in cant], "-", color="C0", lw=0.8)
-        ax.axhline(CANTILEVER_TIP_TOLERANCE, color="r", lw=0.8, ls="--", label="tolerance 1 %")
+        ax.axhline(CANTILEVER_TIP_TOLERANCE, color="r", lw=0.8, ls="--",
+                   label="tolerance 2 % (dx = 0.02)")
         ax.legend(fontsize=8)
         fig.savefig(out / "accuracy_cost_cantilever.png", dpi=110)
         plt.close(fig)
@@ -330,6 +354,7 @@ def figures(results, out, cost="wall"):
         for axis in ax:
             axis.set_xlabel(xlabel)
             axis.grid(True, which="both", alpha=0.3)
+            widen_log_axes(axis)
             axis.plot([], [], "o", color="C0", label="fluid dx (window 4e-4 s)")
             axis.plot([], [], "^", color="C1", label="coupling window (dx 4 mm)")
             axis.plot([], [], "d", color="C2", label="exchanged band width")
@@ -421,7 +446,7 @@ def figures(results, out, cost="wall"):
 COLUMNS = ["name", "group", "scene", "resolution", "label", "settings", "wall", "cpu", "rss_mb",
            "particles", "error", "time_error", "peak", "t_peak", "window", "coupler_wall",
            "fluid_compute", "solid_compute", "overhead", "signed", "field", "hourglass",
-           "band_error", "in_band", "finished", "failure"]
+           "band_error", "in_band", "finished", "failure", "height_error", "guard", "steps"]
 
 
 def fmt(v):
@@ -449,6 +474,10 @@ def tables(results, out):
             more.append(f"overhead {100 * r['overhead']:.2f} %")
         if "signed" in r:
             more.append(f"tip {100 * r['signed']:+.2f} %, field {100 * r['field']:.2f} %")
+        if "height_error" in r:
+            more.append(f"mean abs dH {r['height_error']:.4f}, wall-guard events {r['guard']}")
+        if "steps" in r:
+            more.append(f"{r['steps']} steps")
         if "hourglass" in r:
             more.append(f"max hourglass {r['hourglass']:.3g}")
         if r["failure"]:
@@ -526,7 +555,8 @@ def main():
         group, definition, label = RUNS[name]
         failure = ""
         if t["status"] != 0:
-            log = (run / "run.log").read_text(errors="replace") if (run / "run.log").is_file() else ""
+            log_file = run / "run.log"
+            log = log_file.read_text(errors="replace") if log_file.is_file() else ""
             m = re.findall(r"failed in window \d+: (.*?)(?: \(time step|$)", log, re.M)
             failure = (m[-1] if m else f"exit status {t['status']}")[:160]
         row = dict(name=name, group=group, scene=definition["scene"], failure=failure,
@@ -548,8 +578,8 @@ def main():
             extra = (f", peak {row['peak']:.4f} m at {row['t_peak']:.3f} s"
                      f"{'' if row['finished'] else ' (stopped at t = %.3f s)' % row['t_last']}")
         if "overhead" in row:
-            extra += (f", coupler wall {row['coupler_wall']:.1f} s, fluid {row['fluid_compute']:.1f}"
-                      f" s, solid {row['solid_compute']:.1f} s, overhead "
+            extra += (f", coupler wall {row['coupler_wall']:.1f} s, fluid "
+                      f"{row['fluid_compute']:.1f} s, solid {row['solid_compute']:.1f} s, overhead "
                       f"{100 * row['overhead']:.2f} %")
         if failure:
             extra += f"; FAILED: {failure}"
