@@ -56,6 +56,7 @@ PLATE_CASE = "cases/dam_break_elastic_plate.toml"
 # Validation tolerances used to call a cheaper model setting "still valid" (docs/performance.md):
 DAM_FRONT_TOLERANCE = 0.10  # mean |dZ| (T <= 3): the band of the validated runs (0.07-0.12)
 CANTILEVER_TIP_TOLERANCE = 0.02  # |tip error| at dx = 0.02: solid_cantilever_coarse (tests/)
+PEAK_TURNED = 0.005  # [s] a plate run stopped this long after its peak still has that peak
 PLATE_PEAK_TOLERANCE = 0.10  # peak u_x(A) at most 10 % outside the published peaks' band
 
 
@@ -294,7 +295,8 @@ def widen_log_axes(ax):
         lo, hi = get()
         if hi / lo < 10.0:
             centre = math.sqrt(lo * hi)
-            set_(centre / math.sqrt(10.0), centre * math.sqrt(10.0))
+            half = max(math.sqrt(10.0), 2.0 * math.sqrt(hi / lo))
+            set_(centre / half, centre * half)
         axis.set_minor_formatter(matplotlib.ticker.NullFormatter())
 
 
@@ -332,17 +334,22 @@ def figures(results, out, cost="wall"):
         plt.close(fig)
         written.append("accuracy_cost_cantilever.png")
 
-    plates = [r for r in results if r["scene"] == "plate" and r.get("finished")
-              and not r["failure"]]
+    # A run that stopped well after its peak (the tip had turned) still has a peak to compare.
+    plates = [r for r in results if r["scene"] == "plate" and (
+        (r.get("finished") and not r["failure"])
+        or r.get("t_last", 0.0) >= r.get("t_peak", 1e9) + PEAK_TURNED)]
     if plates:
         peaks, times = reference_band()
         fig, ax = plt.subplots(1, 2, figsize=(11, 4.5), constrained_layout=True)
         for r in plates:
             label = r["name"].replace("plate_", "").replace("default", "dx4mm,w4e-4")
             marker = "o" if r["group"] == "plate" else ("^" if r["group"] == "window" else "d")
+            if r["failure"]:
+                label += f" (stopped at {r['t_last']:.3f} s)"
             for axis, value in ((ax[0], r["error"]), (ax[1], r["time_error"])):
-                axis.loglog(r["wall"], max(value, 1e-4), marker, ms=7,
-                            color={"plate": "C0", "window": "C1", "band": "C2"}[r["group"]])
+                colour = {"plate": "C0", "window": "C1", "band": "C2"}[r["group"]]
+                axis.loglog(r["wall"], max(value, 1e-4), marker, ms=7, color=colour,
+                            mfc="none" if r["failure"] else colour)
                 axis.annotate(label, (r["wall"], max(value, 1e-4)), textcoords="offset points",
                               xytext=(5, 4), fontsize=7)
         ax[0].axhline((peaks.max() - peaks.min()) / 2 / peaks.mean(), color="k", ls=":", lw=0.8,
