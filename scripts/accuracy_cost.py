@@ -3,24 +3,29 @@
 
     accuracy_cost.py [--build-dir build/release] [--runs output/perf] [--out docs/performance]
                      [--groups GROUP ...] [--existing NAME=RUN_DIR[,TIME_LOG]] ...
-                     [--list] [--dry-run] [--threads N]
+                     [--cost wall|cpu] [--threads N] [--no-run] [--list] [--dry-run]
 
 Runs every case of the chosen groups that has no finished run directory yet (one at a time,
-each through scripts/run_case.py under `/usr/bin/time -v`), reuses the finished ones, then
-evaluates them and writes into --out:
+each through scripts/run_case.py under `/usr/bin/time -v`, OMP_NUM_THREADS=--threads, default
+1), reuses the finished ones, then evaluates them and writes into --out:
 
-    accuracy_cost_dam_break.png   mean |dZ| of the tall column's front (Martin & Moyce) vs wall
-    accuracy_cost_cantilever.png  |tip error| (Timoshenko & Goodier) vs wall
-    accuracy_cost_plate.png       plate peak u_x(A) and peak-time error vs wall (Walhorn band)
-    coupling_overhead.png         overhead and compute per window size, tip peak per window
-    model_cost.png                wall time and validation figure of each optional model
-    results.csv, results.md       one row per run: settings, wall, max RSS, error figures
+    accuracy_cost_dam_break.png   mean |dZ| of the tall column's front (Martin & Moyce) vs cost
+    accuracy_cost_cantilever.png  |tip error| (Timoshenko & Goodier) vs cost
+    accuracy_cost_plate.png       plate peak u_x(A) and peak-time error vs cost (Walhorn band)
+    coupling_overhead.png         overhead per window size, per exchange, tip peak per window
+    model_cost.png                cost and validation figure of each optional model
+    results.csv, results.md       one row per run: settings, wall, CPU, max RSS, error figures
 
-Groups (default: all): dam, cantilever, plate, window, models_fluid, models_solid, band.
-A run NAME is finished when RUNS/NAME.time (the `/usr/bin/time -v` report) says
-"Exit status: 0". --existing takes a run made elsewhere (e.g. a long plate run): NAME is one
-of the names printed by --list, TIME_LOG a file holding the `/usr/bin/time -v` report of that
-run (default RUN_DIR.time or RUN_DIR/../NAME.time).
+Cost = wall time (default) or user + system CPU time of all processes of the run (--cost cpu,
+the steadier figure on a shared machine).
+
+Groups (default: all but fine): dam, cantilever, plate, window, models_fluid, models_solid,
+band; "fine" adds the long runs (tall column a/dx = 40, cantilever dx = 0.005, plate at fluid
+dx = 3 and 2 mm, band 0.001 m) of the groups given. A run NAME is done when RUNS/NAME.time
+(the `/usr/bin/time -v` report) says "Exit status: 0", or, for a coupled run that stopped by
+itself, when its windows.csv exists (delete RUNS/NAME* to repeat it). --existing takes a run
+made elsewhere (e.g. a long plate run): NAME is one of the names printed by --list, TIME_LOG a
+file holding the `/usr/bin/time -v` report of that run (default RUN_DIR.time).
 
 Wall times are those of whole runs (including start-up and output) on whatever machine runs
 this; on a shared machine compare them within one invocation only.
@@ -522,7 +527,7 @@ def main():
         directory, _, report = rest.partition(",")
         directory = Path(directory)
         if not report:
-            report = directory.with_name(directory.name + ".time")
+            report = directory.with_name(directory.name + ".time")  # RUN_DIR.time
         existing[name] = (directory, Path(report))
     for g in args.groups:
         if g not in GROUPS and g != "fine":
@@ -538,7 +543,9 @@ def main():
 
     if args.list:
         for name in wanted:
-            state = "finished" if locate(name, args, existing) else "missing"
+            found = locate(name, args, existing)
+            state = ("missing" if found is None else "finished" if found[1]["status"] == 0
+                     else f"stopped by itself (exit {found[1]['status']})")
             print(f"{name:20s} {RUNS[name][0]:13s} {state}")
         return 0
     for name in wanted:
