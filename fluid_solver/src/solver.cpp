@@ -12,6 +12,10 @@ namespace fsi::fluid {
 
 namespace {
 
+// Below this many points (fluid + ghosts) the loops run serially: a parallel region costs
+// more than it saves there, and much more when another job deschedules one of the threads.
+constexpr Index kParallelPoints = 4096;
+
 constexpr int kWallGroup = 0;
 constexpr int kExternalGroup = 1;
 
@@ -161,6 +165,7 @@ void FluidSolver::add_external_ghosts(std::span<const Vec> positions,
     }
     wall_shape_ready_ = false;
     candidates_valid_ = false;
+    parallel_ = n >= kParallelPoints;
 }
 
 void FluidSolver::set_external_state(double time, std::span<const Vec> positions,
@@ -221,7 +226,7 @@ void FluidSolver::find_neighbours() {
     const Index n = nf_ + ng_;
     all_x_.resize(n);
     origin_.resize(n);
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for if (parallel_) schedule(static)
     for (Index i = 0; i < nf_; ++i) {
         all_x_[i] = x_[i];
         origin_[i] = i;
@@ -258,7 +263,7 @@ void FluidSolver::find_neighbours() {
     bool search = params_.periodic_x || !candidates_valid_ || candidate_x_.size() != all_x_.size();
     if (!search) {
         double moved2 = 0.0;
-#pragma omp parallel for schedule(static) reduction(max : moved2)
+#pragma omp parallel for if (parallel_) schedule(static) reduction(max : moved2)
         for (Index k = 0; k < n; ++k) {
             moved2 = std::max(moved2, core::squared_distance(all_x_[k], candidate_x_[k]));
         }
@@ -288,7 +293,7 @@ void FluidSolver::find_neighbours() {
     candidate_r2_.resize(candidates_.indices.size());
     neighbours_.offsets.resize(static_cast<std::size_t>(n) + 1);
     neighbours_.offsets[0] = 0;
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for if (parallel_) schedule(static)
     for (Index i = 0; i < n; ++i) {
         const Vec xi = all_x_[i];
         const bool fluid_row = i < nf_ || ghost_pairs;
@@ -308,7 +313,7 @@ void FluidSolver::find_neighbours() {
     // Pass 2: copy them to the CSR rows with their kernel weights.
     neighbours_.indices.resize(static_cast<std::size_t>(neighbours_.offsets[n]));
     pair_w_.resize(neighbours_.indices.size());
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for if (parallel_) schedule(static)
     for (Index i = 0; i < n; ++i) {
         const Index from = candidates_.offsets[i];
         const Index begin = neighbours_.offsets[i];
@@ -330,7 +335,7 @@ void FluidSolver::find_neighbours() {
 // of the solid around it (the normal of a plate, for surface and inner particles alike). Its
 // sign is arbitrary: it only labels the two sides.
 void FluidSolver::compute_side_axes() {
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for if (parallel_) schedule(static)
     for (Index s = n_wall_; s < ng_; ++s) {
         const Index i = nf_ + s;
         Mat spread = Mat::Zero();
@@ -362,7 +367,7 @@ void FluidSolver::compute_side_axes() {
 void FluidSolver::block_cross_pairs() {
     constexpr double kBlockRadius = 0.6; // > 1/2: a crossing segment passes within dx/2
     pair_blocked_.assign(neighbours_.indices.size(), 0);
-#pragma omp parallel for schedule(dynamic, 64)
+#pragma omp parallel for if (parallel_) schedule(dynamic, 64)
     for (Index i = 0; i < nf_; ++i) {
         const Index begin = neighbours_.offsets[i];
         const Index end = neighbours_.offsets[i + 1];
@@ -501,7 +506,7 @@ void FluidSolver::evaluate_at(double t) {
     const double gamma = params_.gamma;
     const double mu = params_.viscosity;
 
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for if (parallel_) schedule(static)
     for (Index i = 0; i < nf_; ++i) {
         vol_[i] = m_[i] / rho_[i];
         mass_all_[i] = m_[i];
@@ -514,7 +519,7 @@ void FluidSolver::evaluate_at(double t) {
 
     // Ghost shape tensors from ghosts of their own group only (rigid walls: once).
     const bool walls_done = wall_shape_ready_;
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for if (parallel_) schedule(static)
     for (Index s = 0; s < ng_; ++s) {
         if (walls_done && ggroup_[s] == kWallGroup) {
             continue;
@@ -543,7 +548,7 @@ void FluidSolver::evaluate_at(double t) {
 
     // Ghost pressure (2-42), density (inverse EOS), mass (2-45), velocities (2-40/2-41).
     const Vec g = params_.gravity;
-#pragma omp parallel for schedule(dynamic, 64)
+#pragma omp parallel for if (parallel_) schedule(dynamic, 64)
     for (Index s = 0; s < ng_; ++s) {
         const Index i = nf_ + s;
         double sum_w = 0.0;
@@ -614,7 +619,7 @@ void FluidSolver::evaluate_at(double t) {
     // div v = sum_ab (M^-1)_ab D_ab, once M^-1 is known.
     const bool need_velocity_gradient = !laplacian_viscosity_ && mu > 0.0;
     Index fallbacks = 0;
-#pragma omp parallel for schedule(static) reduction(+ : fallbacks)
+#pragma omp parallel for if (parallel_) schedule(static) reduction(+ : fallbacks)
     for (Index i = 0; i < nf_; ++i) {
         Mat shape = Mat::Zero();
         Mat visc_sum = Mat::Zero();
@@ -654,7 +659,7 @@ void FluidSolver::evaluate_at(double t) {
     // stress (without it the stress would jump to zero at the wall and the divergence in
     // (2-28) would see no wall friction). Free-slip ghosts keep sigma_s = -p_s I.
     if (mu > 0.0 && !laplacian_viscosity_) {
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for if (parallel_) schedule(static)
         for (Index s = 0; s < ng_; ++s) {
             if (!gno_slip_[s]) {
                 continue;
@@ -684,7 +689,7 @@ void FluidSolver::evaluate_at(double t) {
     }
 
     // Momentum (2-28) as a sum of antisymmetric pair forces.
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for if (parallel_) schedule(static)
     for (Index i = 0; i < nf_; ++i) {
         Vec force = Vec::Zero();
         for (Index q = neighbours_.offsets[i]; q < neighbours_.offsets[i + 1]; ++q) {
@@ -695,7 +700,7 @@ void FluidSolver::evaluate_at(double t) {
     }
 
     // Reaction on every ghost: sum over its fluid neighbours of f_sI = -f_Is.
-#pragma omp parallel for schedule(dynamic, 64)
+#pragma omp parallel for if (parallel_) schedule(dynamic, 64)
     for (Index s = 0; s < ng_; ++s) {
         const Index i = nf_ + s;
         Vec force = Vec::Zero();
@@ -753,7 +758,7 @@ void FluidSolver::guard_walls(double t) {
 
 void FluidSolver::update_pressure() {
     const double rho0 = params_.rest_density;
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for if (parallel_) schedule(static)
     for (Index i = 0; i < nf_; ++i) {
         if (params_.clamp_negative_pressure) {
             // No tension: a density below rest has no meaning (and no restoring force), so it
@@ -769,7 +774,7 @@ void FluidSolver::step(double dt) {
         throw core::SimulationError("fluid: t = " + std::to_string(time_) +
                                     " s: invalid time step " + std::to_string(dt));
     }
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for if (parallel_) schedule(static)
     for (Index i = 0; i < nf_; ++i) {
         x_start_[i] = x_[i];
         v_start_[i] = v_[i];
@@ -778,7 +783,7 @@ void FluidSolver::step(double dt) {
     try {
         // Predictor (2-47).
         evaluate_at(time_);
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for if (parallel_) schedule(static)
         for (Index i = 0; i < nf_; ++i) {
             rho_[i] = rho_start_[i] + 0.5 * dt * drhodt_[i];
             v_[i] = v_start_[i] + 0.5 * dt * dvdt_[i];
@@ -792,7 +797,7 @@ void FluidSolver::step(double dt) {
         }
         // Corrector (2-47) with the rates at n + 1/2.
         evaluate_at(time_ + 0.5 * dt);
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for if (parallel_) schedule(static)
         for (Index i = 0; i < nf_; ++i) {
             rho_[i] = rho_start_[i] + dt * drhodt_[i];
             v_[i] = v_start_[i] + dt * dvdt_[i];
@@ -864,13 +869,13 @@ void FluidSolver::apply_density_filter() {
     update_ghost_kinematics(time_);
     find_neighbours();
     const double w0 = kernel_.value(0.0);
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for if (parallel_) schedule(static)
     for (Index i = 0; i < nf_; ++i) {
         vol_[i] = m_[i] / rho_[i];
         mass_all_[i] = m_[i];
     }
     // Ghost masses and volumes keep the values of the last evaluation.
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for if (parallel_) schedule(static)
     for (Index i = 0; i < nf_; ++i) {
         double sum_m = w0 * mass_all_[i];
         double sum_v = w0 * vol_[i];

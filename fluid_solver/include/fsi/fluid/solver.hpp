@@ -278,6 +278,7 @@ class FluidSolver {
     double artificial_viscosity_scale_ = 0.0; // alpha h c0 rho0
     double skin_ = 0.0;                       // Verlet skin [m]
     bool candidates_valid_ = false;
+    bool parallel_ = false; // OpenMP loops on (enough points)
     std::int64_t neighbour_searches_ = 0;
     std::int64_t guard_events_ = 0;
     void guard_walls(double t);
