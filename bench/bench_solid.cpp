@@ -17,6 +17,7 @@
 
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <cmath>
 #include <memory>
 
@@ -34,6 +35,12 @@ std::unique_ptr<SolidModel> make_cantilever(double target, Kinematics kinematics
     const double support = 3.0 * std::ceil(horizon / dx) * dx;
     std::vector<Vec> x =
         fsi::core::fill_box(Vec(-support, -0.5 * depth), Vec(5.0 * depth, 0.5 * depth), dx);
+    // Neighbour order along the beam: columns (x outer, y inner), so that the neighbours of a
+    // particle lie within a few columns (~7 x rows particles) instead of a few rows of the
+    // long side (fill_box runs x fastest).
+    std::sort(x.begin(), x.end(), [](const Vec& a, const Vec& b) {
+        return a[0] < b[0] || (a[0] == b[0] && a[1] < b[1]);
+    });
     std::vector<double> v(x.size(), dx * dx);
     SolidParameters p;
     p.density = 2400.0;
