@@ -77,16 +77,10 @@ if(TARGET solid_solver)
   # time, step and cause, exit 1, solid.h5 opens and holds only finite values.
   set(_solid_blowup ${FSI_STAB_PY} blowup --program solid --early-steps 1000 --check)
   set(_solid_blowup_run $<TARGET_FILE:solid_solver> --case ${PROJECT_SOURCE_DIR}/cases/beam_vibration.toml --force --quiet --set solid.time_step_safety=1.0 --set solid.material.model=saint_venant_kirchhoff --set "solid.initial_velocity.velocity=[0.0, 3000.0]" --set case.t_end=0.01)
+  # The detecting step is undone (SolidModel::step), so the last snapshot is the last good step.
   add_test(NAME stability_solid_blowup
-    COMMAND ${_solid_blowup} --h5 ${FSI_STAB_OUT}/solid_blowup/solid.h5 -- ${_solid_blowup_run} --output ${FSI_STAB_OUT}/solid_blowup)
+    COMMAND ${_solid_blowup} --last-good --h5 ${FSI_STAB_OUT}/solid_blowup/solid.h5 -- ${_solid_blowup_run} --output ${FSI_STAB_OUT}/solid_blowup)
   set_tests_properties(stability_solid_blowup PROPERTIES LABELS "stability;verification"
-    TIMEOUT 120 ENVIRONMENT OMP_NUM_THREADS=1)
-  # The same, also requiring that the last snapshot is the last good step (label slow). FAILS
-  # at present: SolidModel::step does not restore the step-start state when it throws, so the
-  # final snapshot holds the failing state (finite, but > 10 P-wave speeds).
-  add_test(NAME stability_solid_blowup_last_good
-    COMMAND ${_solid_blowup} --last-good --h5 ${FSI_STAB_OUT}/solid_blowup_last_good/solid.h5 -- ${_solid_blowup_run} --output ${FSI_STAB_OUT}/solid_blowup_last_good)
-  set_tests_properties(stability_solid_blowup_last_good PROPERTIES LABELS "stability;slow"
     TIMEOUT 120 ENVIRONMENT OMP_NUM_THREADS=1)
 endif()
 
@@ -112,24 +106,13 @@ if(TARGET fluid_solver AND TARGET solid_solver AND TARGET coupler)
   # largest admitted) with windows of one fluid step; the fluid load makes the plate unstable
   # (docs/fsi.md). The solid stops within 1000 steps, the coupler forwards it, every process
   # exits non-zero and the message names solid_solver, particle, step and cause; solid.h5
-  # opens with a finite last snapshot. The last-good-step requirement is the slow variant
-  # (fails: the solid writes its failing state, docs/stability.md test 5).
+  # opens and its last snapshot is the last good step (the failing step is undone).
   set(_fsi_solid_blowup ${FSI_STAB_PY} blowup --program solid_solver --early-steps 1000 --check)
-  foreach(_variant default last_good)
-    set(_dir ${FSI_STAB_OUT}/fsi_solid_blowup_${_variant})
-    set(_extra "")
-    set(_labels "stability;verification")
-    set(_name stability_fsi_solid_blowup)
-    if(_variant STREQUAL "last_good")
-      set(_extra --last-good)
-      set(_labels "stability;slow")
-      set(_name stability_fsi_solid_blowup_last_good)
-    endif()
-    add_test(NAME ${_name}
-      COMMAND ${_fsi_solid_blowup} ${_extra} --h5 ${_dir}/solid/solid.h5 -- /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/run_case.py --build-dir ${PROJECT_BINARY_DIR} ${_plate} --output ${_dir} --force --quiet --set solid.time_step_safety=1.0 --set coupling.window=1.6e-4 --set case.t_end=0.05)
-    set_tests_properties(${_name} PROPERTIES LABELS "${_labels}" TIMEOUT 300
-      ENVIRONMENT OMP_NUM_THREADS=1 REQUIRED_FILES "${_coupled_bins}")
-  endforeach()
+  set(_dir ${FSI_STAB_OUT}/fsi_solid_blowup)
+  add_test(NAME stability_fsi_solid_blowup
+    COMMAND ${_fsi_solid_blowup} --last-good --h5 ${_dir}/solid/solid.h5 -- /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/run_case.py --build-dir ${PROJECT_BINARY_DIR} ${_plate} --output ${_dir} --force --quiet --set solid.time_step_safety=1.0 --set coupling.window=1.6e-4 --set case.t_end=0.05)
+  set_tests_properties(stability_fsi_solid_blowup PROPERTIES LABELS "stability;verification" TIMEOUT 300
+    ENVIRONMENT OMP_NUM_THREADS=1 REQUIRED_FILES "${_coupled_bins}")
 
   # 4. Coupling stability, default set: the plate in water at rho_s/rho_f = 0.5 is stable with
   # windows of one fluid step (1.6e-4 s) and unstable with 1.28e-2 s windows (window limit);

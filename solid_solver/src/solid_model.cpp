@@ -258,6 +258,11 @@ void SolidModel::gather_volumes(std::span<const Index> particles, std::span<doub
 
 SolidModel::State SolidModel::checkpoint() const {
     State s;
+    checkpoint(s);
+    return s;
+}
+
+void SolidModel::checkpoint(State& s) const {
     s.time = time_;
     s.step = step_;
     s.displacement = displacement_;
@@ -269,7 +274,6 @@ SolidModel::State SolidModel::checkpoint() const {
     s.plastic_strain = plastic_strain_;
     s.energies = work_;
     s.released_count = released_count_;
-    return s;
 }
 
 void SolidModel::restore(const State& s) {
@@ -590,6 +594,7 @@ void SolidModel::step(double dt) {
     const Vec& b = parameters_.body_acceleration;
     const double t_half = time_ + 0.5 * dt;
     const double t_new = time_ + dt;
+    checkpoint(step_start_);
 
     // Loads at mid step (for the work) are the mean of the ramp; ramps are linear, so the
     // midpoint value is exact for the work of a constant-velocity half step.
@@ -738,7 +743,10 @@ void SolidModel::step(double dt) {
                            "of particle "
                         << i << " at reference (" << reference_[i].transpose()
                         << ") at t = " << time_ << " s (step " << step_ << "); " << bad
-                        << " particles affected. The time step may be too large.";
+                        << " particles affected. The time step may be too large. The state of "
+                           "the last good step (t = "
+                        << step_start_.time << " s) is kept.";
+                restore(step_start_);
                 throw core::SimulationError(message.str());
             }
         }

@@ -9,6 +9,7 @@
 
 #include <cmath>
 #include <random>
+#include <string>
 
 using namespace fsi::solid;
 using fsi::core::Index;
@@ -262,6 +263,34 @@ TEST(SolidModel, CheckpointRestoreRepeatsStepsBitForBit) {
     }
     for (Index i = 0; i < model.size(); ++i) {
         ASSERT_EQ(first[i], model.displacements()[i]) << i;
+    }
+}
+
+TEST(SolidModel, UnstableStepIsUndoneBeforeItsErrorIsThrown) {
+    // Steps far above the stability limit blow up within a few hundred steps; the step that
+    // detects it must leave the model in the state it started from (the last good state).
+    SolidParameters p = concrete();
+    SolidModel model = block(p);
+    const std::vector<Index> loaded{5, 6, 7};
+    const std::vector<Vec> forces(3, Vec(1e4, -3e4));
+    model.add_load(loaded, forces, 0.0);
+    const double dt = 3.0 * model.stable_time_step();
+    SolidModel::State before;
+    bool thrown = false;
+    for (int s = 0; s < 2000 && !thrown; ++s) {
+        model.checkpoint(before);
+        try {
+            model.step(dt);
+        } catch (const fsi::core::SimulationError& e) {
+            thrown = true;
+            EXPECT_NE(std::string(e.what()).find("last good step"), std::string::npos) << e.what();
+        }
+    }
+    ASSERT_TRUE(thrown) << "a step 3x the stability limit did not blow up";
+    EXPECT_EQ(model.time(), before.time);
+    for (Index i = 0; i < model.size(); ++i) {
+        ASSERT_EQ(model.displacements()[i], before.displacement[i]) << i;
+        ASSERT_TRUE(model.displacements()[i].allFinite()) << i;
     }
 }
 

@@ -151,6 +151,8 @@ class SolidModel {
         std::int64_t released_count = 0;
     };
     State checkpoint() const;
+    // The same into an existing State (no allocation once its arrays have the right size).
+    void checkpoint(State& into) const;
     void restore(const State& state);
 
     // ---- Time stepping -------------------------------------------------------------------
@@ -209,6 +211,9 @@ class SolidModel {
     void set_displacements(std::span<const Vec> displacements);
 
   private:
+    // The state at the start of the current step: an unstable step is undone to it before
+    // its error is thrown, so the caller's final snapshot is the last good state.
+    State step_start_;
     void update_shape_tensors();
     bool break_overstretched_bonds();
     void compute_stress();
