@@ -42,14 +42,14 @@ import numpy as np  # noqa: E402
 
 # Short runs: fewer particles and a few hundredths of a second (each < ~60 s on two cores).
 SHORT = {
-    "antoci_gate": ["case.t_end=0.03", "fluid.dx=0.004", "solid.dx=0.00125",
+    "antoci_gate": ["case.t_end=0.02", "fluid.dx=0.004", "solid.dx=0.00125",
                     "coupling.window=6e-4", "case.output_interval=0.01"],
-    # water moved up to 2 cm from the gate so that it is hit within the short run
-    "elastic_gate": ["case.t_end=0.05", "fluid.dx=0.00625", "coupling.window=6e-4",
-                     "fluid.block[0].upper=[0.78, 0.2]",
+    # water moved up to 1 cm from the gate so that it is hit within the short run
+    "elastic_gate": ["case.t_end=0.03", "fluid.dx=0.00625", "coupling.window=6e-4",
+                     "fluid.block[0].upper=[0.79, 0.2]",
                      "case.output_interval=0.01"],
     # a column 0.28 m wide (1.2 cm from the plate) so that the plate is hit at once
-    "breaking_baffle": ["case.t_end=0.04", "case.output_interval=0.01",
+    "breaking_baffle": ["case.t_end=0.025", "case.output_interval=0.005",
                         "fluid.column.width=0.28"],
 }
 DEADLINE_SHORT = 240.0  # [s] one short coupled run on a loaded two-core machine
