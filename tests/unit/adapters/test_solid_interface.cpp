@@ -98,6 +98,16 @@ solid::SolidScene fracturing_block(double dx) {
     return scene;
 }
 
+// The same block with every bond of the corner particle (0.005, 0.005) cut: all leave the
+// square [0, dx]^2 through its right or top edge (the notches run slightly past the corner).
+solid::SolidScene block_with_free_corner(double dx) {
+    solid::SolidScene scene = fracturing_block(dx);
+    const double past = 1e-4 * dx;
+    scene.model->add_notch(Vec(dx, -dx), Vec(dx, dx + past));
+    scene.model->add_notch(Vec(-dx, dx), Vec(dx + past, dx));
+    return scene;
+}
+
 TEST(FsiSolidInterface, FracturingSolidPutsEveryParticleInTheBand) {
     const double dx = 0.01;
     solid::SolidScene scene = fracturing_block(dx);
@@ -113,12 +123,7 @@ TEST(FsiSolidInterface, FracturingSolidPutsEveryParticleInTheBand) {
 
 TEST(FsiSolidInterface, ReleasedParticleStaysInTheBandAndMovesUnderItsFluidForce) {
     const double dx = 0.01;
-    solid::SolidScene scene = fracturing_block(dx);
-    // Cut every bond of the corner particle (0.005, 0.005): all leave the square [0, dx]^2
-    // through its right or top edge (the notch runs slightly past the shared corner).
-    const double past = 1e-4 * dx;
-    scene.model->add_notch(Vec(dx, -dx), Vec(dx, dx + past));
-    scene.model->add_notch(Vec(-dx, dx), Vec(dx + past, dx));
+    solid::SolidScene scene = block_with_free_corner(dx);
     SolidCouplingSettings settings;
     settings.band_width = dx;
     const std::vector<Index> band = select_band(*scene.model, settings);
@@ -169,10 +174,7 @@ TEST(FsiSolidInterface, ReleasedParticleStaysInTheBandAndMovesUnderItsFluidForce
 // buried root) is left alone.
 TEST(FsiSolidInterface, BoxContactKeepsAFreePieceOnTheFloor) {
     const double dx = 0.01;
-    solid::SolidScene scene = fracturing_block(dx);
-    const double past = 1e-4 * dx;
-    scene.model->add_notch(Vec(dx, -dx), Vec(dx, dx + past));
-    scene.model->add_notch(Vec(-dx, dx), Vec(dx + past, dx));
+    solid::SolidScene scene = block_with_free_corner(dx);
     SolidCouplingSettings settings;
     settings.band_width = dx;
     const std::vector<Index> band = select_band(*scene.model, settings);
