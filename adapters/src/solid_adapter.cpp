@@ -365,13 +365,7 @@ void SolidAdapter::restore() {
 int run_coupled_solid(const core::RunOptions& options) {
     const core::CaseConfig config = core::CaseConfig::load(options.case_file, options.overrides);
     const core::ConfigTable root = config.root();
-    const core::ConfigTable case_table = root.table("case");
-    const std::string name = case_table.string("name");
-    case_table.choice("kind", {"fluid", "solid", "fsi"});
-    case_table.string_or("description", "");
-    case_table.number("t_end", core::positive("s"));
-    case_table.number("output_interval", core::positive("s"));
-    case_table.number("probe_interval", core::positive("s"));
+    const std::string name = core::read_case_header(root).name;
     solid::SolidScene scene = solid::build_solid_scene(root.table("solid"));
     const SolidCouplingSettings settings = read_solid_coupling_settings(root);
     config.check_all_keys_used({"fluid", "coupling"});

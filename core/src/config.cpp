@@ -929,4 +929,16 @@ std::string CaseConfig::resolved_toml() const {
     return out;
 }
 
+CaseHeader read_case_header(const ConfigTable& root) {
+    const ConfigTable table = root.table("case");
+    CaseHeader header;
+    header.name = table.string("name");
+    header.kind = table.choice("kind", {"fluid", "solid", "fsi"});
+    (void)table.string_or("description", "");
+    header.t_end = table.number("t_end", positive("s"));
+    header.output_interval = table.number("output_interval", positive("s"));
+    header.probe_interval = table.number("probe_interval", positive("s"));
+    return header;
+}
+
 } // namespace fsi::core

@@ -6,18 +6,16 @@ namespace fsi::coupler {
 
 CouplerSettings read_coupler_settings(const core::CaseConfig& config) {
     const core::ConfigTable root = config.root();
-    const core::ConfigTable case_table = root.table("case");
-    CouplerSettings settings;
-    settings.case_name = case_table.string("name");
-    const std::string kind = case_table.choice("kind", {"fluid", "solid", "fsi"});
-    if (kind != "fsi") {
-        case_table.fail("kind", "the coupler runs only fsi cases (a '" + kind +
-                                    "' case runs its solver alone)");
+    const core::CaseHeader header = core::read_case_header(root);
+    if (header.kind != "fsi") {
+        root.table("case").fail("kind", "the coupler runs only fsi cases (a '" + header.kind +
+                                            "' case runs its solver alone)");
     }
-    (void)case_table.string_or("description", "");
-    settings.t_end = case_table.number("t_end", core::positive("s"));
-    settings.output_interval = case_table.number("output_interval", core::positive("s"));
-    settings.probe_interval = case_table.number("probe_interval", core::positive("s"));
+    CouplerSettings settings;
+    settings.case_name = header.name;
+    settings.t_end = header.t_end;
+    settings.output_interval = header.output_interval;
+    settings.probe_interval = header.probe_interval;
 
     const core::ConfigTable coupling = root.table("coupling");
     settings.window = coupling.number("window", core::positive("s"));

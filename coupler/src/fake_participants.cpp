@@ -263,13 +263,7 @@ int run_fake_participant(coupling::Role role, int argc, const char* const* argv)
                   : "Fake solid participant: prescribed interface motion (tests, debugging)");
         const core::CaseConfig config = core::CaseConfig::load(run.case_file, run.overrides);
         const core::ConfigTable root = config.root();
-        const core::ConfigTable case_table = root.table("case");
-        (void)case_table.string("name");
-        (void)case_table.choice("kind", {"fluid", "solid", "fsi"});
-        (void)case_table.string_or("description", "");
-        (void)case_table.number("t_end", core::positive("s"));
-        (void)case_table.number("output_interval", core::positive("s"));
-        (void)case_table.number("probe_interval", core::positive("s"));
+        (void)core::read_case_header(root);
         const core::ConfigTable section = root.table(fluid ? "fluid" : "solid");
         std::unique_ptr<coupling::SolverAdapter> adapter;
         FakeSettings settings;

@@ -98,14 +98,12 @@ InternalWall read_internal_wall(const core::ConfigTable& wall, const Box& tank, 
 
 FluidScene build_scene(const core::CaseConfig& config) {
     const core::ConfigTable root = config.root();
-    const core::ConfigTable case_table = root.table("case");
+    const core::CaseHeader header = core::read_case_header(root);
     FluidScene scene;
-    scene.name = case_table.string("name");
-    case_table.choice("kind", {"fluid", "solid", "fsi"});
-    case_table.string_or("description", "");
-    scene.t_end = case_table.number("t_end", core::positive("s"));
-    scene.output_interval = case_table.number("output_interval", core::positive("s"));
-    scene.probe_interval = case_table.number("probe_interval", core::positive("s"));
+    scene.name = header.name;
+    scene.t_end = header.t_end;
+    scene.output_interval = header.output_interval;
+    scene.probe_interval = header.probe_interval;
 
     const core::ConfigTable fluid = root.table("fluid");
     FluidParameters& p = scene.parameters;

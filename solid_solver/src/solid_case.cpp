@@ -587,13 +587,11 @@ std::string SolidRunSummary::line() const {
 SolidRunSummary run_solid_case(const core::RunOptions& options) {
     const core::CaseConfig config = core::CaseConfig::load(options.case_file, options.overrides);
     const core::ConfigTable root = config.root();
-    const core::ConfigTable case_table = root.table("case");
-    const std::string name = case_table.string("name");
-    case_table.choice("kind", {"fluid", "solid", "fsi"});
-    case_table.string_or("description", "");
-    const double t_end = case_table.number("t_end", core::positive("s"));
-    const double output_interval = case_table.number("output_interval", core::positive("s"));
-    const double probe_interval = case_table.number("probe_interval", core::positive("s"));
+    const core::CaseHeader header = core::read_case_header(root);
+    const std::string& name = header.name;
+    const double t_end = header.t_end;
+    const double output_interval = header.output_interval;
+    const double probe_interval = header.probe_interval;
     SolidScene scene = build_solid_scene(root.table("solid"));
     config.check_all_keys_used({"fluid", "coupling"});
     core::prepare_output_directory(options.output_dir, options.force);

@@ -507,3 +507,29 @@ TEST(CoreConfig, DefaultReadFromAnIgnoredTableKeepsTheCheckWorking) {
     EXPECT_NO_THROW(config.check_all_keys_used({"fluid"}));
     EXPECT_NE(config.resolved_toml().find("h_over_dx"), std::string::npos);
 }
+
+TEST(CoreConfig, CaseHeaderIsReadAndValidatedLikeAnyTable) {
+    const char* const header = R"([case]
+name = "plate"
+kind = "fsi"
+description = "a plate"
+t_end = 0.4
+output_interval = 0.01
+probe_interval = 0.001
+)";
+    const CaseConfig config = parse(header);
+    const fsi::core::CaseHeader h = fsi::core::read_case_header(config.root());
+    EXPECT_EQ(h.name, "plate");
+    EXPECT_EQ(h.kind, "fsi");
+    EXPECT_EQ(h.t_end, 0.4);
+    EXPECT_EQ(h.output_interval, 0.01);
+    EXPECT_EQ(h.probe_interval, 0.001);
+    EXPECT_NO_THROW(config.check_all_keys_used());
+
+    const CaseConfig bad = parse(header, {"case.kind=\"gas\""});
+    expect_contains(error_of([&] { (void)fsi::core::read_case_header(bad.root()); }),
+                    {"case.kind", "gas"});
+    const CaseConfig negative = parse(header, {"case.t_end=-1"});
+    expect_contains(error_of([&] { (void)fsi::core::read_case_header(negative.root()); }),
+                    {"case.t_end"});
+}

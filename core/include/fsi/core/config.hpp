@@ -40,17 +40,25 @@ struct NumberRule {
     bool max_exclusive = false;
     std::string_view unit = "";
 };
-inline NumberRule positive(std::string_view unit = "") { return {0.0, NumberRule{}.max, true, false, unit}; }
-inline NumberRule non_negative(std::string_view unit = "") { return {0.0, NumberRule{}.max, false, false, unit}; }
-inline NumberRule any_number(std::string_view unit = "") { return {NumberRule{}.min, NumberRule{}.max, false, false, unit}; }
-inline NumberRule in_range(double lo, double hi, std::string_view unit = "") { return {lo, hi, false, false, unit}; }
+inline NumberRule positive(std::string_view unit = "") {
+    return {0.0, NumberRule{}.max, true, false, unit};
+}
+inline NumberRule non_negative(std::string_view unit = "") {
+    return {0.0, NumberRule{}.max, false, false, unit};
+}
+inline NumberRule any_number(std::string_view unit = "") {
+    return {NumberRule{}.min, NumberRule{}.max, false, false, unit};
+}
+inline NumberRule in_range(double lo, double hi, std::string_view unit = "") {
+    return {lo, hi, false, false, unit};
+}
 
 class CaseConfig;
 struct ConfigState; // parsed document + bookkeeping, shared by all views
 
 // A view of one table of the case file (the root, [fluid], [[probe]] entry, ...).
 class ConfigTable {
-public:
+  public:
     // Required values: a missing key, a wrong type or a value outside the rule throws.
     double number(std::string_view key, const NumberRule& rule) const;
     std::int64_t integer(std::string_view key, std::int64_t min, std::int64_t max) const;
@@ -88,7 +96,7 @@ public:
     // several values (e.g. "dx larger than the body"): fail("dx", "must be smaller than ...").
     [[noreturn]] void fail(std::string_view key, std::string_view what) const;
 
-private:
+  private:
     friend class CaseConfig;
     ConfigTable(std::shared_ptr<ConfigState> state, std::string path, const void* node);
     std::shared_ptr<ConfigState> state_;
@@ -97,7 +105,7 @@ private:
 };
 
 class CaseConfig {
-public:
+  public:
     // Parse a case file and apply overrides "dotted.key=value" (value in TOML syntax; a bare
     // word that is not valid TOML is taken as a string). A syntax error names file and line;
     // an override whose value does not parse names the override.
@@ -117,10 +125,21 @@ public:
     // The configuration that ran: file values, overrides and recorded defaults, as TOML.
     std::string resolved_toml() const;
 
-private:
+  private:
     explicit CaseConfig(std::shared_ptr<ConfigState> state);
     std::shared_ptr<ConfigState> state_;
 };
+
+// The [case] table every program reads (name, kind, description, t_end, output_interval,
+// probe_interval: the case-file conventions of cases/README.md), validated the same way.
+struct CaseHeader {
+    std::string name;
+    std::string kind;             // "fluid" | "solid" | "fsi"
+    double t_end = 0.0;           // [s]
+    double output_interval = 0.0; // [s]
+    double probe_interval = 0.0;  // [s]
+};
+CaseHeader read_case_header(const ConfigTable& root);
 
 // Command line shared by the three programs:
 //   PROGRAM --case FILE [--output DIR] [--set key=value]... [--force] [--quiet]
@@ -129,9 +148,9 @@ struct RunOptions {
     std::filesystem::path case_file;
     std::filesystem::path output_dir; // default: output/<case file stem>
     std::vector<std::string> overrides;
-    bool force = false;               // allow writing into an existing output directory
-    bool quiet = false;               // no progress lines (CI, scripts)
-    std::string coupler_endpoint;     // empty: standalone run
+    bool force = false;           // allow writing into an existing output directory
+    bool quiet = false;           // no progress lines (CI, scripts)
+    std::string coupler_endpoint; // empty: standalone run
 };
 
 // Parse argv. Prints help and exits 0 for --help; throws ConfigError on bad arguments.
