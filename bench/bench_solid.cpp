@@ -8,7 +8,7 @@
 //                   counter is bonds x steps (one visit per pass, per bond)
 //   ns_per_particle_step  wall time per particle-step [ns] (flat across sizes = no cache
 //                   cliff or super-linear cost)
-// The thread count is OMP_NUM_THREADS; compare =1 and =2 in the same session:
+// The thread count is OMP_NUM_THREADS; compare =1 and =2 one after the other on the same machine:
 //
 //   OMP_NUM_THREADS=1 build/release/bench/bench_solid --benchmark_counters_tabular=true
 //   OMP_NUM_THREADS=2 build/release/bench/bench_solid --benchmark_counters_tabular=true
