@@ -36,10 +36,8 @@ TEST(FsiSolidInterface, BandHoldsParticlesWithinTheWidthOfTheSurface) {
     EXPECT_LT(upper.size(), band.size());
 }
 
-// Forces received for a window act on the band particles: at rest (no internal force), the
-// acceleration sent after a step is F / m on a band particle and zero on the others.
-TEST(FsiSolidInterface, ReceivedForcesDriveTheBandParticles) {
-    const double dx = 0.01;
+// An 8 cm square block of soft material, time step 1e-4 s; critical_stretch 0 = no failure.
+solid::SolidScene block(double dx, double critical_stretch) {
     std::vector<Vec> points = core::fill_box(Vec(0.0, 0.0), Vec(0.08, 0.08), dx);
     std::vector<double> volumes(points.size(), dx * dx);
     solid::SolidParameters parameters;
@@ -47,10 +45,21 @@ TEST(FsiSolidInterface, ReceivedForcesDriveTheBandParticles) {
     parameters.youngs_modulus = 1e6;
     parameters.poisson_ratio = 0.25;
     parameters.horizon = 3.015 * dx;
+    parameters.critical_stretch = critical_stretch;
     solid::SolidScene scene;
     scene.model = std::make_unique<solid::SolidModel>(points, volumes, dx, parameters);
+    scene.time_step = 1e-4;
+    return scene;
+}
+
+// Forces received for a window act on the band particles: at rest (no internal force), the
+// acceleration sent after a step is F / m on a band particle and zero on the others.
+TEST(FsiSolidInterface, ReceivedForcesDriveTheBandParticles) {
+    const double dx = 0.01;
+    solid::SolidScene scene = block(dx, 0.0);
     scene.time_step = 1e-9; // a tiny step: internal forces stay at round-off level
-    std::vector<Index> band = interface_band(points, dx, dx, std::nullopt);
+    std::vector<Index> band =
+        interface_band(scene.model->reference_positions(), dx, dx, std::nullopt);
     SolidAdapter adapter(std::move(scene), band, "");
     const coupling::InterfaceDescription description = adapter.describe();
     ASSERT_EQ(description.size(), band.size());
@@ -84,18 +93,7 @@ TEST(FsiSolidInterface, ReceivedForcesDriveTheBandParticles) {
 // band. The corner particle's bonds are all cut (an L-shaped notch around it): the solid
 // releases it, it stays in the band and moves as a free particle under its fluid force alone.
 solid::SolidScene fracturing_block(double dx) {
-    std::vector<Vec> points = core::fill_box(Vec(0.0, 0.0), Vec(0.08, 0.08), dx);
-    std::vector<double> volumes(points.size(), dx * dx);
-    solid::SolidParameters parameters;
-    parameters.density = 1000.0;
-    parameters.youngs_modulus = 1e6;
-    parameters.poisson_ratio = 0.25;
-    parameters.horizon = 3.015 * dx;
-    parameters.critical_stretch = 0.05;
-    solid::SolidScene scene;
-    scene.model = std::make_unique<solid::SolidModel>(points, volumes, dx, parameters);
-    scene.time_step = 1e-4;
-    return scene;
+    return block(dx, 0.05);
 }
 
 // The same block with every bond of the corner particle (0.005, 0.005) cut: all leave the
