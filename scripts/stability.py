@@ -327,10 +327,35 @@ COUPLING_LOAD_LIMIT = 5.0
 # same density ratio (stable windows agree within ~15 %; the unstable ones exceed it by 35 % to
 # several times).
 COUPLING_TIP_LIMIT = 1.25
+# A stable run asserted with "stable_energy" keeps its interface energy below this multiple of
+# the available energy (the check's default trigger is coupling.energy_factor = 1).
+ENERGY_MARGIN = 0.5
 COUPLING_DEADLINE = 600.0  # [s] wall per coupled run on a loaded two-core machine
-# A stopped run must say who stopped and why: "<program> ... failed ... <cause>".
+# A stopped run must say who stopped and why: "<program> ... failed ... <cause>", or the
+# coupler's interface-energy check: "coupler: interface energy in window N ... exceeds ...".
 FAILURE_MESSAGE = re.compile(r"(fluid|solid)[ _a-z']* failed in window \d+: .*(unstable|NaN|"
-                             r"density|outside|left the domain|non-finite)", re.IGNORECASE)
+                             r"density|outside|left the domain|non-finite)|"
+                             r"coupler: interface energy in window \d+ .*exceeds.*unstable.*",
+                             re.IGNORECASE)
+ENERGY_MESSAGE = re.compile(r"coupler: interface energy in window \d+ \(t = [0-9.e-]+ s\).*"
+                            r"exceeds coupling.energy_factor.*explicit coupling unstable - "
+                            r"reduce coupling.window")
+
+
+def max_energy_ratio(run):
+    """Largest max(work on the solid, energy created) / available energy over the windows of
+    run/coupler/windows.csv (NaN if absent)."""
+    path = run / "coupler" / "windows.csv"
+    best = float("nan")
+    try:
+        with open(path, newline="") as f:
+            for r in csv.DictReader(f):
+                value = float(r.get("energy_ratio") or "nan")
+                if math.isfinite(value) and not (value <= best):
+                    best = value
+    except (OSError, ValueError):
+        pass
+    return best
 
 
 def h5_last_is_finite(path):
@@ -359,6 +384,8 @@ def coupled_run(args, ratio, window, rho_f, out):
                "--set", f'coupling.scheme="{args.scheme}"']
     if args.t_end:
         command += ["--set", f"case.t_end={args.t_end!r}"]
+    for item in args.set or []:
+        command += ["--set", item]
     start = time.monotonic()
     try:
         result = subprocess.run(command, capture_output=True, text=True,
@@ -388,6 +415,8 @@ def classify(args, ratio, window, cfg, out, rc, text, wall):
             row["finite_probes"] = bool(all(np.all(np.isfinite(v)) for v in probes.values()))
     match = FAILURE_MESSAGE.search(text)
     row["message"] = match.group(0) if match else ""
+    row["energy_ratio"] = max_energy_ratio(out)
+    row["energy_stop"] = bool(ENERGY_MESSAGE.search(row["message"]))
     reached = rc == 0 and row["t"] >= t_end * (1 - 1e-9)
     row["stable"] = bool(reached and row["load"] <= COUPLING_LOAD_LIMIT)
     return row
@@ -415,7 +444,9 @@ def rows_from_csv(path, t_end, reference_rows=None):
             rc = None if r["exit"] in ("", "None") else int(r["exit"])
             row = dict(ratio=float(r["ratio"]), window=float(r["window"]), rc=rc,
                        t=float(r["t_reached"]), load=float(r["max_load_over_hydro"]),
-                       tip=float(r["max_tip_ux"]), wall=float(r["wall_s"]), message=r["message"])
+                       tip=float(r["max_tip_ux"]), wall=float(r["wall_s"]), message=r["message"],
+                       energy_ratio=float(r.get("max_energy_ratio") or "nan"))
+            row["energy_stop"] = bool(ENERGY_MESSAGE.search(row["message"]))
             row["stable"] = bool(rc == 0 and row["t"] >= t_end * (1 - 1e-9)
                                  and row["load"] <= COUPLING_LOAD_LIMIT)
             rows.append(row)
@@ -454,6 +485,7 @@ def coupling(args):
         rows.append(row)
         print(f"ratio {ratio:5g} window {window:9.3g} s: exit {rc}, t = {row['t']:.4g} s, "
               f"max |F_x| = {row['load']:.3g} rho g H^2/2, max |tip u_x| = {row['tip']:.3g} m, "
+              f"interface energy {row['energy_ratio']:.3g} x available, "
               f"{wall:.1f} s wall" + (f"\n    {row['message']}" if row["message"] else ""),
               flush=True)
     classify_against_reference(rows, reference)
@@ -463,13 +495,22 @@ def coupling(args):
         ratio, window, rc, out = row["ratio"], row["window"], row["rc"], row["out"]
         print(f"  ratio {ratio:5g} window {window:9.3g} s: "
               f"{'stable' if row['stable'] else 'UNSTABLE'} (tip / reference "
-              f"{row['tip_ratio']:.3f})")
+              f"{row['tip_ratio']:.3f}, interface energy {row['energy_ratio']:.3g} x available"
+              f"{', stopped by the energy check' if row['energy_stop'] else ''})")
         wanted = expect.get((ratio, window))
         if wanted == "stable":
             verdict(row["stable"], f"ratio {ratio:g}, window {window:g} s is stable", failures)
-        elif wanted == "unstable":
+        elif wanted == "stable_energy":
+            # Stable, and the interface-energy check stays below its trigger with margin.
+            verdict(row["stable"], f"ratio {ratio:g}, window {window:g} s is stable", failures)
+            verdict(row["energy_ratio"] < ENERGY_MARGIN, f"its interface energy "
+                    f"{row['energy_ratio']:.3g} x available < {ENERGY_MARGIN:g}", failures)
+        elif wanted in ("unstable", "energy"):
             verdict(not row["stable"], f"ratio {ratio:g}, window {window:g} s is unstable",
                     failures)
+            if wanted == "energy":
+                verdict(row["energy_stop"], "stopped by the coupler's interface-energy check "
+                        f"(ratio {row['energy_ratio']:.3g}): '{row['message'][:300]}'", failures)
             verdict(rc not in (0, None), f"the unstable run exited non-zero (exit {rc}; None = "
                     "hung past the deadline)", failures)
             verdict(bool(row["message"]), "a message names the process that stopped and the "
@@ -500,10 +541,11 @@ def coupling(args):
         with open(args.csv, "w", newline="") as f:
             writer = csv.writer(f)
             writer.writerow(["ratio", "window", "stable", "exit", "t_reached", "max_load_over_hydro",
-                             "max_tip_ux", "wall_s", "message"])
+                             "max_tip_ux", "wall_s", "message", "max_energy_ratio"])
             for r in rows:
                 writer.writerow([r["ratio"], r["window"], int(r["stable"]), r["rc"], r["t"],
-                                 r["load"], r["tip"], f"{r['wall']:.1f}", r["message"]])
+                                 r["load"], r["tip"], f"{r['wall']:.1f}", r["message"],
+                                 r["energy_ratio"]])
         print(f"table: {args.csv}")
     if args.png:
         draw_coupling_map(rows, args)
@@ -518,10 +560,13 @@ def draw_coupling_map(rows, args):
         i, j = ratios.index(r["ratio"]), windows.index(r["window"])
         colour = "tab:green" if r["stable"] else "tab:red"
         ax.add_patch(plt.Rectangle((i - 0.45, j - 0.45), 0.9, 0.9, color=colour, alpha=0.8))
+        energy = (f"\nE x{r['energy_ratio']:.2g}" if math.isfinite(r.get("energy_ratio", math.nan))
+                  else "")
         if r["stable"]:
-            text = f"stable\ntip x{r['tip_ratio']:.2f}"
+            text = f"stable\ntip x{r['tip_ratio']:.2f}" + energy
         elif r["rc"] not in (0, None):
-            text = f"stopped\nt = {r['t']:.3g} s"
+            by = "energy" if r.get("energy_stop") else "solver"
+            text = f"stopped ({by})\nt = {r['t']:.3g} s"
         else:
             measure = (f"tip x{r['tip_ratio']:.2f}" if math.isfinite(r["tip_ratio"])
                        else f"load x{r['load']:.3g}")  # no stable reference at this ratio
@@ -535,7 +580,8 @@ def draw_coupling_map(rows, args):
     ax.set_ylabel("coupling window [s]")
     ax.set_title(f"explicit {args.scheme} coupling: {Path(args.case).name}\n"
                  f"green: t_end reached, |F_x| <= {COUPLING_LOAD_LIMIT:g} rho g H^2/2, max tip u_x <= "
-                 f"{COUPLING_TIP_LIMIT:g} x reference\nred: stopped by a solver, or "
+                 f"{COUPLING_TIP_LIMIT:g} x reference (E: max interface energy / available)\n"
+                 "red: stopped by a solver or by the coupler's energy check, or "
                  "UNDETECTED (exit 0, wrong)", fontsize=9)
     fig.tight_layout()
     fig.savefig(args.png, dpi=120)
@@ -626,6 +672,8 @@ def main(argv):
     p.add_argument("--reference-csv", help="table of a sweep whose smallest stable window at "
                    "each ratio is the reference tip displacement (default: this sweep)")
     p.add_argument("--from-csv", help="draw --png from the table of an earlier sweep, run nothing")
+    p.add_argument("--set", action="append", metavar="KEY=VALUE",
+                   help="extra case override for every run (e.g. coupling.energy_check=false)")
     p.add_argument("--check", action="store_true")
     p = sub.add_parser("blowup")
     p.add_argument("--program", required=True, help="name in the error line, e.g. fluid")

@@ -3,6 +3,7 @@
 #include "fsi/core/error.hpp"
 #include "fsi/core/neighbour_search.hpp"
 #include "fsi/coupling/coupled_run.hpp"
+#include "fsi/coupling/interface_energy.hpp"
 
 #include <cmath>
 #include <sstream>
@@ -30,6 +31,21 @@ FluidAdapter::FluidAdapter(fluid::FluidScene scene, FluidCouplingSettings settin
     : scene_(std::move(scene)), settings_(settings), output_dir_(std::move(output_dir)) {}
 
 FluidAdapter::~FluidAdapter() = default;
+
+double FluidAdapter::available_energy() {
+    if (scene_.motion.moving) {
+        return 0.0; // the tank's motion supplies energy: no bound known
+    }
+    const fluid::FluidParameters& parameters = scene_.parameters;
+    const double volume = std::pow(parameters.dx, core::kDim);
+    std::vector<double> mass(scene_.fluid.position.size(), parameters.rest_density * volume);
+    for (std::size_t i = 0; i < scene_.fluid.density.size(); ++i) {
+        mass[i] = scene_.fluid.density[i] * volume;
+    }
+    // The lowest point the water can reach: the tank's floor (its inner box).
+    return coupling::available_energy(scene_.fluid.position, scene_.fluid.velocity, mass,
+                                      parameters.gravity, scene_.tank_inner);
+}
 
 void FluidAdapter::initialize(const coupling::Welcome& welcome) {
     const coupling::InterfaceDescription& band = welcome.solid_interface;

@@ -1,6 +1,7 @@
 #include "fsi/coupler/coupler.hpp"
 
 #include "fsi/core/output.hpp"
+#include "fsi/coupling/interface_energy.hpp"
 #include "fsi/coupling/time_windows.hpp"
 
 #include <zmq.hpp>
@@ -12,6 +13,7 @@
 #include <cstdio>
 #include <fstream>
 #include <iomanip>
+#include <limits>
 #include <optional>
 #include <sstream>
 
@@ -65,10 +67,43 @@ struct Coupler::Impl {
     std::array<Peer, 2> peers;
     std::int64_t window = 0;
     std::ofstream windows_csv;
+    coupling::InterfaceEnergyMonitor energy;
+    double energy_bound = 0.0; // the fluid's available energy (Hello) [J; 2D: J/m]
 
     Impl(CouplerSettings s, CouplerOptions o)
         : settings(std::move(s)), options(std::move(o)),
-          schedule(settings.t_begin, settings.t_end, settings.window) {}
+          schedule(settings.t_begin, settings.t_end, settings.window), energy(settings.scheme) {}
+
+    static constexpr const char* kEnergyUnit = core::kDim == 2 ? "J/m" : "J";
+
+    // Interface measure / bound (NaN when the fluid announced no bound).
+    double energy_ratio() const {
+        return energy_bound > 0.0 ? energy.measure() / energy_bound
+                                  : std::numeric_limits<double>::quiet_NaN();
+    }
+
+    // After window n: stop the run if the interface created more energy than the case holds.
+    void check_energy(std::int64_t n) const {
+        if (!settings.energy_check || !coupling::interface_energy_exceeded(
+                                          energy.measure(), energy_bound, settings.energy_factor)) {
+            return;
+        }
+        std::ostringstream what;
+        what << std::setprecision(4) << "coupler: interface energy in window " << n
+             << " (t = " << schedule.end(n) << " s): work on the solid " << energy.solid_work()
+             << " " << kEnergyUnit << ", of the fluid " << energy.fluid_work() << " " << kEnergyUnit
+             << ", created by the interface " << energy.created() << " " << kEnergyUnit
+             << "; max(work on the solid, created) = " << energy_ratio()
+             << " x the energy the fluid can supply (" << energy_bound << " " << kEnergyUnit
+             << ") exceeds coupling.energy_factor = " << settings.energy_factor
+             << ": explicit coupling unstable - reduce coupling.window"
+             << (settings.scheme == coupling::Scheme::parallel_explicit
+                     ? " or use scheme = \"serial\""
+                     : " (below the added-mass limit no window is stable: a heavier solid or an "
+                       "implicit scheme is needed)")
+             << "; coupling.energy_check = false runs on regardless";
+        throw CouplingError(what.str());
+    }
 
     Peer& peer(Role role) { return peers[slot(role)]; }
 
@@ -262,6 +297,11 @@ struct Coupler::Impl {
                               : std::string()));
             }
         }
+        energy_bound = peer(Role::fluid).hello.available_energy;
+        if (settings.energy_check && !(energy_bound > 0.0)) {
+            log_warning(peer(Role::fluid).name +
+                        " announced no available energy: the interface-energy check is off");
+        }
         for (Role role : {Role::fluid, Role::solid}) {
             coupling::Welcome welcome;
             welcome.t_begin = settings.t_begin;
@@ -420,8 +460,12 @@ struct Coupler::Impl {
                         << "xyz"[d];
         }
         // window_wall_s: the coupler's wall time from the first request of the window to the
-        // last answer (compute of both participants + communication + waiting).
-        windows_csv << ",window_wall_s\n" << std::setprecision(17);
+        // last answer (compute of both participants + communication + waiting). Then the
+        // interface energy up to the window end (coupling/include/fsi/coupling/
+        // interface_energy.hpp): work on the solid, of the fluid, created, and
+        // max(work on the solid, created) / the fluid's available energy.
+        windows_csv << ",window_wall_s,work_solid,work_fluid,energy_created,energy_ratio\n"
+                    << std::setprecision(17);
     }
 
     void log_window(std::int64_t n, const Advanced& fluid, const Advanced& solid,
@@ -439,7 +483,9 @@ struct Coupler::Impl {
         for (int d = 0; d < core::kDim; ++d) {
             windows_csv << "," << sum[d];
         }
-        windows_csv << "," << window_wall_seconds << "\n";
+        windows_csv << "," << window_wall_seconds << "," << energy.solid_work() << ","
+                    << energy.fluid_work() << "," << energy.created() << "," << energy_ratio()
+                    << "\n";
         windows_csv.flush();
     }
 
@@ -448,6 +494,7 @@ struct Coupler::Impl {
         // Initial data (window 0): solid state and fluid forces at t_begin.
         Advanced fluid = receive_advanced(Role::fluid, 0);
         Advanced solid = receive_advanced(Role::solid, 0);
+        energy.start(solid.data, fluid.data);
         core::Progress progress("coupler", settings.t_end, options.quiet);
         const Clock::time_point started = Clock::now();
         const bool serial = settings.scheme == coupling::Scheme::serial_explicit;
@@ -467,7 +514,10 @@ struct Coupler::Impl {
                 fluid = receive_advanced(Role::fluid, n);
                 solid = receive_advanced(Role::solid, n);
             }
+            energy.end_window(fluid.data, solid.data, dt);
             log_window(n, fluid, solid, seconds_since(window_started));
+            check_energy(n);
+            summary.max_energy_ratio = std::fmax(summary.max_energy_ratio, energy_ratio());
             summary.windows = n;
             summary.fluid_substeps += fluid.substeps;
             summary.solid_substeps += solid.substeps;

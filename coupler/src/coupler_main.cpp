@@ -85,7 +85,9 @@ void write_timing(const std::filesystem::path& file, const CouplerSummary& summa
          << "solid_compute_seconds = " << summary.solid_wall_seconds << "\n"
          << "critical_compute_seconds = " << summary.critical_compute_seconds << "\n"
          << "overhead_seconds = " << summary.overhead_seconds() << "\n"
-         << "overhead_fraction = " << summary.overhead_fraction() << "\n";
+         << "overhead_fraction = " << summary.overhead_fraction() << "\n"
+         << "# max(work on the solid, energy created by the interface) / available energy\n"
+         << "max_energy_ratio = " << summary.max_energy_ratio << "\n";
     core::write_text_file(file, toml.str());
 }
 
@@ -116,7 +118,9 @@ int run_coupler_program(int argc, const char* const* argv) {
                << " substeps, " << summary.fluid_wall_seconds << " s; solid "
                << summary.solid_substeps << " substeps, " << summary.solid_wall_seconds
                << " s; coupling overhead " << summary.overhead_seconds()
-               << " s = " << 100.0 * summary.overhead_fraction() << " % of the wall time";
+               << " s = " << 100.0 * summary.overhead_fraction() << " % of the wall time"
+               << "; interface energy at most " << summary.max_energy_ratio
+               << " x the fluid's available energy";
         core::log_info("coupler", report.str());
         write_timing(line.output_dir / "timing.toml", summary, settings_scheme);
         return 0;

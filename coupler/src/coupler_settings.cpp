@@ -36,6 +36,9 @@ CouplerSettings read_coupler_settings(const core::CaseConfig& config) {
              << " s (a busy peer would look lost)";
         coupling.fail("heartbeat_interval", what.str());
     }
+    settings.energy_check = coupling.boolean_or("energy_check", true);
+    settings.energy_factor =
+        coupling.number_or("energy_factor", kDefaultEnergyFactor, core::positive("-"));
     return settings;
 }
 

@@ -186,6 +186,7 @@ FakeFluid::FakeFluid(const core::ConfigTable& section, std::filesystem::path out
     : settings_(read_fake_settings(section)), output_dir_(std::move(output_dir)) {
     pressure_ = section.number_or("pressure", 1000.0, core::any_number("Pa"));
     pressure_rate_ = section.number_or("pressure_rate", 0.0, core::any_number("Pa/s"));
+    available_energy_ = section.number_or("available_energy", 0.0, core::non_negative("J/m"));
 }
 
 void FakeFluid::initialize(const coupling::Welcome& welcome) {

@@ -23,7 +23,8 @@ double seconds_since(std::chrono::steady_clock::time_point t) {
 CoupledRunSummary run_loop(SolverAdapter& adapter, Participant& participant,
                            const CoupledRunOptions& options) {
     const std::string component(to_string(options.role));
-    const Welcome& welcome = participant.connect(adapter.describe(), adapter.can_checkpoint());
+    const Welcome& welcome = participant.connect(adapter.describe(), adapter.can_checkpoint(),
+                                                 adapter.available_energy());
     adapter.initialize(welcome);
     if (!options.quiet) {
         std::ostringstream line;

@@ -181,6 +181,7 @@ std::string encode(const Envelope& envelope) {
                 m->set_protocol_version(body.protocol_version);
                 m->set_dim(body.dim);
                 m->set_can_checkpoint(body.can_checkpoint);
+                m->set_available_energy(body.available_energy);
                 to_proto(body.interface, m->mutable_interface());
             } else if constexpr (std::is_same_v<T, Welcome>) {
                 auto* m = out.mutable_welcome();
@@ -252,6 +253,7 @@ Envelope decode(std::string_view bytes, std::string_view sender, int dim) {
         hello.protocol_version = m.protocol_version();
         hello.dim = m.dim();
         hello.can_checkpoint = m.can_checkpoint();
+        hello.available_energy = m.available_energy();
         // A peer of another dimension is rejected by the receiver; its arrays cannot be laid
         // out in our Vec type, so they are left empty.
         if (hello.dim == dim) {

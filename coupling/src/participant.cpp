@@ -159,7 +159,8 @@ Participant::Participant(ParticipantOptions options) : impl_(std::make_unique<Im
 
 Participant::~Participant() = default;
 
-const Welcome& Participant::connect(const InterfaceDescription& interface, bool can_checkpoint) {
+const Welcome& Participant::connect(const InterfaceDescription& interface, bool can_checkpoint,
+                                    double available_energy) {
     Hello hello;
     hello.role = impl_->options.role;
     hello.solver_name = impl_->options.solver_name;
@@ -167,6 +168,7 @@ const Welcome& Participant::connect(const InterfaceDescription& interface, bool 
     hello.dim = impl_->options.dim;
     hello.can_checkpoint = can_checkpoint;
     hello.interface = interface;
+    hello.available_energy = available_energy;
     impl_->send_bytes(Envelope{impl_->options.protocol_version, 0, 0, std::move(hello)}, false);
     Envelope reply = impl_->wait("the Welcome");
     if (const auto* reject = std::get_if<Reject>(&reply.body)) {

@@ -218,6 +218,57 @@ def scenario_participant_failure(ctx):
     check("run aborted by the coupler" in text, f"the fluid was not told to abort:\n{text}")
 
 
+def interface_work(windows):
+    """Work of the prescribed load on the piston column after each of `windows` serial windows
+    [J/m]: force p_n SPACING on each particle along VELOCITY, p_n the window mean of p(t)."""
+    work, total = [], 0.0
+    for n in range(1, windows + 1):
+        mean_p = PRESSURE + PRESSURE_RATE * (n - 0.5) * WINDOW
+        total += PARTICLES * mean_p * SPACING * VELOCITY[0] * WINDOW
+        work.append(total)
+    return work
+
+
+def scenario_energy_check(ctx):
+    # The fake fluid announces less energy than its prescribed load does on the moving piston:
+    # the solid receives energy the fluid does not have. With the check off the run completes
+    # and windows.csv holds the interface work of the prescribed data; with it on (the default)
+    # the coupler stops the run in the first window whose work exceeds the bound, names the
+    # numbers and the cause, and both participants are aborted.
+    work = interface_work(WINDOWS)
+    bound = 0.5 * (work[3] + work[4])  # between windows 4 and 5
+    run = Run(ctx, "energy_off", [f"fluid.available_energy={bound!r}",
+                                  "coupling.energy_check=false"])
+    rc = run.wait(60)
+    check(rc == 0, f"the run with coupling.energy_check = false failed (rc {rc}):\n{run.text()}")
+    with open(run.output / "coupler" / "windows.csv", newline="") as f:
+        rows = list(csv.DictReader(f))
+    check(len(rows) == WINDOWS, f"windows.csv has {len(rows)} rows, expected {WINDOWS}")
+    for n, row in enumerate(rows, start=1):
+        expect_close(float(row["work_solid"]), work[n - 1], f"window {n}: work on the solid")
+        # Constant velocity: the fluid's kinematic prediction is exact, nothing is created.
+        check(abs(float(row["energy_created"])) <= 1e-12 * work[n - 1],
+              f"window {n}: energy created {row['energy_created']} (exact prediction: 0)")
+        expect_close(float(row["energy_ratio"]), work[n - 1] / bound, f"window {n}: ratio")
+
+    run = Run(ctx, "energy_on", [f"fluid.available_energy={bound!r}"])
+    rc = run.wait(60)
+    text = run.text()
+    check(rc == 1, f"expected exit code 1, got {rc}:\n{text}")
+    needles = ["coupler: interface energy in window 5 (t = 0.005 s)",
+               f"work on the solid {work[4]:.4g} J/m",
+               f"the energy the fluid can supply ({bound:.4g} J/m)",
+               "exceeds coupling.energy_factor = 1: explicit coupling unstable - reduce "
+               "coupling.window"]
+    for needle in needles:
+        check(needle in text, f"the stop message lacks '{needle}':\n{text}")
+    for role in ("fluid", "solid"):
+        aborted = [line for line in text.splitlines() if line.startswith(f"[fake_{role}] error:")
+                   and "run aborted by the coupler: coupler: interface energy in window 5" in line]
+        check(aborted, f"fake_{role} was not aborted by the coupler with the message:\n{text}")
+    check(run.windows_done() == 5, f"windows.csv has {run.windows_done()} rows, expected 5")
+
+
 def scenario_silent(ctx, role):
     # The fake stops answering in window 3; the coupler's deadline must name it.
     run = Run(ctx, f"silent_{role}", [f"{role}.stall_at_window=3", "coupling.timeout=3.0",
@@ -376,6 +427,7 @@ SCENARIOS = {
     "dimension_mismatch": lambda ctx: scenario_rejected(
         ctx, "solid.dim=3", "dimension mismatch: solid 'fake_solid' was built for 3D"),
     "participant_failure": scenario_participant_failure,
+    "energy_check": scenario_energy_check,
     "silent_fluid": lambda ctx: scenario_silent(ctx, "fluid"),
     "silent_solid": lambda ctx: scenario_silent(ctx, "solid"),
     "silent_coupler": scenario_silent_coupler,

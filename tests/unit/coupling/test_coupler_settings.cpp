@@ -88,3 +88,16 @@ TEST(CouplerSettings, TypoInCouplingTableIsReported) {
     const std::string what = error_of({"coupling.windw=1e-3"});
     EXPECT_NE(what.find("windw"), std::string::npos) << what;
 }
+
+TEST(CouplerSettings, EnergyCheckIsOnByDefaultAndCanBeSwitchedOff) {
+    const CouplerSettings settings = read();
+    EXPECT_TRUE(settings.energy_check);
+    EXPECT_EQ(settings.energy_factor, kDefaultEnergyFactor);
+    EXPECT_FALSE(read({"coupling.energy_check=false"}).energy_check);
+    EXPECT_EQ(read({"coupling.energy_factor=3.0"}).energy_factor, 3.0);
+}
+
+TEST(CouplerSettings, NonPositiveEnergyFactorIsRefused) {
+    const std::string what = error_of({"coupling.energy_factor=0.0"});
+    EXPECT_NE(what.find("coupling.energy_factor"), std::string::npos) << what;
+}

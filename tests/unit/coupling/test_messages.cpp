@@ -60,6 +60,7 @@ TEST(CouplingMessages, HelloRoundTripKeepsEveryField) {
     hello.dim = fsi::core::kDim;
     hello.can_checkpoint = true;
     hello.interface = description(7);
+    hello.available_energy = 2.0 / 3.0;
     const Envelope out = round_trip(Envelope{kProtocolVersion, 0, 0, hello});
     const auto& back = std::get<Hello>(out.body);
     EXPECT_EQ(back.role, Role::solid);
@@ -67,6 +68,7 @@ TEST(CouplingMessages, HelloRoundTripKeepsEveryField) {
     EXPECT_EQ(back.protocol_version, kProtocolVersion);
     EXPECT_EQ(back.dim, fsi::core::kDim);
     EXPECT_TRUE(back.can_checkpoint);
+    EXPECT_EQ(back.available_energy, hello.available_energy);
     EXPECT_EQ(back.interface.ids, hello.interface.ids);
     EXPECT_EQ(back.interface.volumes, hello.interface.volumes);
     expect_bitwise_equal(back.interface.reference_positions, hello.interface.reference_positions);

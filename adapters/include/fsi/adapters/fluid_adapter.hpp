@@ -63,6 +63,9 @@ class FluidAdapter : public coupling::SolverAdapter {
     ~FluidAdapter() override;
 
     coupling::InterfaceDescription describe() override { return {}; }
+    // Potential energy of the water above the lowest point of the tank plus its kinetic
+    // energy at the start [J/m] (coupling::available_energy); 0 (unknown) with moving walls.
+    double available_energy() override;
     void initialize(const coupling::Welcome& welcome) override;
     void write_interface(coupling::InterfaceData& data) override;
     void read_interface(const coupling::InterfaceData& data, double t_begin,

@@ -16,6 +16,7 @@
 
 #include <csignal>
 #include <filesystem>
+#include <limits>
 #include <memory>
 #include <string>
 
@@ -39,6 +40,9 @@ struct CouplerSummary {
     // Compute time on the critical path: serial scheme fluid + solid per window (they
     // alternate), parallel scheme max(fluid, solid) per window (they overlap).
     double critical_compute_seconds = 0.0;
+    // Largest max(work on the solid, energy created by the interface) / the fluid's available
+    // energy over the windows (NaN if the fluid announced none; docs/coupling.md).
+    double max_energy_ratio = std::numeric_limits<double>::quiet_NaN();
     // Coupling overhead = wall_seconds - critical_compute_seconds: messages, data copies,
     // polling and scheduling between the windows (docs/performance.md).
     [[nodiscard]] double overhead_seconds() const {

@@ -7,6 +7,8 @@
 //   scheme = "serial"         # "serial" (staggered) | "parallel" (explicit, lagged data)
 //   timeout = 30.0            # [s] silence after which a peer counts as lost
 //   heartbeat_interval = 1.0  # [s] a silent side sends a Heartbeat this often (< timeout)
+//   energy_check = true       # stop a run whose interface creates energy (docs/coupling.md)
+//   energy_factor = 1.0       # [-] ... beyond this multiple of the energy the fluid holds
 
 #include "fsi/core/config.hpp"
 #include "fsi/coupling/messages.hpp"
@@ -14,6 +16,9 @@
 #include <string>
 
 namespace fsi::coupler {
+
+// Default of [coupling] energy_factor (docs/coupling.md, "Interface-energy check").
+inline constexpr double kDefaultEnergyFactor = 1.0;
 
 struct CouplerSettings {
     std::string case_name;
@@ -25,6 +30,8 @@ struct CouplerSettings {
     coupling::Scheme scheme = coupling::Scheme::serial_explicit;
     double timeout = 30.0;
     double heartbeat_interval = 1.0;
+    bool energy_check = true;
+    double energy_factor = kDefaultEnergyFactor;
 };
 
 // Reads [case] and [coupling]; throws ConfigError naming file, key and value. The case kind

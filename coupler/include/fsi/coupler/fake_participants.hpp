@@ -9,6 +9,8 @@
 //   fake_fluid: a prescribed interface load, pressure p(t) = pressure + pressure_rate * t,
 //     force on particle i = p(t) sqrt(V_i) (1, 0, ...) [N per unit depth], window-averaged
 //     [fluid] pressure = 1000.0, pressure_rate = 0.0
+//     available_energy = 0.0 [J per unit depth]: announced in Hello as the energy it can give
+//     the solid (0 = unknown: the coupler's interface-energy check is off)
 //
 // Both: time_step [s] (their "stable" substep), work_per_step [s] (wall time spent per
 // substep, to emulate a real solver), and, for tests of the failure paths, stall_at_window
@@ -82,6 +84,7 @@ class FakeFluid : public coupling::SolverAdapter {
   public:
     FakeFluid(const core::ConfigTable& section, std::filesystem::path output_dir);
     coupling::InterfaceDescription describe() override { return {}; }
+    double available_energy() override { return available_energy_; }
     void initialize(const coupling::Welcome& welcome) override;
     void write_interface(coupling::InterfaceData& data) override;
     void read_interface(const coupling::InterfaceData& data, double t_begin,
@@ -95,6 +98,7 @@ class FakeFluid : public coupling::SolverAdapter {
 
   private:
     double pressure(double t) const { return pressure_ + pressure_rate_ * t; }
+    double available_energy_ = 0.0; // [J/m] announced in Hello
 
     FakeSettings settings_;
     std::filesystem::path output_dir_;

@@ -59,6 +59,9 @@ struct Hello {
     int dim = core::kDim;
     bool can_checkpoint = false;
     InterfaceDescription interface; // empty for the fluid
+    // Fluid: energy it can give the solid at t_begin [J; 2D: J/m] (SolverAdapter::
+    // available_energy); 0 = unknown (the coupler's energy check is then off).
+    double available_energy = 0.0;
 };
 
 struct Welcome {

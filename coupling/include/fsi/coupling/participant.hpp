@@ -32,9 +32,11 @@ class Participant {
     Participant(const Participant&) = delete;
     Participant& operator=(const Participant&) = delete;
 
-    // Send Hello with this participant's interface (empty for the fluid), wait for Welcome.
+    // Send Hello with this participant's interface (empty for the fluid) and the energy it can
+    // give (fluid; 0 = unknown), wait for Welcome.
     // Throws CouplingError with the coupler's reason on Reject, or on silence.
-    const Welcome& connect(const InterfaceDescription& interface, bool can_checkpoint);
+    const Welcome& connect(const InterfaceDescription& interface, bool can_checkpoint,
+                           double available_energy = 0.0);
 
     // Next instruction of the coupler: an AdvanceRequest, Checkpoint or Finish. Heartbeats
     // are consumed; an Abort throws CouplingError "run aborted by <origin>: <reason>".

@@ -15,6 +15,12 @@ class SolverAdapter {
     // The fluid: an empty description.
     virtual InterfaceDescription describe() = 0;
 
+    // The fluid: the most energy it can give the solid, at the start [J; 2D: J/m] -- its
+    // potential energy above the lowest point of its domain plus its kinetic energy
+    // (fsi::coupling::available_energy). Sent in Hello; the coupler stops a run whose interface
+    // creates energy beyond it (docs/coupling.md). 0 = unknown (no check), the default.
+    virtual double available_energy() { return 0.0; }
+
     // Called once after the handshake: the run's settings, and (for the fluid) the solid's
     // interface description in welcome.solid_interface. Size buffers here.
     virtual void initialize(const Welcome& welcome) = 0;
