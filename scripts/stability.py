@@ -328,8 +328,9 @@ COUPLING_LOAD_LIMIT = 5.0
 # several times).
 COUPLING_TIP_LIMIT = 1.25
 # A stable run asserted with "stable_energy" keeps its interface energy below this multiple of
-# the available energy (the check's default trigger is coupling.energy_factor = 1).
-ENERGY_MARGIN = 0.5
+# the available energy, a tenth of the check's default trigger (coupling.energy_factor = 1):
+# the plate at rho_s/rho_f = 0.5 with one-fluid-step windows reaches 0.014 in 0.2 s.
+ENERGY_MARGIN = 0.1
 COUPLING_DEADLINE = 600.0  # [s] wall per coupled run on a loaded two-core machine
 # A stopped run must say who stopped and why: "<program> ... failed ... <cause>", or the
 # coupler's interface-energy check: "coupler: interface energy in window N ... exceeds ...".
@@ -555,7 +556,7 @@ def coupling(args):
 def draw_coupling_map(rows, args):
     ratios = sorted({r["ratio"] for r in rows})
     windows = sorted({r["window"] for r in rows})
-    fig, ax = plt.subplots(figsize=(7, 4.5))
+    fig, ax = plt.subplots(figsize=(8.5, 5.5))
     for r in rows:
         i, j = ratios.index(r["ratio"]), windows.index(r["window"])
         colour = "tab:green" if r["stable"] else "tab:red"
@@ -565,13 +566,13 @@ def draw_coupling_map(rows, args):
         if r["stable"]:
             text = f"stable\ntip x{r['tip_ratio']:.2f}" + energy
         elif r["rc"] not in (0, None):
-            by = "energy" if r.get("energy_stop") else "solver"
-            text = f"stopped ({by})\nt = {r['t']:.3g} s"
+            by = "energy check" if r.get("energy_stop") else "solver"
+            text = f"stopped by\n{by}\nt = {r['t']:.3g} s"
         else:
             measure = (f"tip x{r['tip_ratio']:.2f}" if math.isfinite(r["tip_ratio"])
                        else f"load x{r['load']:.3g}")  # no stable reference at this ratio
-            text = f"UNDETECTED\nexit {r['rc']}, {measure}"
-        ax.text(i, j, text, ha="center", va="center", fontsize=7)
+            text = f"UNDETECTED\nexit {r['rc']}\n{measure}" + energy
+        ax.text(i, j, text, ha="center", va="center", fontsize=6.5)
     ax.set_xticks(range(len(ratios)), [f"{x:g}" for x in ratios])
     ax.set_yticks(range(len(windows)), [f"{w:.3g}" for w in windows])
     ax.set_xlim(-0.5, len(ratios) - 0.5)
@@ -580,9 +581,10 @@ def draw_coupling_map(rows, args):
     ax.set_ylabel("coupling window [s]")
     ax.set_title(f"explicit {args.scheme} coupling: {Path(args.case).name}\n"
                  f"green: t_end reached, |F_x| <= {COUPLING_LOAD_LIMIT:g} rho g H^2/2, max tip u_x <= "
-                 f"{COUPLING_TIP_LIMIT:g} x reference (E: max interface energy / available)\n"
-                 "red: stopped by a solver or by the coupler's energy check, or "
-                 "UNDETECTED (exit 0, wrong)", fontsize=9)
+                 f"{COUPLING_TIP_LIMIT:g} x reference\nred: stopped by a solver or by the coupler's "
+                 "interface-energy check, or UNDETECTED (exit 0, wrong)\n"
+                 "E: largest max(work on the solid, energy created) / available energy",
+                 fontsize=9)
     fig.tight_layout()
     fig.savefig(args.png, dpi=120)
     plt.close(fig)

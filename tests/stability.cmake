@@ -115,16 +115,23 @@ if(TARGET fluid_solver AND TARGET solid_solver AND TARGET coupler)
     ENVIRONMENT OMP_NUM_THREADS=1 REQUIRED_FILES "${_coupled_bins}")
 
   # 4. Coupling stability, default set: the plate in water at rho_s/rho_f = 0.5 is stable with
-  # windows of one fluid step (1.6e-4 s) and unstable with 1.28e-2 s windows (window limit);
-  # at rho_s/rho_f = 0.1 windows of one fluid step are unstable (added-mass limit). Each
-  # unstable run must stop by itself (exit non-zero) with a message naming the process and the
-  # cause, both HDF5 files open with finite last snapshots, the stopped side's is its last good
-  # step.
+  # windows of one fluid step (1.6e-4 s), its interface energy well below the coupler's trigger,
+  # and unstable with 1.28e-2 s windows (window limit); at rho_s/rho_f = 0.1 windows of one fluid
+  # step are unstable (added-mass limit). Each unstable run must stop by itself (exit non-zero)
+  # with a message naming the process and the cause, both HDF5 files open with finite last
+  # snapshots, the stopped side's is its last good step. 0.5 with 3.2e-3 s windows (exit 0 with
+  # a wrong result before the coupler's interface-energy check) must be stopped by that check.
   set(_coupling ${FSI_STAB_PY} coupling --build-dir ${PROJECT_BINARY_DIR} --case ${_plate})
   add_test(NAME stability_coupling_limit
-    COMMAND ${_coupling} --workdir ${FSI_STAB_OUT}/coupling_limit --t-end 0.15 --expect 0.5:1.6e-4:stable 0.5:1.28e-2:unstable 0.1:1.6e-4:unstable --check)
+    COMMAND ${_coupling} --workdir ${FSI_STAB_OUT}/coupling_limit --t-end 0.15 --expect 0.5:1.6e-4:stable_energy 0.5:1.28e-2:unstable 0.1:1.6e-4:unstable 0.5:3.2e-3:energy --check)
   set_tests_properties(stability_coupling_limit PROPERTIES LABELS "stability;verification"
     TIMEOUT 900 ENVIRONMENT OMP_NUM_THREADS=1 REQUIRED_FILES "${_coupled_bins}")
+  # The same added-mass point with the coupler's energy check off: the fluid must stop it by
+  # itself, and fluid.h5 must end with the step before the failing one (restored state).
+  add_test(NAME stability_coupling_limit_solver_check
+    COMMAND ${_coupling} --workdir ${FSI_STAB_OUT}/coupling_limit_solver --t-end 0.15 --expect 0.1:1.6e-4:unstable --set coupling.energy_check=false --check)
+  set_tests_properties(stability_coupling_limit_solver_check PROPERTIES LABELS "stability;verification"
+    TIMEOUT 300 ENVIRONMENT OMP_NUM_THREADS=1 REQUIRED_FILES "${_coupled_bins}")
 
   # 4. The maps (label slow): density ratio 0.1 ... 10 x six windows, 0.2 s, serial and
   # parallel scheme; PNG and CSV (the figures of docs/stability.md). The parallel runs are

@@ -236,7 +236,8 @@ def scenario_energy_check(ctx):
     # the coupler stops the run in the first window whose work exceeds the bound, names the
     # numbers and the cause, and both participants are aborted.
     work = interface_work(WINDOWS)
-    bound = 0.5 * (work[3] + work[4])  # between windows 4 and 5
+    factor = 1.0  # the default coupling.energy_factor (kDefaultEnergyFactor)
+    bound = 0.5 * (work[3] + work[4]) / factor  # trips between windows 4 and 5
     run = Run(ctx, "energy_off", [f"fluid.available_energy={bound!r}",
                                   "coupling.energy_check=false"])
     rc = run.wait(60)
@@ -258,7 +259,7 @@ def scenario_energy_check(ctx):
     needles = ["coupler: interface energy in window 5 (t = 0.005 s)",
                f"work on the solid {work[4]:.4g} J/m",
                f"the energy the fluid can supply ({bound:.4g} J/m)",
-               "exceeds coupling.energy_factor = 1: explicit coupling unstable - reduce "
+               f"exceeds coupling.energy_factor = {factor:g}: explicit coupling unstable - reduce "
                "coupling.window"]
     for needle in needles:
         check(needle in text, f"the stop message lacks '{needle}':\n{text}")

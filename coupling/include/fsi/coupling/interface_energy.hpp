@@ -17,7 +17,7 @@
 //
 // Serial scheme F_s = F_f = forces of window n; parallel scheme F_s = forces of window n-1.
 // The bound is the energy the fluid holds at the start beyond the lowest state it can reach
-// (potential energy above the lowest point of its domain plus kinetic energy): physically
+// (potential energy above the lowest point of its tank plus kinetic energy): physically
 // W_s cannot exceed it, and E_c is zero. The measure compared with it is max(W_s, E_c).
 
 #include "fsi/coupling/messages.hpp"
