@@ -135,6 +135,9 @@ FluidScene build_scene(const core::CaseConfig& config) {
     p.pressure_gradient = fluid.choice_or("pressure_gradient", "ulph", {"ulph", "sph"}) == "ulph"
                               ? PressureGradient::ulph
                               : PressureGradient::sph;
+    p.artificial_stress = fluid.number_or("artificial_stress", 0.0, core::in_range(0.0, 1.0));
+    p.artificial_stress_exponent =
+        static_cast<int>(fluid.integer_or("artificial_stress_exponent", 4, 1, 8));
     p.clamp_negative_pressure = fluid.boolean_or("clamp_negative_pressure", false);
     p.clamp_negative_wall_pressure = fluid.boolean_or("clamp_negative_wall_pressure", true);
     scene.fixed_time_step = fluid.number_or("time_step", 0.0, core::non_negative("s"));

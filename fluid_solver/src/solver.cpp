@@ -70,6 +70,8 @@ FluidSolver::FluidSolver(const FluidParameters& parameters, const FluidInit& flu
     laplacian_viscosity_ =
         params_.viscous_operator == ViscousOperator::laplacian && params_.viscosity > 0.0;
     sph_pressure_ = params_.pressure_gradient == PressureGradient::sph;
+    artificial_stress_on_ = params_.artificial_stress > 0.0;
+    w_dx_ = kernel_.value(params_.dx);
     artificial_viscosity_scale_ =
         params_.artificial_viscosity * h_ * params_.sound_speed * params_.rest_density;
     skin_ = params_.neighbour_skin * params_.support_radius();
@@ -158,6 +160,7 @@ void FluidSolver::add_external_ghosts(std::span<const Vec> positions,
     vol_.assign(n, v0_);
     mass_all_.assign(n, 0.0);
     p_over_rho2_.assign(n, 0.0);
+    artificial_stress_.assign(n, 0.0);
     minv_.assign(n, Mat::Identity() / m0_);
     sigma_minv_.assign(n, Mat::Zero());
     for (Index s = 0; s < ng_; ++s) {
@@ -467,6 +470,9 @@ Vec FluidSolver::pair_force(Index a, Index b, const Vec& xab, double w) const {
     if (sph_pressure_) {
         f += sph_pressure_force(a, b, xab);
     }
+    if (artificial_stress_on_ && (artificial_stress_[a] > 0.0 || artificial_stress_[b] > 0.0)) {
+        f += artificial_stress_force(a, b, xab, w);
+    }
     return f;
 }
 
@@ -494,6 +500,23 @@ Vec FluidSolver::sph_pressure_force(Index a, Index b, const Vec& xab) const {
     return (-mass_all_[a] * mass_all_[b] * p_over_rho2 * gradient_factor) * xab;
 }
 
+// Artificial stress of the pair (Monaghan 2000) in the form of the pressure gradient in use;
+// the ghosts' R is from their two-sided pressure (2-42).
+Vec FluidSolver::artificial_stress_force(Index a, Index b, const Vec& xab, double w) const {
+    const double phi_n = artificial_stress_weight(w, w_dx_, params_.artificial_stress_exponent);
+    if (!sph_pressure_) {
+        return ulph_artificial_stress_force(vol_[a], vol_[b], w, phi_n, artificial_stress_[a],
+                                            minv_[a], artificial_stress_[b], minv_[b], xab);
+    }
+    const double r = xab.norm();
+    if (!(r > 0.0)) {
+        return Vec::Zero();
+    }
+    return sph_artificial_stress_force(mass_all_[a], mass_all_[b], artificial_stress_[a],
+                                       artificial_stress_[b], phi_n, -kernel_.derivative(r) / r,
+                                       xab);
+}
+
 void FluidSolver::evaluate_rates() {
     evaluate_at(time_);
 }
@@ -513,6 +536,10 @@ void FluidSolver::evaluate_at(double t) {
         visc_v_[i] = v_[i];
         cont_v_[i] = v_[i];
         p_over_rho2_[i] = p_[i] / (rho_[i] * rho_[i]);
+        if (artificial_stress_on_) {
+            const double r = artificial_stress(p_[i], params_.artificial_stress);
+            artificial_stress_[i] = sph_pressure_ ? r / (rho_[i] * rho_[i]) : r;
+        }
     }
     // The pressure enters sigma M^-1 of the ULPH pair force, or (sph) only the SPH term.
     const double p_in_stress = sph_pressure_ ? 0.0 : 1.0;
@@ -604,6 +631,10 @@ void FluidSolver::evaluate_at(double t) {
         grho_[s] = tait_density(p, rho0, c0, gamma);
         gm_[s] = grho_[s] * gvol_[s];
         p_over_rho2_[i] = p / (grho_[s] * grho_[s]);
+        if (artificial_stress_on_) {
+            const double r = artificial_stress(p, params_.artificial_stress);
+            artificial_stress_[i] = sph_pressure_ ? r / (grho_[s] * grho_[s]) : r;
+        }
         const Vec v_tilde = sum_w > 0.0 ? Vec(sum_vw / sum_w) : gv_[s];
         gvisc_[s] = gno_slip_[s] ? no_slip_velocity(gv_[s], v_tilde) : v_tilde;
         visc_v_[i] = gvisc_[s];

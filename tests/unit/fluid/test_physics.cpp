@@ -1,6 +1,8 @@
 // Unit tests of the stateless ULPH physics laws (fluid_solver/include/fsi/fluid/physics.hpp).
 #include "fsi/fluid/physics.hpp"
 
+#include "fsi/core/kernel.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -153,4 +155,80 @@ TEST(FluidReynolds, GivesViscosityFromReferenceScales) {
     EXPECT_DOUBLE_EQ(viscosity_from_reynolds(120.0, 1000.0, 0.75, 0.057),
                      1000.0 * 0.75 * 0.057 / 120.0);
     EXPECT_DOUBLE_EQ(minimum_sound_speed(1000.0 * 9.81 * 0.1, 1000.0, 1.4), 14.0);
+}
+
+TEST(FluidArtificialStress, IsZeroWithoutTensionAndProportionalToIt) {
+    EXPECT_EQ(artificial_stress(0.0, 0.2), 0.0);
+    EXPECT_EQ(artificial_stress(3900.0, 0.2), 0.0);
+    EXPECT_DOUBLE_EQ(artificial_stress(-3900.0, 0.2), 0.2 * 3900.0);
+    EXPECT_EQ(artificial_stress(-3900.0, 0.0), 0.0);
+}
+
+TEST(FluidArtificialStress, WeightIsOneAtTheSpacingAndGrowsAsAPairClosesIn) {
+    const double dx = 0.005;
+    const fsi::core::GaussianKernel kernel(1.2 * dx);
+    const double w_dx = kernel.value(dx);
+    EXPECT_DOUBLE_EQ(artificial_stress_weight(w_dx, w_dx, 4), 1.0);
+    const double phi = kernel.value(0.5 * dx) / w_dx;
+    EXPECT_GT(phi, 1.0);
+    // phi^4 by repeated products against pow: a few ulps
+    EXPECT_NEAR(artificial_stress_weight(kernel.value(0.5 * dx), w_dx, 4), std::pow(phi, 4),
+                1e-14 * std::pow(phi, 4));
+    EXPECT_LT(artificial_stress_weight(kernel.value(1.5 * dx), w_dx, 4), 1.0);
+}
+
+TEST(FluidArtificialStress, PairForcesAreRepulsiveAndAntisymmetric) {
+    Mat minv_i;
+    minv_i << 2.0e4, 3.0e3, 3.0e3, 1.5e4;
+    Mat minv_j;
+    minv_j << 1.7e4, -2.0e3, -2.0e3, 2.2e4;
+    const Vec x_ij(0.004, 0.0013);
+    const double w = 3.1e3;
+    const double phi_n = 1.7;
+    const Vec f_ij =
+        ulph_artificial_stress_force(2.4e-5, 2.6e-5, w, phi_n, 780.0, minv_i, 120.0, minv_j, x_ij);
+    const Vec f_ji =
+        ulph_artificial_stress_force(2.6e-5, 2.4e-5, w, phi_n, 120.0, minv_j, 780.0, minv_i, -x_ij);
+    EXPECT_EQ(f_ij, -f_ji);
+    EXPECT_LT(f_ij.dot(x_ij), 0.0); // pushes I away from J
+    const double gradient_factor = 4.0e7;
+    const Vec g_ab =
+        sph_artificial_stress_force(0.025, 0.026, 7.8e-4, 1.2e-4, phi_n, gradient_factor, x_ij);
+    const Vec g_ba =
+        sph_artificial_stress_force(0.026, 0.025, 1.2e-4, 7.8e-4, phi_n, gradient_factor, -x_ij);
+    EXPECT_EQ(g_ab, -g_ba);
+    EXPECT_LT(g_ab.dot(x_ij), 0.0);
+    // Without tension on either side the term vanishes exactly.
+    EXPECT_EQ(
+        ulph_artificial_stress_force(2.4e-5, 2.6e-5, w, phi_n, 0.0, minv_i, 0.0, minv_j, x_ij),
+        Vec::Zero());
+}
+
+// A pair of particles in uniform tension p = -P on an isotropic lattice (M^-1 = I / m0): the
+// pressure part of (2-23) attracts with 2 P V^2 w r / m0; with the artificial stress
+// (epsilon = 0.2, n = 4) the pair still attracts at the spacing dx but repels once closer than
+// r* with (w(r*) / w(dx))^4 = 1 / epsilon, i.e. r* = 0.65 dx for h = 1.2 dx: the clumping
+// distance becomes a repulsion.
+TEST(FluidArtificialStress, StretchedPairAttractsAtTheSpacingAndRepelsWhenClose) {
+    const double dx = 0.005;
+    const double h = 1.2 * dx;
+    const fsi::core::GaussianKernel kernel(h);
+    const double w_dx = kernel.value(dx);
+    const double p = -3900.0; // [Pa]
+    const double epsilon = 0.2;
+    const double v = dx * dx;
+    const Mat minv = Mat::Identity() / (0.5 * h * h); // m0 -> h^2 / 2 (physics.hpp)
+    const auto radial_force = [&](double r) {         // on I, along x_IJ (> 0: attraction)
+        const Vec x_ij(r, 0.0);
+        const double w = kernel.value(r);
+        const Vec pressure = v * v * w * ((-p) * minv + (-p) * minv) * x_ij;
+        const Vec stress = ulph_artificial_stress_force(
+            v, v, w, artificial_stress_weight(w, w_dx, 4), artificial_stress(p, epsilon), minv,
+            artificial_stress(p, epsilon), minv, x_ij);
+        return (pressure + stress).dot(x_ij) / r;
+    };
+    EXPECT_GT(radial_force(dx), 0.0);
+    EXPECT_GT(radial_force(0.7 * dx), 0.0);
+    EXPECT_LT(radial_force(0.6 * dx), 0.0);
+    EXPECT_LT(radial_force(0.3 * dx), 0.0);
 }

@@ -58,6 +58,42 @@ inline double artificial_viscosity_pi(const Vec& v_ij, const Vec& x_ij, double h
     return vx / (x_ij.squaredNorm() + 0.01 * h * h);
 }
 
+// Artificial stress against the tensile instability (Monaghan 2000, Gray, Monaghan & Swift
+// 2001; not in the paper). A particle in tension adds a repulsive pressure to its pair forces,
+//   R_I = epsilon max(-p_I, 0)                                                       [Pa]
+// (zero for p_I >= 0), weighted by phi^n, phi = w(r) / w(dx): 1 at the initial spacing,
+// growing as a pair closes in, so the repulsion is short-ranged and stiffer than the tensile
+// attraction that drives the clumping. epsilon ~ 0.2, n = 4 in the references.
+inline double artificial_stress(double p, double epsilon) {
+    return epsilon * std::max(-p, 0.0);
+}
+// phi^n = (w / w_dx)^n for integer n >= 1 [-]; w = w(r), w_dx = w(dx) > 0.
+inline double artificial_stress_weight(double w, double w_dx, int n) {
+    const double phi = w / w_dx;
+    double value = phi;
+    for (int k = 1; k < n; ++k) {
+        value *= phi;
+    }
+    return value;
+}
+// ULPH form: the pressure part of (2-23) with p replaced by R phi^n, on I from J,
+// x_IJ = x_J - x_I, w = w(|x_IJ|), phi_n = artificial_stress_weight(w, w(dx), n):
+//   f_IJ = -V_I V_J w phi_n (R_I M_I^-1 + R_J M_J^-1) x_IJ                   [N/m in 2D]
+// Repulsive, and antisymmetric bit for bit (f_JI = -f_IJ): conserves linear momentum.
+inline Vec ulph_artificial_stress_force(double volume_i, double volume_j, double w, double phi_n,
+                                        double r_i, const Mat& minv_i, double r_j,
+                                        const Mat& minv_j, const Vec& x_ij) {
+    return (-(volume_i * volume_j) * w * phi_n) * ((r_i * minv_i + r_j * minv_j) * x_ij);
+}
+// SPH form (Monaghan 2000): f_ab = -m_a m_b (R_a / rho_a^2 + R_b / rho_b^2) phi_n grad_a W_ab
+// with grad_a W_ab = gradient_factor x_ab, gradient_factor = -(dW/dr) / r > 0,
+// x_ab = x_b - x_a. Arguments r_over_rho2_a = R_a / rho_a^2 [m^5/(kg s^2)]. Antisymmetric.
+inline Vec sph_artificial_stress_force(double mass_a, double mass_b, double r_over_rho2_a,
+                                       double r_over_rho2_b, double phi_n, double gradient_factor,
+                                       const Vec& x_ab) {
+    return (-(mass_a * mass_b) * (r_over_rho2_a + r_over_rho2_b) * phi_n * gradient_factor) * x_ab;
+}
+
 // Deviatoric strain rate (2-5)/(2-25) from the velocity gradient L = grad v (L_ab = dv_a/dx_b):
 //   eps_dot = sym(L) - 1/3 tr(L) I                                           [1/s]
 // The factor 1/3 is the paper's (2-5) in both 2D and 3D (in 2D this is the plane-strain

@@ -17,6 +17,8 @@
 // which is antisymmetric (f_JI = -f_IJ) and so conserves linear momentum exactly. The
 // artificial viscosity (2-26) as printed uses only M_I^-1 and is not antisymmetric; it is
 // symmetrised here with 1/2 (M_I^-1 + M_J^-1). m_I dv_I/dt = sum_J f_IJ + m_I g (2-28).
+// Optionally (artificial_stress > 0) f_IJ gains the antisymmetric artificial-stress term of
+// particles in tension (ulph_artificial_stress_force / sph_artificial_stress_force).
 //
 // Ghost particles: pressure by (2-42) (with the wall acceleration), density by the exact
 // inverse of the Tait EOS, mass rho V0 (2-45). The fluid strain rate near a wall uses the
@@ -91,6 +93,11 @@ struct FluidParameters {
     GhostShape ghost_shape = GhostShape::lattice;
     ViscousOperator viscous_operator = ViscousOperator::laplacian;
     PressureGradient pressure_gradient = PressureGradient::ulph;
+    // Artificial stress against the tensile instability (Monaghan 2000; physics.hpp): every
+    // point in tension (p < 0) adds epsilon |p| (w / w(dx))^n to the pressure of its pair
+    // forces, in the form of the pressure gradient in use. 0 = off.
+    double artificial_stress = 0.0;
+    int artificial_stress_exponent = 4;
     // Ghost pressures below zero (tension at a wetted wall near the free surface) would pull
     // fluid into the wall; clamp them to 0 (default) or keep (2-42) as it is.
     bool clamp_negative_wall_pressure = true;
@@ -258,6 +265,8 @@ class FluidSolver {
     // (pressure_gradient = sph).
     double pressure_over_density2_seen(Index a, Index b, const Vec& xab) const;
     Vec sph_pressure_force(Index a, Index b, const Vec& xab) const;
+    // Artificial-stress force on a from b (artificial_stress > 0), w = w(|x_ab|).
+    Vec artificial_stress_force(Index a, Index b, const Vec& xab, double w) const;
     void compute_side_axes();
     void block_cross_pairs();
 
@@ -275,6 +284,8 @@ class FluidSolver {
     bool wall_shape_ready_ = false;
     bool laplacian_viscosity_ = false;
     bool sph_pressure_ = false;
+    bool artificial_stress_on_ = false;
+    double w_dx_ = 0.0; // kernel weight at the initial spacing (artificial stress)
     double artificial_viscosity_scale_ = 0.0; // alpha h c0 rho0
     double skin_ = 0.0;                       // Verlet skin [m]
     bool candidates_valid_ = false;
@@ -316,6 +327,8 @@ class FluidSolver {
     std::vector<double> p_over_rho2_; // p / rho^2 (pressure_gradient = sph)
     std::vector<Mat> minv_;           // shape tensor inverse
     std::vector<Mat> sigma_minv_;
+    // Artificial stress R = epsilon max(-p, 0) per point (sph: R / rho^2).
+    std::vector<double> artificial_stress_;
     std::unique_ptr<core::CellList> cells_;
     core::NeighbourList candidates_;    // pairs within support + skin at the last search
     std::vector<Vec> candidate_x_;      // all_x_ at the last search
