@@ -8,9 +8,9 @@ acceptance criterion (printed as PASS/FAIL lines) fails.
       and peak speed do not grow after the start-up, particle pressures stay hydrostatic, no
       particle crosses a wall. Figures still_water_pressure.png, still_water_energy.png.
   stability.py tensile --driver BIN --case CASE --workdir DIR [--gradient ulph sph] [--check]
-      the sealed box under tension (tests/stability/tensile_box.*) once per pressure gradient:
-      nearest-neighbour distances at the end; ULPH must not clump, SPH must.
-      Figure tensile_box.png.
+      the sealed box under tension (tests/stability/tensile_box.*) once per run (ulph, sph;
+      ulph_as, sph_as = with the artificial stress): nearest-neighbour distances at the end,
+      each run's state asserted by --expect RUN:regular|unclumped|clumped. Figure --png.
   stability.py coupling --build-dir BUILD --case CASE --workdir DIR --ratio R... --window W...
       [--expect R:W:stable|unstable ...] [--png FILE] [--csv FILE]
       coupled runs over the solid-to-fluid density ratio and the coupling window, each
@@ -238,9 +238,13 @@ REGULAR_MIN_NN = 0.7   # "regular": the smallest nearest distance stays above th
 CLUMPED_P1_NN = 0.5    # "clumped": the 1st percentile of nearest distances falls below this
 
 
-def tensile_run(args, gradient, out):
+def tensile_run(args, run, out):
+    """run: "ulph" | "sph" (artificial stress off) or "ulph_as" | "sph_as" (on, --artificial-stress)."""
+    gradient, _, remedy = run.partition("_")
+    epsilon = args.artificial_stress if remedy == "as" else 0.0
     command = [str(args.driver), "--case", str(args.case), "--output", str(out), "--force",
                "--quiet", "--set", f'fluid.pressure_gradient="{gradient}"',
+               "--set", f"fluid.artificial_stress={epsilon!r}",
                "--set", f"tension.initial_density_ratio={args.density_ratio!r}"]
     for text in args.set or []:
         command += ["--set", text]
@@ -259,49 +263,67 @@ def tensile(args):
         out = work / gradient
         rc, text, wall = tensile_run(args, gradient, out)
         (work / f"{gradient}.log").write_text(text)
-        dx = load_config(out)["fluid"]["dx"]
+        fluid_cfg = load_config(out)["fluid"]
+        dx = fluid_cfg["dx"]
         series = []
         for t, _, x, fields in snapshots(out / "fluid.h5"):
             fluid = fields["kind"] == 0
             nn = nearest_distances(x[fluid]) / dx
-            series.append((t, nn.min(), np.percentile(nn, 1), np.median(nn), x[fluid],
-                           fields["pressure"][fluid], x[~fluid]))
+            series.append((t, nn.min(), np.percentile(nn, 1), np.median(nn), x[fluid], nn,
+                           x[~fluid]))
         t, nn_min, nn_p1, nn_med = series[-1][:4]
         state = ("regular" if nn_min >= REGULAR_MIN_NN else
                  "clumped" if nn_p1 < CLUMPED_P1_NN else "disordered")
         stop = "" if rc == 0 else " (stopped by the solver: " + text.strip().splitlines()[-1] + ")"
-        print(f"{gradient.upper()}: exit {rc}, t = {t:.4g} s, nearest distance / dx: min "
+        print(f"{label(gradient)}: exit {rc}, t = {t:.4g} s, nearest distance / dx: min "
               f"{nn_min:.3f}, 1st percentile {nn_p1:.3f}, median {nn_med:.3f} -> {state}; "
               f"{wall:.0f} s wall{stop}", flush=True)
-        results[gradient] = dict(series=series, state=state, rc=rc, dx=dx)
+        results[gradient] = dict(series=series, state=state, rc=rc, dx=dx, fluid=fluid_cfg)
         wanted = expect.get(gradient)
         if wanted == "regular":
             verdict(rc == 0 and state == "regular",
-                    f"{gradient.upper()} runs to t_end and keeps its particles apart: min nearest "
+                    f"{label(gradient)} runs to t_end and keeps its particles apart: min nearest "
                     f"distance {nn_min:.3f} dx (limit >= {REGULAR_MIN_NN})", failures)
+        elif wanted == "unclumped":
+            verdict(rc == 0 and nn_p1 >= CLUMPED_P1_NN,
+                    f"{label(gradient)} runs to t_end without clumping: 1st percentile of nearest "
+                    f"distances {nn_p1:.3f} dx (limit >= {CLUMPED_P1_NN})", failures)
         elif wanted == "clumped":
             verdict(state == "clumped",
-                    f"{gradient.upper()} clumps: 1st percentile of nearest distances "
+                    f"{label(gradient)} clumps: 1st percentile of nearest distances "
                     f"{nn_p1:.3f} dx (limit < {CLUMPED_P1_NN})", failures)
     if args.png:
         draw_tensile(results, args)
     return failures
 
 
+def label(run):
+    """Display name of a tensile run: ULPH, SPH, ULPH + artificial stress, ..."""
+    gradient, _, remedy = run.partition("_")
+    return gradient.upper() + (" + artificial stress" if remedy == "as" else "")
+
+
 def draw_tensile(results, args):
     n = len(results)
-    fig, ax = plt.subplots(1, n + 1, figsize=(5 * n + 5, 4.8))
+    columns = 2 if n + 1 == 4 else min(n + 1, 3)
+    rows = (n + columns) // columns
+    fig, axes = plt.subplots(rows, columns, figsize=(5.2 * columns, 4.6 * rows), squeeze=False)
+    ax = axes.ravel()
+    for extra in ax[n + 1:]:
+        extra.set_visible(False)
     for k, (gradient, r) in enumerate(results.items()):
-        t, nn_min, nn_p1, _, xf, pf, xg = r["series"][-1]
+        t, nn_min, nn_p1, _, xf, nn, xg = r["series"][-1]
         ax[k].scatter(xg[:, 0], xg[:, 1], s=1, c="0.75")
-        sc = ax[k].scatter(xf[:, 0], xf[:, 1], s=3, c=pf, cmap="coolwarm")
-        fig.colorbar(sc, ax=ax[k], label="p [Pa]", shrink=0.8)
+        sc = ax[k].scatter(xf[:, 0], xf[:, 1], s=3, c=nn, cmap="viridis", vmin=0.0, vmax=1.0)
+        fig.colorbar(sc, ax=ax[k], label="nearest-neighbour distance / dx", shrink=0.8)
         ax[k].set_aspect("equal")
-        ax[k].set_title(f"{gradient.upper()} at t = {t:.3g} s: {r['state']}\n"
+        ax[k].set_title(f"{label(gradient)} at t = {t:.3g} s: {r['state']}\n"
                         f"nearest distance min {nn_min:.2f} dx, 1 % {nn_p1:.2f} dx", fontsize=10)
         times = [s[0] for s in r["series"]]
-        ax[n].plot(times, [s[2] for s in r["series"]], label=f"{gradient.upper()} 1st percentile")
-        ax[n].plot(times, [s[1] for s in r["series"]], "--", label=f"{gradient.upper()} minimum")
+        line = ax[n].plot(times, [s[2] for s in r["series"]],
+                          label=f"{label(gradient)} 1st percentile")
+        ax[n].plot(times, [s[1] for s in r["series"]], "--", color=line[0].get_color(),
+                   label=f"{label(gradient)} minimum")
     ax[n].axhline(REGULAR_MIN_NN, color="tab:green", lw=0.8)
     ax[n].axhline(CLUMPED_P1_NN, color="tab:red", lw=0.8)
     ax[n].set_xlabel("t [s]")
@@ -309,10 +331,17 @@ def draw_tensile(results, args):
     ax[n].set_ylim(0, 1.1)
     ax[n].legend(fontsize=8)
     ax[n].grid(alpha=0.3)
-    fig.suptitle(f"sealed box under tension, rho(0) = {args.density_ratio:g} rho0, no "
-                 "artificial viscosity, no density filter")
+    fluid = next(iter(results.values()))["fluid"]
+    alpha = fluid.get("artificial_viscosity", 0.0)
+    interval = fluid.get("density_filter_interval", 20)
+    damping = (f"artificial viscosity {alpha:g}" if alpha > 0 else "no artificial viscosity") + \
+        (f", density filter every {interval} steps" if interval > 0 else ", no density filter")
+    remedy = (f"; artificial stress epsilon = {args.artificial_stress:g}, n = 4"
+              if any(run.endswith("_as") for run in results) else "")
+    fig.suptitle(f"sealed box under tension, rho(0) = {args.density_ratio:g} rho0, {damping}"
+                 f"{remedy}")
     fig.tight_layout()
-    fig.savefig(args.png, dpi=110)
+    fig.savefig(args.png, dpi=90)
     plt.close(fig)
     print(f"figure: {args.png}")
 
@@ -654,10 +683,14 @@ def main(argv):
     p.add_argument("--driver", required=True)
     p.add_argument("--case", required=True)
     p.add_argument("--workdir", required=True)
-    p.add_argument("--gradient", nargs="+", default=["ulph", "sph"], choices=["ulph", "sph"])
+    p.add_argument("--gradient", nargs="+", default=["ulph", "sph"],
+                   choices=["ulph", "sph", "ulph_as", "sph_as"],
+                   help="runs: pressure gradient, _as = with the artificial stress")
+    p.add_argument("--artificial-stress", type=float, default=0.2,
+                   help="epsilon of the _as runs (fluid.artificial_stress)")
     p.add_argument("--density-ratio", type=float, default=0.99)
     p.add_argument("--set", action="append", metavar="KEY=VALUE")
-    p.add_argument("--expect", nargs="*", metavar="GRADIENT:regular|clumped")
+    p.add_argument("--expect", nargs="*", metavar="RUN:regular|unclumped|clumped")
     p.add_argument("--png")
     p.add_argument("--check", action="store_true")
     p = sub.add_parser("coupling")

@@ -35,23 +35,29 @@ endif()
 
 if(TARGET stability_tensile_box)
   set(_tensile ${FSI_STAB_PY} tensile --driver $<TARGET_FILE:stability_tensile_box> --case ${FSI_STAB_DATA}/tensile_box.toml)
-  string(REPLACE ";" " " _tensile_sh "${_tensile}") # the same, as one word for sh -c
 
-  # 2. Tensile instability, default set: in the sealed box under tension (rho = 0.99 rho0) the
-  # textbook SPH gradient clumps (1st percentile of nearest distances < 0.5 dx), and the same
-  # box under compression (rho = 1.01 rho0, control: the scene itself is sound) keeps the ULPH
-  # lattice regular (every nearest distance >= 0.7 dx).
-  add_test(NAME stability_tensile_sph_clumps
-    COMMAND sh -c "${_tensile_sh} --workdir ${FSI_STAB_OUT}/tensile_sph --gradient sph --expect sph:clumped --check && ${_tensile_sh} --workdir ${FSI_STAB_OUT}/tensile_control --gradient ulph --density-ratio 1.01 --set case.t_end=0.05 --expect ulph:regular --check")
-  set_tests_properties(stability_tensile_sph_clumps PROPERTIES LABELS "stability;verification"
-    TIMEOUT 600 ENVIRONMENT OMP_NUM_THREADS=1)
-
-  # 2. The full claim (label slow): under tension ULPH stays regular while SPH clumps, with the
-  # figure. FAILS at present: the ULPH pair force (sigma_I M_I^-1 + sigma_J M_J^-1) x_IJ w is a
-  # sum form like SPH's and clumps at the same rate (docs/stability.md, test 2).
+  # 2. Tensile instability, default set: in the sealed box under tension (rho = 0.99 rho0, no
+  # dissipation) the textbook SPH gradient and the plain ULPH operator (2-23) both clump (1st
+  # percentile of nearest distances < 0.5 dx), while ULPH with the artificial stress
+  # (fluid.artificial_stress = 0.2) keeps every nearest distance >= 0.7 dx; with the figure.
+  # Plain ULPH is asserted to clump because it does (docs/stability.md, test 2): it is the
+  # remedy, not the operator, that keeps the lattice.
   add_test(NAME stability_tensile_instability
-    COMMAND ${_tensile} --workdir ${FSI_STAB_OUT}/tensile --expect ulph:regular sph:clumped --png ${FSI_STAB_OUT}/tensile_box.png --check)
-  set_tests_properties(stability_tensile_instability PROPERTIES LABELS "stability;slow"
+    COMMAND ${_tensile} --workdir ${FSI_STAB_OUT}/tensile --gradient ulph_as sph ulph --expect ulph_as:regular sph:clumped ulph:clumped --png ${FSI_STAB_OUT}/tensile_box.png --check)
+  set_tests_properties(stability_tensile_instability PROPERTIES LABELS "stability;verification"
+    TIMEOUT 600 ENVIRONMENT OMP_NUM_THREADS=1)
+  # 2. Control: the same box compressed (rho = 1.01 rho0) keeps the plain ULPH lattice regular
+  # (every nearest distance >= 0.7 dx), so the scene itself is sound.
+  add_test(NAME stability_tensile_control
+    COMMAND ${_tensile} --workdir ${FSI_STAB_OUT}/tensile_control --gradient ulph --density-ratio 1.01 --set case.t_end=0.05 --expect ulph:regular --check)
+  set_tests_properties(stability_tensile_control PROPERTIES LABELS "stability;verification"
+    TIMEOUT 300 ENVIRONMENT OMP_NUM_THREADS=1)
+  # 2. Label slow: the same box with the shipped cases' artificial viscosity (alpha = 0.1) run
+  # to 0.5 s (the tension has gone by 0.1 s, the arrangement left is what it made): ULPH with
+  # the artificial stress not clumped (1st percentile >= 0.5 dx), ULPH and SPH clumped.
+  add_test(NAME stability_tensile_damped
+    COMMAND ${_tensile} --workdir ${FSI_STAB_OUT}/tensile_damped --gradient ulph_as sph ulph --set case.t_end=0.5 --set case.output_interval=0.05 --set fluid.artificial_viscosity=0.1 --expect ulph_as:unclumped sph:clumped ulph:clumped --png ${FSI_STAB_OUT}/tensile_damped.png --check)
+  set_tests_properties(stability_tensile_damped PROPERTIES LABELS "stability;slow"
     TIMEOUT 1800 ENVIRONMENT OMP_NUM_THREADS=1)
 endif()
 

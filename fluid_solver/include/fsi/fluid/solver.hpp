@@ -67,7 +67,8 @@ enum class GhostShape : std::uint8_t { own_kind = 0, lattice = 1 };
 enum class ViscousOperator : std::uint8_t { laplacian = 0, stress_divergence = 1 };
 // Pressure part of the momentum equation: the ULPH operator (2-23) (default), or the textbook
 // symmetric SPH form -sum_J m_J (p_I/rho_I^2 + p_J/rho_J^2) grad W_IJ (Monaghan 1992), kept
-// only as a reference that shows the tensile instability ULPH avoids.
+// as the reference of the tensile-instability test (docs/stability.md: under tension both
+// clump; FluidParameters::artificial_stress keeps either regular).
 enum class PressureGradient : std::uint8_t { ulph = 0, sph = 1 };
 
 struct FluidParameters {
