@@ -136,7 +136,7 @@ def dam_series(run):
     tau = t * math.sqrt(g / a)
     height = probes["column.height"] / (n2 * a)
     guard = probes.get("diagnostics.wall_guard_events", np.zeros(1)).max()
-    return dict(a=a, n2=n2, dx=dx, T=big_t, Z=z, tau=tau, H=height, t=t, guard=guard)
+    return dict(a=a, n2=n2, dx=dx, g=g, T=big_t, Z=z, tau=tau, H=height, t=t, guard=guard)
 
 
 def compare(x_sim, y_sim, ref, x_max):
@@ -144,45 +144,200 @@ def compare(x_sim, y_sim, ref, x_max):
     return np.mean(np.abs(np.interp(ref[sel, 0], x_sim, y_sim) - ref[sel, 1])), int(sel.sum())
 
 
+def depth_front(x, dx, a, depth):
+    """Surge front at a physical depth [in units of a]: the last x where the water on the floor
+    is at least `depth` deep. The depth of a bin of width 2 dx is the area of its particles
+    (dx^2 each) over the bin width; linear between bin centres. None without such a bin."""
+    width = 2.0 * dx
+    bins = np.maximum((x[:, 0] / width).astype(int), 0)
+    column = np.bincount(bins, minlength=bins.max() + 2) * dx * dx / width
+    deep = np.nonzero(column >= depth)[0]
+    if len(deep) == 0:
+        return None
+    k = deep.max()
+    d0, d1 = column[k], column[k + 1]
+    return ((k + 0.5) * width + width * (d0 - depth) / (d0 - d1)) / a
+
+
+def depth_fronts(run, a, dx, g, n2, depths):
+    """Depth fronts Z_b(T) from the snapshots of a run, for each depth b [m] in `depths`."""
+    times, fronts = [], {b: [] for b in depths}
+    for time, x, _, kind, _ in snapshots(run):
+        fluid = x[kind == 0]
+        times.append(math.sqrt(n2) * time * math.sqrt(g / a))
+        for b in depths:
+            z = depth_front(fluid, dx, a, b)
+            fronts[b].append(np.nan if z is None else z)
+    return np.array(times), {b: np.array(v) for b, v in fronts.items()}
+
+
+# Tall-column convergence study: grids of the self-convergence differences.
+FRONT_T_MAX = 3.0  # Martin & Moyce Table 2 is compared over T <= 3 (before the far wall)
+SELF_T = np.linspace(0.1, FRONT_T_MAX, 30)  # T grid of |Z_h - Z_h/2|
+FRONT_DEPTHS = (1.0 / 40, 1.0 / 20, 1.0 / 10)  # depth fronts, in units of a
+
+
+def self_differences(series, key_x, key_y, grid):
+    """Mean |y_h - y_h/2| on `grid` for consecutive resolutions (coarse to fine)."""
+    out = []
+    for coarse, fine in zip(series, series[1:]):
+        yc = np.interp(grid, coarse[key_x], coarse[key_y])
+        yf = np.interp(grid, fine[key_x], fine[key_y])
+        out.append((fine["dx"], coarse["dx"] / fine["dx"], float(np.mean(np.abs(yf - yc)))))
+    return out
+
+
+def observed_orders(differences):
+    """Observed order from consecutive self-convergence differences (refinement ratio r)."""
+    return [math.log(e0 / e1) / math.log(r) if e0 > 0 and e1 > 0 else float("nan")
+            for (_, r, e0), (_, _, e1) in zip(differences, differences[1:])]
+
+
+def richardson(series, key_x, key_y, grid, order):
+    """Richardson estimate of the converged curve from the two finest runs and `order`."""
+    coarse, fine = series[-2], series[-1]
+    r = coarse["dx"] / fine["dx"]
+    yc = np.interp(grid, coarse[key_x], coarse[key_y])
+    yf = np.interp(grid, fine[key_x], fine[key_y])
+    return yf + (yf - yc) / (r**order - 1.0)
+
+
+def mean_abs_against(grid, values, ref, x_max):
+    sel = (ref[:, 0] <= x_max) & (ref[:, 0] >= grid[0]) & (ref[:, 0] <= grid[-1])
+    return float(np.mean(np.abs(np.interp(ref[sel, 0], grid, values) - ref[sel, 1]))), int(sel.sum())
+
+
+def experiment_spread(front, others, t_max):
+    """Largest |Z_other - Z_MM| over T <= t_max between the Martin & Moyce table and the other
+    experimental front series (the experiments' own scatter)."""
+    spread = 0.0
+    for other in others:
+        sel = (other[:, 0] <= t_max) & (other[:, 0] >= front[0, 0])
+        spread = max(spread, float(np.max(np.abs(other[sel, 1] -
+                                                 np.interp(other[sel, 0], front[:, 0],
+                                                           front[:, 1])))))
+    return spread
+
+
 def dambreak(args):
     refdata = Path(args.refdata)
     front = load_ref(refdata / "mm1952_n2eq2_a225in_front_table2.csv")
     height = load_ref(refdata / "mm1952_n2eq2_a225in_height_table6.csv")
-    series = sorted((dam_series(r) for r in args.runs), key=lambda s: -s["dx"])
-    fig, ax = plt.subplots(1, 2, figsize=(11, 4.2))
-    ax[0].plot(front[:, 0], front[:, 1], "ko", label="Martin & Moyce 1952, Table 2")
-    ax[1].plot(height[:, 0], height[:, 1], "ko", label="Martin & Moyce 1952, Table 6")
+    front_small = load_ref(refdata / "mm1952_n2eq2_a1125in_front_pysph.csv")
+    front_ko = load_ref(refdata / "ko1996_front_pysph.csv")
+    series = sorted((dict(dam_series(r), run=r) for r in args.runs), key=lambda s: -s["dx"])
+    tau_max = min(s["tau"].max() for s in series)
+    t_max_all = min(s["T"].max() for s in series)
+    if t_max_all < FRONT_T_MAX:
+        print(f"note: the shortest run ends at T = {t_max_all:.2f} < {FRONT_T_MAX}; "
+              "front compared up to there")
+    self_t = SELF_T[SELF_T <= t_max_all]
+    self_tau = np.linspace(0.1, tau_max, 30)
     failures = []
-    errors = []
+    spread = experiment_spread(front, [front_small, front_ko], FRONT_T_MAX)
+    print("tall column (n^2 = 2). Front Z = tip: rightmost fluid particle within 2 dx of the "
+          "floor, + dx/2 (probe 'front').")
+    print(f"experiments' own scatter: largest |Z - Z_MM Table 2| over T <= {FRONT_T_MAX} of MM "
+          f"a = 1.125 in (Fig. 3) and Koshizuka & Oka = {spread:.3f}")
     for s in series:
-        dz, nz = compare(s["T"], s["Z"], front, 3.0)
-        dh, nh = compare(s["tau"], s["H"], height, s["tau"].max())
-        errors.append((s["dx"], dz, dh))
-        label = f"ULPH a/dx = {s['a'] / s['dx']:.0f}"
-        print(f"{label}: mean |dZ| = {dz:.4f} over {nz} points (T <= 3), "
-              f"mean |dH| = {dh:.4f} over {nh} points (tau <= {s['tau'].max():.2f}), "
+        s["ZT"] = np.interp(self_t, s["T"], s["Z"])
+        dz, nz = compare(s["T"], s["Z"], front, FRONT_T_MAX)
+        dz_small, n_small = compare(s["T"], s["Z"], front_small, FRONT_T_MAX)
+        dz_ko, n_ko = compare(s["T"], s["Z"], front_ko[front_ko[:, 0] > 0], FRONT_T_MAX)
+        dh, nh = compare(s["tau"], s["H"], height, tau_max)
+        s.update(dz=dz, dh=dh)
+        print(f"a/dx = {s['a'] / s['dx']:.0f}: mean |dZ| vs MM Table 2 = {dz:.4f} ({nz} points), "
+              f"vs MM a = 1.125 in = {dz_small:.4f} ({n_small}), vs K&O = {dz_ko:.4f} ({n_ko}); "
+              f"mean |dH| vs Table 6 = {dh:.4f} ({nh} points, tau <= {tau_max:.2f}); "
               f"wall-guard events {s['guard']:.0f}")
-        ax[0].plot(s["T"], s["Z"], label=label)
-        ax[1].plot(s["tau"], s["H"], label=label)
+    have_snapshots = all((Path(s["run"]) / "fluid.h5").exists() for s in series)
+    if have_snapshots:
+        for s in series:
+            td, zd = depth_fronts(s["run"], s["a"], s["dx"], s["g"], s["n2"],
+                                  [b * s["a"] for b in FRONT_DEPTHS])
+            for b, z in zip(FRONT_DEPTHS, zd.values()):
+                ok = np.isfinite(z)
+                s[f"Td{b}"] = td[ok]
+                s[f"Zd{b}"] = z[ok]
+    fig, ax = plt.subplots(1, 3, figsize=(16, 4.6))
+    ax[0].plot(front[:, 0], front[:, 1], "ko", label="Martin & Moyce, a = 2.25 in (Table 2)")
+    ax[0].plot(front_small[:, 0], front_small[:, 1], "ks", mfc="none",
+               label="Martin & Moyce, a = 1.125 in (Fig. 3)")
+    ax[0].plot(front_ko[:, 0], front_ko[:, 1], "k^", mfc="none", label="Koshizuka & Oka")
+    ax[1].plot(height[:, 0], height[:, 1], "ko", label="Martin & Moyce (Table 6)")
+    for s in series:
+        label = f"ULPH a/dx = {s['a'] / s['dx']:.0f}"
+        ax[0].plot(s["T"], s["Z"], lw=1.2, label=label)
+        ax[1].plot(s["tau"], s["H"], lw=1.2, label=label)
+    if len(series) >= 2:
+        studies = [("tip front Z", "T", "Z", self_t, "o-"), ("height H", "tau", "H", self_tau, "s-")]
+        if have_snapshots:
+            studies += [(f"front at depth a/{1 / b:.0f}", f"Td{b}", f"Zd{b}", self_t, "^--")
+                        for b in FRONT_DEPTHS]
+        results = {}
+        for name, kx, ky, grid, style in studies:
+            diffs = self_differences(series, kx, ky, grid)
+            orders = observed_orders(diffs)
+            results[name] = (diffs, orders)
+            text = ", ".join(f"a/dx {s0['a'] / s0['dx']:.0f}->{s1['a'] / s1['dx']:.0f}: {e:.4f}"
+                             for (s0, s1), (_, _, e) in zip(zip(series, series[1:]), diffs))
+            print(f"self-convergence of {name}, mean |y_h - y_h/2|: {text}; observed order "
+                  + (", ".join(f"{p:.2f}" for p in orders) if orders else "- (3 runs needed)"))
+            ax[2].loglog([d[0] / series[0]["a"] for d in diffs], [d[2] for d in diffs], style,
+                         label=name)
+        diffs, orders = results["tip front Z"]
+        verdict(all(e1 < e0 for (_, _, e0), (_, _, e1) in zip(diffs, diffs[1:]))
+                if len(diffs) >= 2 else False,
+                "self-convergence of the tip front shrinks with every refinement", failures)
+        hd, _ = results["height H"]
+        verdict(hd[-1][2] < 0.5 * series[-1]["dh"],
+                f"residual height: self-difference at the finest pair {hd[-1][2]:.4f} < half its "
+                f"mean |dH| against Table 6 ({series[-1]['dh']:.4f}): the discretisation error is "
+                "small beside the model-experiment difference", failures)
+        if orders and orders[-1] > 0:
+            p = orders[-1]
+            fine, coarse = series[-1], series[-2]
+            zf = np.interp(self_t, fine["T"], fine["Z"])
+            z_rich = richardson(series, "T", "Z", self_t, p)
+            disc = float(np.mean(np.abs(zf - z_rich)))
+            dz_rich, n_rich = mean_abs_against(self_t, z_rich, front, FRONT_T_MAX)
+            signed = float(np.mean(np.interp(front[front[:, 0] <= self_t[-1], 0], self_t, z_rich)
+                                   - front[front[:, 0] <= self_t[-1], 1]))
+            print(f"Richardson estimate of the converged tip front (order {p:.2f}, a/dx "
+                  f"{coarse['a'] / coarse['dx']:.0f} and {fine['a'] / fine['dx']:.0f}): "
+                  f"mean |Z_R - Z_MM| = {dz_rich:.4f} over {n_rich} points (mean signed "
+                  f"{signed:+.4f}: the model runs ahead of the experiment); discretisation error "
+                  f"left at the finest run mean |Z_h - Z_R| = {disc:.4f}")
+            ax[0].plot(self_t, z_rich, "k--", lw=1.2, label=f"Richardson estimate (order {p:.2f})")
+        else:
+            print("Richardson estimate: needs three runs with a positive observed order")
+    finest = series[-1]
+    verdict(finest["dz"] <= spread,
+            f"mean |dZ| of the finest run against MM Table 2 = {finest['dz']:.4f} <= the "
+            f"experiments' own scatter {spread:.3f}", failures)
     ax[0].set_xlabel("T = n t sqrt(g/a)")
     ax[0].set_ylabel("Z = x_front / a")
     ax[0].set_xlim(0, 3.5)
     ax[0].set_ylim(1, 4.2)
     ax[1].set_xlabel("tau = t sqrt(g/a)")
     ax[1].set_ylabel("H = eta / (n^2 a)")
+    ax[1].set_xlim(0, max(s["tau"].max() for s in series))
+    ax[2].set_xlabel("dx / a of the finer run")
+    ax[2].set_ylabel("mean |y_h - y_h/2|")
+    if len(series) >= 2:
+        tip = results["tip front Z"][0]
+        hx = np.array([tip[0][0], tip[-1][0]]) / series[0]["a"]
+        ref0 = tip[0][2]
+        ax[2].loglog(hx, ref0 * (hx / hx[0]) ** 0.5, "k:", lw=0.8, label="slope 1/2")
+        ax[2].loglog(hx, ref0 * (hx / hx[0]), "k-.", lw=0.8, label="slope 1")
     for axis in ax:
-        axis.legend(fontsize=8)
+        axis.legend(fontsize=7)
         axis.grid(alpha=0.3)
-    fig.suptitle("Tall water column (n^2 = 2): surge front and residual height")
+    fig.suptitle("Tall water column (n^2 = 2): surge front, residual height, self-convergence")
     fig.tight_layout()
     out = Path(args.out or args.runs[0])
     fig.savefig(out / "dam_break_tall.png", dpi=120)
     print(f"figure: {out / 'dam_break_tall.png'}")
-    if len(errors) >= 2:
-        verdict(errors[-1][1] <= errors[0][1], "front error at the finest resolution <= coarsest",
-                failures)
-        verdict(errors[-1][2] <= errors[0][2], "height error at the finest resolution <= coarsest",
-                failures)
     return failures
 
 

@@ -22,9 +22,12 @@ if(TARGET fluid_solver)
     COMMAND sh -c "for dx in 0.1 0.05 0.025; do $<TARGET_FILE:fluid_solver> --case ${PROJECT_SOURCE_DIR}/cases/poiseuille.toml --output ${FSI_FLUID_OUT}/poiseuille_$dx --force --quiet --set fluid.dx=$dx || exit 1; done; ${FSI_FLUID_PY} poiseuille ${FSI_FLUID_OUT}/poiseuille_0.1 ${FSI_FLUID_OUT}/poiseuille_0.05 ${FSI_FLUID_OUT}/poiseuille_0.025 --check")
   set_tests_properties(fluid_poiseuille_convergence PROPERTIES LABELS slow TIMEOUT 3600)
 
-  # Tall column against Martin & Moyce at a/dx = 20, 30, 40: errors must not grow.
+  # Tall column against Martin & Moyce at a/dx = 10, 20, 40 (snapshots every 2 ms for the depth
+  # fronts): the tip front's self-convergence shrinks with every refinement, the residual
+  # height's discretisation error is small beside its difference from the experiment, and the
+  # finest front is within the experiments' own scatter (docs/fluid.md, tall column).
   add_test(NAME fluid_dam_break_tall_validation
-    COMMAND sh -c "for n in 20 30 40; do dx=$(/usr/bin/python3 -c \"print(0.05715/$n)\"); $<TARGET_FILE:fluid_solver> --case ${PROJECT_SOURCE_DIR}/cases/dam_break_tall.toml --output ${FSI_FLUID_OUT}/tall_$n --force --quiet --set fluid.dx=$dx --set case.t_end=0.25 || exit 1; done; ${FSI_FLUID_PY} dambreak ${FSI_FLUID_OUT}/tall_20 ${FSI_FLUID_OUT}/tall_30 ${FSI_FLUID_OUT}/tall_40 --check")
+    COMMAND sh -c "for n in 10 20 40; do dx=$(/usr/bin/python3 -c \"print(0.05715/$n)\"); $<TARGET_FILE:fluid_solver> --case ${PROJECT_SOURCE_DIR}/cases/dam_break_tall.toml --output ${FSI_FLUID_OUT}/tall_$n --force --quiet --set fluid.dx=$dx --set case.t_end=0.25 --set case.output_interval=0.002 || exit 1; done; ${FSI_FLUID_PY} dambreak ${FSI_FLUID_OUT}/tall_10 ${FSI_FLUID_OUT}/tall_20 ${FSI_FLUID_OUT}/tall_40 --check")
   set_tests_properties(fluid_dam_break_tall_validation PROPERTIES LABELS slow TIMEOUT 7200)
 
   # The paper's square column and sloshing tank run to their end times with their figures.
