@@ -136,7 +136,9 @@ def dam_series(run):
     tau = t * math.sqrt(g / a)
     height = probes["column.height"] / (n2 * a)
     guard = probes.get("diagnostics.wall_guard_events", np.zeros(1)).max()
-    return dict(a=a, n2=n2, dx=dx, g=g, T=big_t, Z=z, tau=tau, H=height, t=t, guard=guard)
+    guard_depth = probes.get("diagnostics.wall_guard_depth", np.full(1, np.nan)).max() / dx
+    return dict(a=a, n2=n2, dx=dx, g=g, T=big_t, Z=z, tau=tau, H=height, t=t, guard=guard,
+                guard_depth=guard_depth)
 
 
 def compare(x_sim, y_sim, ref, x_max):
@@ -204,7 +206,8 @@ def richardson(series, key_x, key_y, grid, order):
 
 def mean_abs_against(grid, values, ref, x_max):
     sel = (ref[:, 0] <= x_max) & (ref[:, 0] >= grid[0]) & (ref[:, 0] <= grid[-1])
-    return float(np.mean(np.abs(np.interp(ref[sel, 0], grid, values) - ref[sel, 1]))), int(sel.sum())
+    error = np.abs(np.interp(ref[sel, 0], grid, values) - ref[sel, 1])
+    return float(np.mean(error)), int(sel.sum())
 
 
 def experiment_spread(front, others, t_max):
@@ -249,7 +252,8 @@ def dambreak(args):
         print(f"a/dx = {s['a'] / s['dx']:.0f}: mean |dZ| vs MM Table 2 = {dz:.4f} ({nz} points), "
               f"vs MM a = 1.125 in = {dz_small:.4f} ({n_small}), vs K&O = {dz_ko:.4f} ({n_ko}); "
               f"mean |dH| vs Table 6 = {dh:.4f} ({nh} points, tau <= {tau_max:.2f}); "
-              f"wall-guard events {s['guard']:.0f}")
+              f"wall-guard events {s['guard']:.0f} (deepest {s['guard_depth']:.2g} dx beyond a "
+              "face)")
     have_snapshots = all((Path(s["run"]) / "fluid.h5").exists() for s in series)
     if have_snapshots:
         for s in series:
@@ -270,7 +274,8 @@ def dambreak(args):
         ax[0].plot(s["T"], s["Z"], lw=1.2, label=label)
         ax[1].plot(s["tau"], s["H"], lw=1.2, label=label)
     if len(series) >= 2:
-        studies = [("tip front Z", "T", "Z", self_t, "o-"), ("height H", "tau", "H", self_tau, "s-")]
+        studies = [("tip front Z", "T", "Z", self_t, "o-"),
+                   ("height H", "tau", "H", self_tau, "s-")]
         if have_snapshots:
             studies += [(f"front at depth a/{1 / b:.0f}", f"Td{b}", f"Zd{b}", self_t, "^--")
                         for b in FRONT_DEPTHS]
@@ -375,7 +380,7 @@ def square(args):
         print(f"square column: no reference front point inside the tank (data Z >= "
               f"{front[:, 1].min():.0f}, tank ends at Z = {z_tank:.0f}): front not compared")
     print(f"square column: mean |dH| = {dh:.4f} over {nh} points, wall-guard events "
-          f"{s['guard']:.0f}")
+          f"{s['guard']:.0f} (deepest {s['guard_depth']:.2g} dx beyond a face)")
     print(f"figure: {out / 'dam_break_square.png'}")
     return []
 

@@ -31,6 +31,7 @@ FluidProbes::FluidProbes(std::vector<ProbeSpec> probes, const Box& tank_inner,
     columns_.push_back("diagnostics.shape_fallbacks");
     columns_.push_back("diagnostics.wall_penetration");
     columns_.push_back("diagnostics.wall_guard_events");
+    columns_.push_back("diagnostics.wall_guard_depth");
     columns_.push_back("diagnostics.dt");
 }
 
@@ -118,6 +119,7 @@ void FluidProbes::evaluate(const FluidSolver& solver, double dt,
     }
     values.push_back(depth);
     values.push_back(static_cast<double>(solver.guard_events()));
+    values.push_back(solver.guard_depth());
     values.push_back(dt);
 }
 

@@ -411,3 +411,24 @@ TEST(FluidPressureGradient, SphFormConservesLinearMomentumWithGhosts) {
     // antisymmetric pair terms, ghost reactions their exact negatives: round-off only
     EXPECT_LT(total.norm(), 1e-13 * scale);
 }
+
+TEST(FluidWallGuard, MirrorsAParticleBeyondAFaceAndRecordsItsDepth) {
+    FluidParameters p = parameters();
+    p.guard_walls = true;
+    p.guard_box = Box{Vec(0.0, 0.0), Vec(1.0, 1.0)};
+    FluidInit init;
+    init.position = lattice(10, 10, 0.0, 1);
+    init.position[0] = Vec(2e-4, 0.5 * kDx);
+    init.velocity.assign(init.position.size(), Vec::Zero());
+    init.velocity[0] = Vec(-5.0, 0.0); // crosses the face x = 0 within the step
+    init.density.assign(init.position.size(), p.rest_density);
+    FluidSolver solver(p, init, WallInit{}, WallMotion{});
+    solver.step(1e-4);
+    EXPECT_EQ(solver.guard_events(), 1);
+    const Vec x = solver.positions()[0];
+    // mirrored about the face: x = 0 - x_beyond, the recorded depth (about 3e-4 m)
+    EXPECT_DOUBLE_EQ(x(0), solver.guard_depth());
+    EXPECT_GT(solver.guard_depth(), 2e-4);
+    EXPECT_LT(solver.guard_depth(), 4e-4);
+    EXPECT_EQ(solver.velocities()[0](0), 0.0); // the wall's normal velocity
+}

@@ -12,8 +12,9 @@
 // plus diagnostics.shape_fallbacks (fluid particles on the shape-tensor fallback at the last
 // evaluation), diagnostics.wall_penetration (deepest fluid particle beyond the tank's inner
 // faces [m], 0 when none crossed), diagnostics.wall_guard_events (particles mirrored back by
-// the wall guard since the start, see FluidParameters::guard_walls) and diagnostics.dt (last time
-// step [s]). Coordinates of a probe with frame = "tank" (default) move with the tank.
+// the wall guard since the start, see FluidParameters::guard_walls), diagnostics.wall_guard_depth
+// (deepest position beyond a face the guard found since the start [m]) and diagnostics.dt (last
+// time step [s]). Coordinates of a probe with frame = "tank" (default) move with the tank.
 
 #include "fsi/fluid/scene.hpp"
 #include "fsi/fluid/solver.hpp"

@@ -223,6 +223,8 @@ class FluidSolver {
     std::int64_t neighbour_search_count() const { return neighbour_searches_; }
     // Wall-guard events since the start.
     std::int64_t guard_events() const { return guard_events_; }
+    // Deepest position beyond a tank face that the wall guard found since the start [m].
+    double guard_depth() const { return guard_depth_; }
     // Neighbour list and kernel weights of the last evaluation (points: fluid, then ghosts,
     // then periodic images; point_origin maps a point to its particle). A pair blocked across
     // a thin solid (one_sided_external) is listed with weight 0.
@@ -293,6 +295,7 @@ class FluidSolver {
     bool parallel_ = false; // OpenMP loops on (enough points)
     std::int64_t neighbour_searches_ = 0;
     std::int64_t guard_events_ = 0;
+    double guard_depth_ = 0.0;
     void guard_walls(double t);
 
     // Fluid (nf_).
