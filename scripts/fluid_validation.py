@@ -299,22 +299,24 @@ def dambreak(args):
                 f"residual height: self-difference at the finest pair {hd[-1][2]:.4f} < half its "
                 f"mean |dH| against Table 6 ({series[-1]['dh']:.4f}): the discretisation error is "
                 "small beside the model-experiment difference", failures)
-        if orders and orders[-1] > 0:
-            p = orders[-1]
-            fine, coarse = series[-1], series[-2]
-            zf = np.interp(self_t, fine["T"], fine["Z"])
+        # Richardson extrapolation from the two finest runs with each observed order: when the
+        # order drifts (not yet asymptotic) the spread of these estimates is the uncertainty.
+        fine, coarse = series[-1], series[-2]
+        zf = np.interp(self_t, fine["T"], fine["Z"])
+        for k, p in enumerate(o for o in orders if o > 0):
             z_rich = richardson(series, "T", "Z", self_t, p)
             disc = float(np.mean(np.abs(zf - z_rich)))
             dz_rich, n_rich = mean_abs_against(self_t, z_rich, front, FRONT_T_MAX)
-            signed = float(np.mean(np.interp(front[front[:, 0] <= self_t[-1], 0], self_t, z_rich)
-                                   - front[front[:, 0] <= self_t[-1], 1]))
-            print(f"Richardson estimate of the converged tip front (order {p:.2f}, a/dx "
+            sel = front[:, 0] <= self_t[-1]
+            signed = float(np.mean(np.interp(front[sel, 0], self_t, z_rich) - front[sel, 1]))
+            print(f"Richardson estimate of the converged tip front with order {p:.2f} (a/dx "
                   f"{coarse['a'] / coarse['dx']:.0f} and {fine['a'] / fine['dx']:.0f}): "
-                  f"mean |Z_R - Z_MM| = {dz_rich:.4f} over {n_rich} points (mean signed "
-                  f"{signed:+.4f}: the model runs ahead of the experiment); discretisation error "
-                  f"left at the finest run mean |Z_h - Z_R| = {disc:.4f}")
-            ax[0].plot(self_t, z_rich, "k--", lw=1.2, label=f"Richardson estimate (order {p:.2f})")
-        else:
+                  f"mean |Z_R - Z_MM| = {dz_rich:.4f} over {n_rich} points (signed "
+                  f"{signed:+.4f}); discretisation error left at the finest run "
+                  f"mean |Z_h - Z_R| = {disc:.4f}")
+            ax[0].plot(self_t, z_rich, "k--" if k == 0 else "k:", lw=1.2,
+                       label=f"Richardson estimate, order {p:.2f}")
+        if not any(o > 0 for o in orders):
             print("Richardson estimate: needs three runs with a positive observed order")
     finest = series[-1]
     verdict(finest["dz"] <= spread,
