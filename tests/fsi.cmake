@@ -19,12 +19,13 @@ foreach(scenario window1 window10 parallel tcp dam_break dam_break_window1 dam_b
     REQUIRED_FILES "${PROJECT_BINARY_DIR}/coupler/coupler;${PROJECT_BINARY_DIR}/fluid_solver/fluid_solver;${PROJECT_BINARY_DIR}/solid_solver/solid_solver")
 endforeach()
 
-# The gate and baffle scenes (cases/antoci_gate.toml, elastic_gate.toml, breaking_baffle.toml):
-# a short coarse run each (label integration, < ~1 min) and the full case (label slow):
-# no NaN, no wall-guard event, no fluid particle in a rigid wall or in the solid; the full
-# baffle run must show a crack.
+# The plate, gate and baffle scenes (cases/dam_break_elastic_plate.toml, antoci_gate.toml,
+# elastic_gate.toml, breaking_baffle.toml): a short coarse run each (label integration,
+# < ~1 min; the plate to 0.18 s) and the full case (label slow): no NaN, no wall-guard event,
+# no fluid particle in a rigid wall or in the solid (solid volume fraction > 1/2, the
+# solid-guard events counted); the full baffle run must show a crack.
 set(FSI_SCENES_DRIVER ${CMAKE_CURRENT_SOURCE_DIR}/integration/fsi/scene_runs.py)
-foreach(scene antoci_gate elastic_gate breaking_baffle)
+foreach(scene dam_break_elastic_plate antoci_gate elastic_gate breaking_baffle)
   foreach(length short full)
     if(length STREQUAL "full")
       set(scene_flag --full)

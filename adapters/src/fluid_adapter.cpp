@@ -17,6 +17,7 @@ FluidCouplingSettings read_fluid_coupling_settings(const core::ConfigTable& flui
     if (const auto table = fluid.optional_table("coupling")) {
         settings.no_slip = table->choice_or("slip", "no", {"no", "free"}) == "no";
         settings.one_sided = table->boolean_or("one_sided", false);
+        settings.solid_guard = table->boolean_or("solid_guard", true);
         const std::string acceleration =
             table->choice_or("ghost_acceleration", "solid", {"solid", "window_mean", "none"});
         settings.acceleration = acceleration == "solid"         ? GhostAcceleration::solid
@@ -111,6 +112,7 @@ void FluidAdapter::initialize(const coupling::Welcome& welcome) {
     }
 
     parameters.one_sided_external = settings_.one_sided;
+    parameters.guard_solid = settings_.solid_guard;
     solver_ =
         std::make_unique<fluid::FluidSolver>(parameters, scene_.fluid, scene_.walls, scene_.motion);
     solver_->add_external_ghosts(band.reference_positions, band.volumes, settings_.no_slip);
@@ -126,10 +128,11 @@ void FluidAdapter::initialize(const coupling::Welcome& welcome) {
         probes_ = std::make_unique<fluid::FluidProbes>(scene_.probes, scene_.tank_inner,
                                                        scene_.motion, scene_.closed_top);
         snapshots_ = std::make_unique<core::SnapshotWriter>(output_dir_, "fluid");
-        probe_writer_ =
-            std::make_unique<core::ProbeWriter>(output_dir_ / "probes.csv", probes_->columns());
+        std::vector<std::string> columns = probes_->columns();
+        columns.push_back("diagnostics.solid_guard_events");
+        probe_writer_ = std::make_unique<core::ProbeWriter>(output_dir_ / "probes.csv", columns);
         snapshot_ = std::make_unique<fluid::FluidSnapshot>(*solver_);
-        probe_values_.reserve(probes_->columns().size());
+        probe_values_.reserve(columns.size());
     }
     std::ostringstream s;
     s << "case " << scene_.name << ": " << solver_->fluid_count() << " fluid particles ("
@@ -209,6 +212,7 @@ void FluidAdapter::write_output(double /*t*/) {
 void FluidAdapter::write_probes(double /*t*/) {
     if (probe_writer_) {
         probes_->evaluate(*solver_, last_dt_, probe_values_);
+        probe_values_.push_back(static_cast<double>(solver_->solid_guard_events()));
         probe_writer_->write(solver_->time(), probe_values_);
     }
 }
@@ -217,7 +221,8 @@ void FluidAdapter::finish(double /*t*/) {
     std::ostringstream s;
     s << "fluid coupled run finished: t = " << solver_->time() << " s, " << solver_->step_count()
       << " steps, " << solver_->total_fallbacks() << " shape-tensor fallbacks, "
-      << solver_->guard_events() << " wall-guard events";
+      << solver_->guard_events() << " wall-guard events, " << solver_->solid_guard_events()
+      << " solid-guard events (deepest " << solver_->solid_guard_max_depth() << " m)";
     core::log_info("fluid", s.str());
 }
 

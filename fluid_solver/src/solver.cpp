@@ -166,6 +166,19 @@ void FluidSolver::add_external_ghosts(std::span<const Vec> positions,
     for (Index s = 0; s < ng_; ++s) {
         vol_[nf_ + s] = gvol_[s];
     }
+    // The solid guard's kernel: h = 1.2 dx_s of the external ghosts' mean spacing.
+    double external_volume = 0.0;
+    for (Index s = n_wall_; s < ng_; ++s) {
+        external_volume += gvol_[s];
+    }
+    if (ng_ > n_wall_) {
+        solid_spacing_ =
+            std::pow(external_volume / static_cast<double>(ng_ - n_wall_), 1.0 / core::kDim);
+        solid_kernel_ = core::GaussianKernel(1.2 * solid_spacing_, 3.0);
+    }
+    guard_correction_.assign(nf_, SolidGuardCorrection{});
+    guard_hit_.assign(nf_, 0);
+    guard_impulse_.assign(ng_, Vec::Zero());
     wall_shape_ready_ = false;
     candidates_valid_ = false;
     parallel_ = n >= kParallelPoints;
@@ -789,6 +802,95 @@ void FluidSolver::guard_walls(double t) {
     }
 }
 
+// Solid guard (FluidParameters::guard_solid): fluid particles whose centre ended the step inside
+// the solid (c > 1/2, solid_guard_correction) are put back out. Their candidate ghosts are the
+// external ghosts of their row in the corrector's neighbour list (support 3 h = 3.6 dx_f, far
+// more than the guard kernel's 3.6 dx_s plus the motion of half a step), at the ghosts'
+// positions at time t. The momentum a particle loses, m (v' - v), is given to those ghosts
+// as the impulse -m (v' - v) split by their weights V_s W_s / c; it enters external_impulses()
+// when the step succeeds.
+void FluidSolver::guard_solid(double t) {
+    if (!params_.guard_solid || ng_ == n_wall_) {
+        return;
+    }
+    update_ghost_kinematics(t);
+    Index hits = 0;
+#pragma omp parallel for if (parallel_) schedule(dynamic, 64) reduction(+ : hits)
+    for (Index i = 0; i < nf_; ++i) {
+        guard_hit_[i] = 0;
+        SolidFraction c;
+        const Index begin = neighbours_.offsets[i];
+        const Index end = neighbours_.offsets[i + 1];
+        const auto fraction_at = [&](const Vec& x) {
+            SolidFraction sum;
+            for (Index q = begin; q < end; ++q) {
+                const Index k = neighbours_.indices[q];
+                const Index o = origin_[k];
+                if (o < nf_ || gkind_[o - nf_] != GhostKind::external) {
+                    continue;
+                }
+                const Index s = o - nf_;
+                // A periodic image is shifted by the period from its particle.
+                const Vec position = gx_[s] + (all_x_[k] - all_x_[o]);
+                add_solid_particle(sum, solid_kernel_, x, position, gvol_[s], gv_[s]);
+            }
+            return sum;
+        };
+        c = fraction_at(x_[i]);
+        if (!(c.fraction > 0.5)) {
+            continue;
+        }
+        SolidGuardCorrection correction = solid_guard_correction(x_[i], v_[i], c, solid_spacing_);
+        // The first-order mirror can fall short at a corner: at most three more steps out.
+        for (int iteration = 0; iteration < 3; ++iteration) {
+            const SolidFraction again = fraction_at(correction.position);
+            if (!(again.fraction > 0.5)) {
+                break;
+            }
+            const SolidGuardCorrection further = solid_guard_correction(
+                correction.position, correction.velocity, again, solid_spacing_);
+            correction.position = further.position;
+            correction.velocity = further.velocity;
+        }
+        guard_correction_[i] = correction;
+        guard_hit_[i] = 1;
+        ++hits;
+    }
+    if (hits == 0) {
+        return;
+    }
+    // Serial, in particle order (deterministic sums into the ghosts' impulses).
+    for (Index i = 0; i < nf_; ++i) {
+        if (!guard_hit_[i]) {
+            continue;
+        }
+        const Vec loss = m_[i] * (guard_correction_[i].velocity - v_[i]);
+        double weight_sum = 0.0;
+        for (int pass = 0; pass < 2; ++pass) {
+            for (Index q = neighbours_.offsets[i]; q < neighbours_.offsets[i + 1]; ++q) {
+                const Index k = neighbours_.indices[q];
+                const Index o = origin_[k];
+                if (o < nf_ || gkind_[o - nf_] != GhostKind::external) {
+                    continue;
+                }
+                const Index s = o - nf_;
+                const Vec position = gx_[s] + (all_x_[k] - all_x_[o]);
+                const double w = gvol_[s] * solid_kernel_.value((x_[i] - position).norm());
+                if (pass == 0) {
+                    weight_sum += w;
+                } else if (weight_sum > 0.0) {
+                    guard_impulse_[s] -= (w / weight_sum) * loss;
+                }
+            }
+        }
+        const double moved = (guard_correction_[i].position - x_[i]).norm();
+        solid_guard_max_depth_ = std::max(solid_guard_max_depth_, 0.5 * moved);
+        x_[i] = guard_correction_[i].position;
+        v_[i] = guard_correction_[i].velocity;
+        ++solid_guard_events_;
+    }
+}
+
 void FluidSolver::update_pressure() {
     const double rho0 = params_.rest_density;
 #pragma omp parallel for if (parallel_) schedule(static)
@@ -837,6 +939,7 @@ void FluidSolver::step(double dt) {
             x_[i] = x_start_[i] + dt * v_[i];
         }
         wrap_periodic();
+        guard_solid(time_ + dt);
         guard_walls(time_ + dt);
         update_pressure();
         const Index first_failure = find_failure();
@@ -844,6 +947,7 @@ void FluidSolver::step(double dt) {
             throw core::SimulationError(describe_failure(first_failure, time_ + dt));
         }
     } catch (const core::SimulationError& error) {
+        std::fill(guard_impulse_.begin(), guard_impulse_.end(), Vec::Zero());
         x_ = x_start_;
         v_ = v_start_;
         rho_ = rho_start_;
@@ -856,7 +960,8 @@ void FluidSolver::step(double dt) {
                                     std::to_string(step_ + 1) + ": " + what);
     }
     for (Index s = 0; s < ng_; ++s) {
-        gimpulse_[s] += dt * greaction_[s];
+        gimpulse_[s] += dt * greaction_[s] + guard_impulse_[s];
+        guard_impulse_[s].setZero();
     }
     total_fallbacks_ += fallbacks_;
     time_ += dt;

@@ -5,6 +5,7 @@ coupler through scripts/run_case.py). One scenario per invocation (one CTest eac
     scene_runs.py SCENARIO --build-dir BUILD --source-dir SRC --work-dir DIR [--full]
 
 Scenarios (case files in cases/):
+    dam_break_elastic_plate  dam break on an elastic plate (§4.4)
     antoci_gate     Antoci et al. (2007) rubber gate
     elastic_gate    the paper's sluice gate (§4.5)
     breaking_baffle dam break on a Drucker-Prager baffle with bond failure (§4.4)
@@ -19,11 +20,13 @@ Checks, on every probe row and every snapshot:
   - the fluid's wall guard never acted (diagnostics.wall_guard_events = 0; full runs:
     counted only, see GUARD_ALLOWED_FULL) and no fluid particle lies beyond a tank face
     (diagnostics.wall_penetration = 0);
-  - no fluid particle inside a rigid wall ([[fluid.wall]] boxes) or inside the solid
-    (closer than 0.75 solid dx to a solid particle with damage < 1 - a particle with every
-    bond broken is a free point in the water: any point inside a lattice body of two or
-    more rows is within 0.71 dx of one of its particles, while water at the surface stays
-    about half the sum of the two spacings away);
+  - no fluid particle inside a rigid wall ([[fluid.wall]] boxes) or inside the solid: its
+    centre where the solid volume fraction c(x) = sum_s dx_s^2 W(|x - x_s|) of the intact
+    solid particles (damage < 1; a particle with every bond broken is a free point in the
+    water) exceeds 1/2, W the Gaussian kernel (2-17) with h = 1.2 dx_s and support 3 h. On a
+    flat face c = 1/2 half a spacing outside the last row, so {c > 1/2} is the body as the
+    union of its particles' cells (smoothed at the corners); it is the same test as the fluid's
+    solid guard (FluidParameters::guard_solid), whose events are counted and reported;
   - the breaking baffle, full run: the damage field grows (broken bonds, a crack).
 Prints the figures it checked.
 """
@@ -42,6 +45,9 @@ import numpy as np  # noqa: E402
 
 # Short runs: fewer particles and a few hundredths of a second (each < ~60 s on two cores).
 SHORT = {
+    # the impact and the run-up of the water along the plate's face (without the solid guard
+    # a fluid particle creeps into the plate from t = 0.17 s)
+    "dam_break_elastic_plate": ["case.t_end=0.18", "case.output_interval=0.005"],
     "antoci_gate": ["case.t_end=0.02", "fluid.dx=0.004", "solid.dx=0.00125",
                     "coupling.window=6e-4", "case.output_interval=0.01"],
     # water moved up to 1 cm from the gate so that it is hit within the short run
@@ -54,13 +60,15 @@ SHORT = {
 }
 DEADLINE_SHORT = 240.0  # [s] one short coupled run on a loaded two-core machine
 DEADLINE_FULL = 3600.0
-INSIDE_SOLID = 0.75     # [solid dx] closer than this to a solid particle = inside the body
+INSIDE_SOLID = 0.5      # solid volume fraction above which a point is inside the body
+SOLID_H = 1.2           # [solid dx] smoothing length of the solid volume fraction
 # Full runs: the wall guard may act and its events are only counted. The baffle's water hits
 # the far wall of the reference's 4 L tank from t ~ 0.3 s as in every dam break here, and in
 # the gates' runs particles of the thin sheet of water downstream of the gate settle onto the
 # floor (Antoci, dx = 2 mm: from t = 0.33 s, x = 0.15-0.5 m, |v_y| < 0.07 m/s; docs/fsi.md).
 # The guard keeps them in: wall_penetration stays 0 and is required to.
-GUARD_ALLOWED_FULL = {"breaking_baffle", "antoci_gate", "elastic_gate"}
+GUARD_ALLOWED_FULL = {"breaking_baffle", "antoci_gate", "elastic_gate",
+                      "dam_break_elastic_plate"}
 
 
 class Failure(Exception):
@@ -106,11 +114,21 @@ def check_probes(path, t_end, name):
     return probes
 
 
+def solid_volume_fraction(distance2, solid_dx):
+    """dx_s^2 W(r) of the Gaussian kernel (2-17)/(2-18) in 2D, h = SOLID_H dx_s, support 3 h."""
+    h = SOLID_H * solid_dx
+    offset = math.exp(-9.0)
+    alpha = 1.0 / (math.pi * h * h * (1.0 - 10.0 * offset))
+    w = alpha * (np.exp(-distance2 / (h * h)) - offset)
+    return np.where(distance2 < 9.0 * h * h, solid_dx ** 2 * w, 0.0)
+
+
 def check_fluid_positions(fluid_h5, solid_h5, walls, solid_dx):
     solid_series = list(snapshots(solid_h5))
     solid_times = np.array([t for t, _ in solid_series])
     worst_wall, worst_solid, checked = 0, 0, 0
     closest = math.inf
+    deepest = 0.0
     for t, fluid in snapshots(fluid_h5):
         x = fluid["position"][:, :2]
         kind = fluid.get("kind")
@@ -126,24 +144,26 @@ def check_fluid_positions(fluid_h5, solid_h5, walls, solid_dx):
             if "damage" in solid:
                 # Fully broken particles are free points in the water, not part of a body.
                 xs = xs[solid["damage"] < 1.0]
-            lo, hi = xs.min(axis=0) - solid_dx, xs.max(axis=0) + solid_dx
+            lo, hi = xs.min(axis=0) - 4 * solid_dx, xs.max(axis=0) + 4 * solid_dx
             near = water[np.all((water > lo) & (water < hi), axis=1)]
             if len(near):
-                d2 = ((near[:, None, :] - xs[None, :, :]) ** 2).sum(axis=2).min(axis=1)
+                d2 = ((near[:, None, :] - xs[None, :, :]) ** 2).sum(axis=2)
                 closest = min(closest, float(np.sqrt(d2.min())))
-                worst_solid = max(worst_solid,
-                                  int((d2 < (INSIDE_SOLID * solid_dx) ** 2).sum()))
+                fraction = solid_volume_fraction(d2, solid_dx).sum(axis=1)
+                worst_solid = max(worst_solid, int((fraction > INSIDE_SOLID).sum()))
+                deepest = max(deepest, float(fraction.max()))
         checked += 1
     print(f"{checked} snapshots: at most {worst_wall} fluid particles inside a rigid wall, "
-          f"{worst_solid} inside the solid; closest fluid-solid distance "
-          f"{closest / solid_dx:.2f} solid dx")
+          f"{worst_solid} inside the solid (largest solid volume fraction at a fluid "
+          f"particle {deepest:.3f}); closest fluid-solid distance {closest / solid_dx:.2f} "
+          f"solid dx")
     if checked == 0:
         raise Failure(f"{fluid_h5}: no snapshot")
     if worst_wall:
         raise Failure(f"{worst_wall} fluid particles inside a rigid wall")
     if worst_solid:
         raise Failure(f"{worst_solid} fluid particles inside the solid "
-                      f"(closer than {INSIDE_SOLID} solid dx to a solid particle)")
+                      f"(solid volume fraction > {INSIDE_SOLID})")
 
 
 def main():
@@ -175,6 +195,9 @@ def main():
               f"{depth:.3g} m")
         if depth > 0 or (guard > 0 and not (args.full and args.scenario in GUARD_ALLOWED_FULL)):
             raise Failure("the fluid crossed a tank wall (guard events or penetration)")
+        solid_guard = fluid.get("diagnostics.solid_guard_events", np.zeros(1)).max()
+        print(f"fluid: {solid_guard:.0f} solid-guard events (fluid particles put back out of "
+              f"the solid)")
         walls = [(w["lower"], w["upper"]) for w in fluid_config["fluid"].get("wall", [])]
         check_fluid_positions(output / "fluid" / "fluid.h5", output / "solid" / "solid.h5",
                               walls, solid_config["solid"]["dx"])

@@ -21,6 +21,9 @@
 //   slip = "no" | "free"     velocity condition of the solid ghosts (default "no")
 //   ghost_acceleration = "solid" | "window_mean" | "none"   see GhostAcceleration (default
 //                            "solid"; docs/fsi.md on the stability of short windows)
+//   solid_guard = true | false   put fluid particles found inside the solid back out after
+//                            every step (FluidParameters::guard_solid; default true); the
+//                            events are counted in probes.csv (diagnostics.solid_guard_events)
 
 #include "fsi/core/config.hpp"
 #include "fsi/core/output.hpp"
@@ -50,6 +53,7 @@ struct FluidCouplingSettings {
     bool no_slip = true;    // solid ghosts: no-slip (2-40) or free-slip velocity
     bool one_sided = false; // thin structures: one-sided ghost pressure, no fluid pair across
     GhostAcceleration acceleration = GhostAcceleration::solid;
+    bool solid_guard = true; // fluid particles inside the solid are put back out
 };
 
 // [fluid.coupling] of a case (may be absent: defaults).

@@ -38,6 +38,7 @@
 #include "fsi/core/types.hpp"
 #include "fsi/fluid/physics.hpp"
 
+#include <algorithm>
 #include <cstdint>
 #include <memory>
 #include <optional>
@@ -125,6 +126,13 @@ struct FluidParameters {
     // Fluid-fluid pairs whose segment passes a ghost closer than 0.71 of its spacing with the
     // two particles on opposite sides of it are removed (weight 0). Off: plain Shepard.
     bool one_sided_external = false;
+    // Solid guard (external ghosts): after every step a fluid particle whose centre lies inside
+    // the solid, i.e. where the solid volume fraction c(x) (solid_volume_fraction) exceeds 1/2,
+    // is mirrored back across the surface c = 1/2 and its velocity towards the solid relative
+    // to the solid's is removed; the momentum it loses goes to the ghosts it was inside as an
+    // impulse (so the window forces still balance the fluid's momentum change exactly). Every
+    // event is counted (solid_guard_events()). Off when guard_solid is false.
+    bool guard_solid = true;
     // Verlet skin of the neighbour search as a fraction of the support: candidate pairs within
     // (1 + skin) support are searched again only when a point has moved by 0.45 skin; every
     // evaluation keeps the pairs within the support (the same lists as a fresh search).
@@ -134,6 +142,64 @@ struct FluidParameters {
     double smoothing_length() const { return h_over_dx * dx; }
     double support_radius() const { return support_over_h * smoothing_length(); }
 };
+
+// Solid volume fraction at a point from the external ghosts (the solid's particles) around it:
+//   c(x) = sum_s V_s W(|x - x_s|),  grad c = sum_s V_s W'(r) (x - x_s) / r          [1, 1/m]
+// W the Gaussian kernel (2-17) with h = 1.2 dx_s (dx_s = V_s^(1/d), the solid's spacing), so
+// c -> 1 deep in a body, 0 away from it, and c = 1/2 on a flat face half a spacing outside its
+// last row of particles: {c > 1/2} is the solid, a smoothed union of its particles' cells.
+// Also the fraction-weighted solid velocity sum_s V_s W v_s (divide by c).
+struct SolidFraction {
+    double fraction = 0.0;
+    Vec gradient = Vec::Zero();
+    Vec velocity_sum = Vec::Zero();
+};
+inline void add_solid_particle(SolidFraction& c, const core::GaussianKernel& kernel, const Vec& x,
+                               const Vec& solid_position, double solid_volume,
+                               const Vec& solid_velocity) {
+    const Vec d = x - solid_position;
+    const double r = d.norm();
+    const double w = kernel.value(r);
+    if (w <= 0.0) {
+        return;
+    }
+    c.fraction += solid_volume * w;
+    c.velocity_sum += (solid_volume * w) * solid_velocity;
+    if (r > 0.0) {
+        c.gradient += (solid_volume * kernel.derivative(r) / r) * d;
+    }
+}
+
+// Correction of a fluid particle found inside the solid (c > 1/2), the solid analogue of the
+// tank's wall guard. n = -grad c / |grad c| is the outward normal; the particle is mirrored
+// across the surface c = 1/2 to first order, x' = x + (2 (c - 1/2) / |grad c| + dx_s / 20) n
+// (the depth counted at most half a solid spacing, so a particle is never thrown across a
+// thin structure; the clearance dx_s / 20 keeps it outside the surface by more than the
+// ghosts' kinematic extrapolation error inside a coupling window, microns), and the normal
+// component of its velocity relative to the solid's v_s (= velocity_sum / c) is removed if it
+// points inwards: v' = v - min((v - v_s) . n, 0) n (an inelastic stop, as at the tank walls).
+struct SolidGuardCorrection {
+    Vec position = Vec::Zero();
+    Vec velocity = Vec::Zero();
+    Vec normal = Vec::Zero();
+};
+inline SolidGuardCorrection solid_guard_correction(const Vec& x, const Vec& v,
+                                                   const SolidFraction& c, double solid_spacing) {
+    SolidGuardCorrection out{x, v, Vec::Zero()};
+    const double slope = c.gradient.norm();
+    if (!(c.fraction > 0.5) || !(slope > 0.0)) {
+        return out;
+    }
+    out.normal = -c.gradient / slope;
+    const double depth = std::min((c.fraction - 0.5) / slope, 0.5 * solid_spacing);
+    out.position = x + (2.0 * depth + 0.05 * solid_spacing) * out.normal;
+    const Vec solid_velocity = c.velocity_sum / c.fraction;
+    const double approach = (v - solid_velocity).dot(out.normal);
+    if (approach < 0.0) {
+        out.velocity = v - approach * out.normal;
+    }
+    return out;
+}
 
 // Rigid motion of the moving-wall ghosts (all moving walls share one motion).
 struct WallMotion {
@@ -225,6 +291,10 @@ class FluidSolver {
     std::int64_t guard_events() const { return guard_events_; }
     // Deepest position beyond a tank face that the wall guard found since the start [m].
     double guard_depth() const { return guard_depth_; }
+    // Solid-guard events since the start (fluid particles put back out of the solid) and the
+    // deepest penetration into the solid corrected so far [m] (first-order estimate).
+    std::int64_t solid_guard_events() const { return solid_guard_events_; }
+    double solid_guard_max_depth() const { return solid_guard_max_depth_; }
     // Neighbour list and kernel weights of the last evaluation (points: fluid, then ghosts,
     // then periodic images; point_origin maps a point to its particle). A pair blocked across
     // a thin solid (one_sided_external) is listed with weight 0.
@@ -297,6 +367,14 @@ class FluidSolver {
     std::int64_t guard_events_ = 0;
     double guard_depth_ = 0.0;
     void guard_walls(double t);
+    void guard_solid(double t);
+    std::int64_t solid_guard_events_ = 0;
+    double solid_guard_max_depth_ = 0.0;
+    double solid_spacing_ = 0.0;                         // dx_s = mean external ghost volume^(1/d)
+    core::GaussianKernel solid_kernel_{1.0};             // h = 1.2 dx_s (solid_volume_fraction)
+    std::vector<SolidGuardCorrection> guard_correction_; // per fluid particle (this step)
+    std::vector<std::uint8_t> guard_hit_;
+    std::vector<Vec> guard_impulse_; // per ghost, applied when the step succeeds
 
     // Fluid (nf_).
     Index nf_ = 0;
