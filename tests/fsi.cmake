@@ -21,7 +21,7 @@ endforeach()
 
 # The plate, gate and baffle scenes (cases/dam_break_elastic_plate.toml, antoci_gate.toml,
 # elastic_gate.toml, breaking_baffle.toml): a short coarse run each (label integration,
-# < ~1 min; the plate to 0.18 s) and the full case (label slow): no NaN, no wall-guard event,
+# < ~1 min; the plate to 0.17 s) and the full case (label slow): no NaN, no wall-guard event,
 # no fluid particle in a rigid wall or in the solid (solid volume fraction > 1/2, the
 # solid-guard events counted); the full baffle run must show a crack.
 set(FSI_SCENES_DRIVER ${CMAKE_CURRENT_SOURCE_DIR}/integration/fsi/scene_runs.py)
@@ -35,6 +35,9 @@ foreach(scene dam_break_elastic_plate antoci_gate elastic_gate breaking_baffle)
       set(scene_flag "")
       set(scene_label integration)
       set(scene_timeout 300)
+      if(scene STREQUAL "dam_break_elastic_plate")
+        set(scene_timeout 660) # the collapse to the run-up: ~50 s quiet, minutes when loaded
+      endif()
     endif()
     add_test(NAME fsi_scene_${scene}_${length}
       COMMAND /usr/bin/python3 ${FSI_SCENES_DRIVER} ${scene} ${scene_flag}

@@ -45,9 +45,9 @@ import numpy as np  # noqa: E402
 
 # Short runs: fewer particles and a few hundredths of a second (each < ~60 s on two cores).
 SHORT = {
-    # the impact and the run-up of the water along the plate's face (without the solid guard
-    # a fluid particle creeps into the plate from t = 0.17 s)
-    "dam_break_elastic_plate": ["case.t_end=0.18", "case.output_interval=0.005"],
+    # the impact and the run-up of the water along the plate's face (the solid guard acts from
+    # t = 0.162 s; without it a fluid particle is inside the plate from 0.1675 s)
+    "dam_break_elastic_plate": ["case.t_end=0.17", "case.output_interval=0.005"],
     "antoci_gate": ["case.t_end=0.02", "fluid.dx=0.004", "solid.dx=0.00125",
                     "coupling.window=6e-4", "case.output_interval=0.01"],
     # water moved up to 1 cm from the gate so that it is hit within the short run
@@ -59,6 +59,9 @@ SHORT = {
                         "fluid.column.width=0.28"],
 }
 DEADLINE_SHORT = 240.0  # [s] one short coupled run on a loaded two-core machine
+# The plate's short run is the whole collapse up to the run-up (~50 s on a quiet machine,
+# four times that at a load of 13 on two cores).
+DEADLINE_SHORT_SCENE = {"dam_break_elastic_plate": 600.0}
 DEADLINE_FULL = 3600.0
 INSIDE_SOLID = 0.5      # solid volume fraction above which a point is inside the body
 SOLID_H = 1.2           # [solid dx] smoothing length of the solid volume fraction
@@ -178,7 +181,9 @@ def main():
     overrides = [] if args.full else SHORT[args.scenario]
     output = args.work_dir / ("full" if args.full else "short")
     try:
-        log = run(args, case, overrides, output, DEADLINE_FULL if args.full else DEADLINE_SHORT)
+        deadline = DEADLINE_FULL if args.full else DEADLINE_SHORT_SCENE.get(args.scenario,
+                                                                            DEADLINE_SHORT)
+        log = run(args, case, overrides, output, deadline)
         for line in log.splitlines():
             if "finished" in line or "released" in line:
                 print(line)
