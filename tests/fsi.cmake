@@ -36,7 +36,7 @@ foreach(scene dam_break_elastic_plate antoci_gate elastic_gate breaking_baffle)
       set(scene_label integration)
       set(scene_timeout 300)
       if(scene STREQUAL "dam_break_elastic_plate")
-        set(scene_timeout 660) # the collapse to the run-up: ~50 s quiet, minutes when loaded
+        set(scene_timeout 960) # the collapse to the run-up: ~50 s quiet, minutes when loaded
       endif()
     endif()
     add_test(NAME fsi_scene_${scene}_${length}

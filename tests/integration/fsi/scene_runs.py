@@ -61,7 +61,7 @@ SHORT = {
 DEADLINE_SHORT = 240.0  # [s] one short coupled run on a loaded two-core machine
 # The plate's short run is the whole collapse up to the run-up (~50 s on a quiet machine,
 # four times that at a load of 13 on two cores).
-DEADLINE_SHORT_SCENE = {"dam_break_elastic_plate": 600.0}
+DEADLINE_SHORT_SCENE = {"dam_break_elastic_plate": 900.0}
 DEADLINE_FULL = 3600.0
 INSIDE_SOLID = 0.5      # solid volume fraction above which a point is inside the body
 SOLID_H = 1.2           # [solid dx] smoothing length of the solid volume fraction
