@@ -1,6 +1,10 @@
 // Throughput of the ULPH fluid step on the tall dam break (cases/dam_break_tall.toml) at
 // about 10^4, 10^5 and 10^6 fluid particles (a/dx = 71, 224, 707; 2 (a/dx)^2 particles).
 // One iteration = one predictor-corrector step (two rate evaluations = two force passes).
+// Second argument: 1 = the fluid arrays reordered along the Z-order curve after the warm-up
+// (FluidSolver::sort_particles, what the solver does every sort_interval steps), 0 = left in
+// the lattice's row-major order with sorting off (the order of a solver without sorting at
+// the start of a run; later in a run the arrays only lose locality).
 // Counters (rates per second of wall time):
 //   items_per_second  fluid particle-steps,
 //   pairs_per_second  pair evaluations per force pass: listed pairs of the fluid particles
@@ -30,7 +34,12 @@ void BM_FluidStepTallDamBreak(benchmark::State& state) {
                                         "cases" / "dam_break_tall.toml",
                                     overrides);
     const fsi::fluid::FluidScene scene = fsi::fluid::build_scene(config);
-    fsi::fluid::FluidSolver solver(scene.parameters, scene.fluid, scene.walls, scene.motion);
+    const bool sorted = state.range(1) != 0;
+    fsi::fluid::FluidParameters parameters = scene.parameters;
+    if (!sorted) {
+        parameters.sort_interval = 0;
+    }
+    fsi::fluid::FluidSolver solver(parameters, scene.fluid, scene.walls, scene.motion);
     solver.evaluate_rates();
     const double dt = solver.stable_time_step().value();
     // Let the column start to collapse so that the state is not the lattice (fewer steps for
@@ -38,6 +47,9 @@ void BM_FluidStepTallDamBreak(benchmark::State& state) {
     const int warm_up = solver.fluid_count() > 500000 ? 4 : 20;
     for (int k = 0; k < warm_up; ++k) {
         solver.step(dt);
+    }
+    if (sorted) {
+        solver.sort_particles();
     }
     const std::int64_t searches_before = solver.neighbour_search_count();
     std::int64_t pairs = 0;
@@ -56,6 +68,7 @@ void BM_FluidStepTallDamBreak(benchmark::State& state) {
     state.counters["pairs_per_particle"] = static_cast<double>(pairs) / (2.0 * particle_steps);
     state.counters["ns_per_particle_step"] = benchmark::Counter(
         1e-9 * particle_steps, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+    state.counters["sorts"] = static_cast<double>(solver.sort_count());
     state.counters["searches_per_step"] =
         static_cast<double>(solver.neighbour_search_count() - searches_before) / steps;
 }
@@ -63,13 +76,12 @@ void BM_FluidStepTallDamBreak(benchmark::State& state) {
 } // namespace
 
 BENCHMARK(BM_FluidStepTallDamBreak)
-    ->Arg(71)
-    ->Arg(224)
+    ->ArgsProduct({{71, 224}, {0, 1}})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime()
     ->MeasureProcessCPUTime();
 BENCHMARK(BM_FluidStepTallDamBreak)
-    ->Arg(707)
+    ->ArgsProduct({{707}, {0, 1}})
     ->Iterations(3)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime()

@@ -342,6 +342,69 @@ std::vector<Index> spatial_sort_permutation(std::span<const Vec> positions, doub
     return cells.spatial_order();
 }
 
+namespace {
+
+// Bits of c spread to every kDim-th bit (c < 2^(32 / kDim)).
+std::uint64_t spread_bits(std::uint64_t c) {
+    std::uint64_t out = 0;
+    for (int b = 0; b < 32 / kDim; ++b) {
+        out |= ((c >> b) & 1u) << (kDim * b);
+    }
+    return out;
+}
+
+} // namespace
+
+void morton_order(std::span<const Vec> positions, const Box& domain, double cell_size,
+                  std::vector<Index>& order, std::vector<std::uint64_t>& keys) {
+    if (!std::isfinite(cell_size) || cell_size <= 0.0) {
+        std::ostringstream s;
+        s.precision(12);
+        s << "morton_order: cell size " << cell_size << " must be finite and > 0";
+        throw ConfigError(s.str());
+    }
+    if (!domain.lower.allFinite() || !domain.upper.allFinite() ||
+        !(domain.upper.array() > domain.lower.array()).all()) {
+        throw ConfigError("morton_order: domain " + format_box(domain) +
+                          " must be finite with upper > lower on every axis");
+    }
+    if (positions.size() > static_cast<std::size_t>(std::numeric_limits<Index>::max())) {
+        throw SimulationError("morton_order: more than 2^31 points");
+    }
+    const Index n = static_cast<Index>(positions.size());
+    if (const Index bad = first_outside(positions, domain); bad >= 0) {
+        throw_outside("source", bad, positions[bad], domain);
+    }
+    // The key is (Morton code of the cell) << 32 | index: the code has 32 / kDim bits per
+    // axis, so the cells are widened until every axis fits.
+    constexpr double kMaxCellsPerAxis = static_cast<double>(std::uint64_t{1} << (32 / kDim));
+    double width = cell_size;
+    for (int a = 0; a < kDim; ++a) {
+        while ((domain.upper[a] - domain.lower[a]) / width >= kMaxCellsPerAxis) {
+            width *= 2.0;
+        }
+    }
+    const double inverse_width = 1.0 / width;
+    const std::uint64_t max_cell = static_cast<std::uint64_t>(kMaxCellsPerAxis) - 1;
+    keys.resize(static_cast<std::size_t>(n));
+#pragma omp parallel for schedule(static) if (n >= kParallelGrain)
+    for (Index i = 0; i < n; ++i) {
+        std::uint64_t code = 0;
+        for (int a = 0; a < kDim; ++a) {
+            const double cell = std::floor((positions[i][a] - domain.lower[a]) * inverse_width);
+            const std::uint64_t c =
+                std::min(static_cast<std::uint64_t>(std::max(cell, 0.0)), max_cell);
+            code |= spread_bits(c) << a;
+        }
+        keys[i] = (code << 32) | static_cast<std::uint64_t>(static_cast<std::uint32_t>(i));
+    }
+    std::sort(keys.begin(), keys.end());
+    order.resize(static_cast<std::size_t>(n));
+    for (Index k = 0; k < n; ++k) {
+        order[k] = static_cast<Index>(keys[k] & 0xffffffffu);
+    }
+}
+
 std::vector<Index> inverse_permutation(std::span<const Index> order) {
     std::vector<Index> position(order.size(), Index{-1});
     for (std::size_t k = 0; k < order.size(); ++k) {

@@ -101,6 +101,14 @@ FluidSolver::FluidSolver(const FluidParameters& parameters, const FluidInit& flu
     x_start_ = x_;
     v_start_ = v_;
     rho_start_ = rho_;
+    id_.resize(nf_);
+    for (Index i = 0; i < nf_; ++i) {
+        id_[i] = static_cast<ParticleId>(i);
+    }
+    if (params_.sort_interval < 0) {
+        throw core::Error("fluid: sort_interval = " + std::to_string(params_.sort_interval) +
+                          " must be >= 0 (0 = no spatial sorting)");
+    }
 
     n_wall_ = static_cast<Index>(walls.position.size());
     gx_ref_ = walls.position;
@@ -236,6 +244,34 @@ void FluidSolver::update_ghost_kinematics(double t) {
         gv_[s] = gv_ref_[s] + ga_ref_[s] * tau;
         ga_[s] = ga_ref_[s];
     }
+}
+
+// The fluid arrays in Z-order over cells of h, so that the neighbours of a particle lie in a
+// small window of memory at any number of particles. Every per-fluid-particle array that
+// outlives a step is permuted here; the others (x_start_, the combined point arrays, the
+// lists) are rebuilt from them before they are read. The order depends on the positions only,
+// so it is the same for any number of threads.
+void FluidSolver::sort_particles() {
+    Box box = params_.domain;
+    const double margin = 2.0 * (support_ + skin_);
+    box.lower.array() -= margin;
+    box.upper.array() += margin;
+    core::morton_order(x_, box, h_, sort_order_, sort_keys_);
+    const std::span<const Index> order = sort_order_;
+    if (std::is_sorted(order.begin(), order.end())) {
+        return; // already in this order
+    }
+    core::apply_permutation(order, x_, sort_vec_);
+    core::apply_permutation(order, v_, sort_vec_);
+    core::apply_permutation(order, dvdt_, sort_vec_);
+    core::apply_permutation(order, rho_, sort_double_);
+    core::apply_permutation(order, p_, sort_double_);
+    core::apply_permutation(order, m_, sort_double_);
+    core::apply_permutation(order, drhodt_, sort_double_);
+    core::apply_permutation(order, tau_, sort_mat_);
+    core::apply_permutation(order, id_, sort_id_);
+    candidates_valid_ = false;
+    ++sorts_;
 }
 
 void FluidSolver::find_neighbours() {
@@ -909,6 +945,9 @@ void FluidSolver::step(double dt) {
         throw core::SimulationError("fluid: t = " + std::to_string(time_) +
                                     " s: invalid time step " + std::to_string(dt));
     }
+    if (params_.sort_interval > 0 && step_ > 0 && step_ % params_.sort_interval == 0) {
+        sort_particles();
+    }
 #pragma omp parallel for if (parallel_) schedule(static)
     for (Index i = 0; i < nf_; ++i) {
         x_start_[i] = x_[i];
@@ -986,7 +1025,7 @@ Index FluidSolver::find_failure() const {
 std::string FluidSolver::describe_failure(Index i, double t) const {
     std::ostringstream s;
     s.precision(6);
-    s << "fluid: t = " << t << " s, step " << step_ + 1 << ": fluid particle " << i << " at "
+    s << "fluid: t = " << t << " s, step " << step_ + 1 << ": fluid particle " << id_[i] << " at "
       << format_vec(x_[i]) << ": ";
     if (!finite(x_[i]) || !finite(v_[i]) || !std::isfinite(rho_[i])) {
         s << "non-finite state (NaN/Inf): velocity " << format_vec(v_[i]) << ", density "

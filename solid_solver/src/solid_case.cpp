@@ -2,6 +2,7 @@
 
 #include "fsi/core/error.hpp"
 #include "fsi/core/geometry.hpp"
+#include "fsi/core/neighbour_search.hpp"
 #include "fsi/core/output.hpp"
 
 #include <array>
@@ -131,6 +132,23 @@ std::vector<Vec> read_bodies(const core::ConfigTable& solid, double dx) {
         }
         points.insert(points.end(), box.begin(), box.end());
     }
+    // Z-order (core::morton_order over cells of dx), once, before the bonds are built: the
+    // fill order (box by box, row by row) puts the bond partners of a particle a few whole rows
+    // apart in memory, which costs 1.9x per step at 10^6 particles (bench/README.md). Particle
+    // ids of the outputs are this order's indices; probes, boundaries and loads select
+    // particles by position.
+    core::Box bounds{points.front(), points.front()};
+    for (const Vec& x : points) {
+        bounds.lower = bounds.lower.cwiseMin(x);
+        bounds.upper = bounds.upper.cwiseMax(x);
+    }
+    bounds.lower.array() -= 0.5 * dx;
+    bounds.upper.array() += 0.5 * dx;
+    std::vector<Index> order;
+    std::vector<std::uint64_t> keys;
+    core::morton_order(points, bounds, dx, order, keys);
+    std::vector<Vec> scratch;
+    core::apply_permutation(std::span<const Index>(order), points, scratch);
     return points;
 }
 

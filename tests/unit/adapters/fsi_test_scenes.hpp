@@ -124,7 +124,8 @@ inline StillPlateLoad run_still_plate(FluidAdapter& adapter,
         const fluid::FluidSolver& solver = adapter.solver();
         for (Index i = 0; i < solver.fluid_count(); ++i) {
             const double x = solver.positions()[i](0);
-            result.side_changed |= i < left_count ? x > plate_left : x < plate_right;
+            const bool left = solver.fluid_ids()[i] < left_count; // ids: the initial order
+            result.side_changed |= left ? x > plate_left : x < plate_right;
         }
     }
     result.mean_load = impulse / measured;

@@ -53,8 +53,12 @@ PlateRun run_plate(bool water_left, bool water_right) {
     run.mean_load = load.mean_load;
     run.side_changed = load.side_changed;
     const fluid::FluidSolver& solver = adapter.solver();
-    for (Index i = 0; i < left_count; ++i) {
-        for (Index j = left_count; j < solver.fluid_count(); ++j) {
+    const auto ids = solver.fluid_ids(); // the initial order: left of the plate first
+    for (Index i = 0; i < solver.fluid_count(); ++i) {
+        for (Index j = 0; j < solver.fluid_count(); ++j) {
+            if (ids[i] >= left_count || ids[j] < left_count) {
+                continue;
+            }
             run.min_cross_distance = std::min(
                 run.min_cross_distance, (solver.positions()[i] - solver.positions()[j]).norm());
         }

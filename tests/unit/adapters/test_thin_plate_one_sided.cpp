@@ -67,14 +67,21 @@ PlateRun run_plate(double depth_left, double depth_right) {
     const auto weights = solver.pair_weights();
     const auto origin = solver.point_origin();
     const Index nf = solver.fluid_count();
-    for (Index i = 0; i < left_count; ++i) {
+    const auto ids = solver.fluid_ids(); // the initial order: left of the plate first
+    for (Index i = 0; i < nf; ++i) {
+        if (ids[i] >= left_count) {
+            continue;
+        }
         for (Index q = list.offsets[i]; q < list.offsets[i + 1]; ++q) {
             const Index j = origin[list.indices[q]];
-            if (j >= left_count && j < nf && weights[q] > 0.0) {
+            if (j < nf && ids[j] >= left_count && weights[q] > 0.0) {
                 ++run.cross_pairs;
             }
         }
-        for (Index j = left_count; j < nf; ++j) {
+        for (Index j = 0; j < nf; ++j) {
+            if (ids[j] < left_count) {
+                continue;
+            }
             const double r = (solver.positions()[i] - solver.positions()[j]).norm();
             run.cross_within += r < solver.parameters().support_radius() ? 1 : 0;
         }

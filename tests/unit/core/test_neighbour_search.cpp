@@ -11,6 +11,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iostream>
 #include <limits>
 #include <numeric>
 #include <random>
@@ -455,4 +456,77 @@ TEST(CoreCellList, ReorderingBySpatialOrderKeepsNeighboursCloseInMemory) {
     EXPECT_LT(mean_index_gap(points), 300.0);
     EXPECT_THROW(fsi::core::inverse_permutation(std::vector<Index>{0, 0, 1}), SimulationError);
     EXPECT_THROW(fsi::core::inverse_permutation(std::vector<Index>{0, 3, 1}), SimulationError);
+}
+
+namespace {
+
+// Fraction of the neighbour pairs (radius r) of `points` whose indices differ by less than
+// `window`: how many of the neighbours a sweep over the arrays finds in its recent past.
+double fraction_within_window(const std::vector<Vec>& points, const Box& box, double r,
+                              Index window) {
+    CellList cells(box, r);
+    cells.build(points);
+    NeighbourList list;
+    cells.query(points, r, true, list);
+    double near = 0.0;
+    for (Index i = 0; i < static_cast<Index>(points.size()); ++i) {
+        for (Index j : list.of(i)) {
+            near += std::abs(j - i) < window ? 1.0 : 0.0;
+        }
+    }
+    return near / static_cast<double>(list.pair_count());
+}
+
+} // namespace
+
+TEST(CoreMortonOrder, IsAPermutationWithTiesInInputOrder) {
+    const Box box = unit_box();
+    auto points = random_points(5000, box, 23);
+    points.push_back(points[10]); // a tie: same cell as point 10, later in the input
+    std::vector<Index> order;
+    std::vector<std::uint64_t> keys;
+    fsi::core::morton_order(points, box, 0.01, order, keys);
+    ASSERT_EQ(order.size(), points.size());
+    const auto position = fsi::core::inverse_permutation(order); // throws if not a permutation
+    EXPECT_LT(position[10], position[5000]);
+    // Z-order: of two points in the two halves of the box along x (same y half, at the first
+    // level of the curve) the lower-x one comes first.
+    const std::vector<Vec> two = {Vec::Constant(0.75), Vec::Constant(0.25)};
+    fsi::core::morton_order(two, box, 0.01, order, keys);
+    EXPECT_EQ(order, (std::vector<Index>{1, 0}));
+    EXPECT_THROW(fsi::core::morton_order(two, box, 0.0, order, keys), ConfigError);
+    const std::vector<Vec> outside = {Vec::Constant(0.5), Vec::Constant(1.5)};
+    EXPECT_THROW(fsi::core::morton_order(outside, box, 0.01, order, keys), SimulationError);
+}
+
+TEST(CoreMortonOrder, KeepsNeighboursInABoundedIndexWindowAtAnySize) {
+    // Same neighbour count (~30) at 4e3 and 2.56e5 points. In row-major cell order a sweep
+    // holds a few rows of cells of the whole domain (a window that grows as sqrt(N)); in
+    // Z-order most neighbours stay within a fixed window whatever N.
+    constexpr Index kWindow = 512; // ~17 neighbour counts: a few tens of kB of particle data
+    std::vector<double> in_morton;
+    std::vector<double> in_rows;
+    for (const std::size_t n : {std::size_t{4000}, std::size_t{256000}}) {
+        const Box box = unit_box();
+        const double r = std::sqrt(30.0 / (M_PI * static_cast<double>(n)));
+        auto points = random_points(n, box, 29);
+        std::vector<Index> order;
+        std::vector<std::uint64_t> keys;
+        fsi::core::morton_order(points, box, 0.5 * r, order, keys);
+        std::vector<Vec> scratch;
+        auto morton = points;
+        fsi::core::apply_permutation<Vec>(order, morton, scratch);
+        auto rows = points;
+        CellList cells(box, r);
+        cells.build(points);
+        fsi::core::apply_permutation<Vec>(cells.spatial_order(), rows, scratch);
+        in_morton.push_back(fraction_within_window(morton, box, r, kWindow));
+        in_rows.push_back(fraction_within_window(rows, box, r, kWindow));
+        std::cout << n << " points: fraction of neighbours within " << kWindow
+                  << " indices: Z-order " << in_morton.back() << ", row-major cells "
+                  << in_rows.back() << "\n";
+    }
+    EXPECT_GT(in_morton[0], 0.8);
+    EXPECT_GT(in_morton[1], in_morton[0] - 0.05); // bounded window: does not drop with N
+    EXPECT_LT(in_rows[1], in_rows[0] - 0.2);      // rows: drops as the domain widens
 }

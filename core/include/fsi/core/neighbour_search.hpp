@@ -25,6 +25,7 @@
 #include "fsi/core/error.hpp"
 #include "fsi/core/types.hpp"
 
+#include <cstdint>
 #include <span>
 #include <vector>
 
@@ -116,6 +117,18 @@ class CellList {
 // CellList::spatial_order). Throws like CellList::build for points outside the domain.
 std::vector<Index> spatial_sort_permutation(std::span<const Vec> positions, double cell_size,
                                             const Box& domain);
+
+// Permutation that sorts `positions` along a Z-order (Morton) curve over a grid of cells of
+// `cell_size` (or a multiple of it, when the grid would need more than 2^(32/d) cells per
+// axis) covering `domain`: order[k] is the index of the k-th point; ties (one cell) keep
+// the input order. Unlike the row-major cell order of spatial_order(), whose sweep touches a
+// few whole rows of the domain at a time, the points near any point lie in a bounded window
+// of the Z-order whatever the size of the set, so pair loops over arrays reordered by it reuse
+// the caches at any N. `keys` is working memory (reused: no allocation after the first call
+// with the same size). Deterministic (a sort of unique keys). Throws like CellList::build for
+// a point outside the domain or not finite, and ConfigError for a bad cell size or domain.
+void morton_order(std::span<const Vec> positions, const Box& domain, double cell_size,
+                  std::vector<Index>& order, std::vector<std::uint64_t>& keys);
 
 // Reorders `values` in place by a permutation from spatial_order(): afterwards
 // values[k] = (old values)[order[k]]. `scratch` is working memory (reused, so that periodic

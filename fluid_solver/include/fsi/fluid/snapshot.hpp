@@ -9,7 +9,9 @@
 namespace fsi::fluid {
 
 // Per-particle output of fluid and ghosts in one snapshot: ids 0..nf-1 are the fluid, then
-// the ghosts; kind 0 = fluid, 1 = fixed wall, 2 = moving wall, 3 = external ghost.
+// the ghosts; kind 0 = fluid, 1 = fixed wall, 2 = moving wall, 3 = external ghost. Row k of
+// every snapshot is particle id k: the fluid is written in id order (the solver stores it in
+// its spatially sorted order, FluidSolver::fluid_ids()).
 class FluidSnapshot {
   public:
     explicit FluidSnapshot(const FluidSolver& solver) {
@@ -27,16 +29,18 @@ class FluidSnapshot {
     void write(core::SnapshotWriter& writer, const FluidSolver& solver) {
         const Index nf = solver.fluid_count();
         const Index n = nf + solver.ghost_count();
-        for (Index k = 0; k < n; ++k) {
-            const bool fluid = k < nf;
-            const Index s = k - nf;
-            positions_[k] = fluid ? solver.positions()[k] : solver.ghost_positions()[s];
-            const Vec v = fluid ? solver.velocities()[k] : solver.ghost_velocities()[s];
+        const auto ids = solver.fluid_ids();
+        for (Index j = 0; j < n; ++j) {
+            const bool fluid = j < nf;
+            const Index s = j - nf;
+            const Index k = fluid ? static_cast<Index>(ids[j]) : j; // output row
+            positions_[k] = fluid ? solver.positions()[j] : solver.ghost_positions()[s];
+            const Vec v = fluid ? solver.velocities()[j] : solver.ghost_velocities()[s];
             for (int d = 0; d < core::kDim; ++d) {
                 velocity_[k * core::kDim + d] = v(d);
             }
-            pressure_[k] = fluid ? solver.pressures()[k] : solver.ghost_pressures()[s];
-            density_[k] = fluid ? solver.densities()[k] : solver.ghost_densities()[s];
+            pressure_[k] = fluid ? solver.pressures()[j] : solver.ghost_pressures()[s];
+            density_[k] = fluid ? solver.densities()[j] : solver.ghost_densities()[s];
             kind_[k] = fluid ? 0.0 : 1.0 + static_cast<double>(solver.ghost_kinds()[s]);
         }
         const core::FieldView fields[] = {{"velocity", velocity_, core::kDim},

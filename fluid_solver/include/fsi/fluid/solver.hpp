@@ -138,6 +138,10 @@ struct FluidParameters {
     // evaluation keeps the pairs within the support (the same lists as a fresh search).
     // 0 = search at every evaluation.
     double neighbour_skin = 0.1;
+    // Spatial sorting: every sort_interval steps the fluid particle arrays are reordered along
+    // a Z-order curve (core::morton_order over cells of h), so that particles close in space
+    // stay close in memory as the flow mixes them; 0 = never. Identity: fluid_ids().
+    int sort_interval = 100;
 
     double smoothing_length() const { return h_over_dx * dx; }
     double support_radius() const { return support_over_h * smoothing_length(); }
@@ -263,8 +267,16 @@ class FluidSolver {
     const FluidParameters& parameters() const { return params_; }
     const core::GaussianKernel& kernel() const { return kernel_; }
 
-    // Fluid particles.
+    // Fluid particles, in storage order: the arrays below are permuted together by the
+    // periodic spatial sort (sort_interval); fluid_ids()[i] is the persistent id of the
+    // particle stored at i (its index in FluidInit), which outputs and messages report.
     Index fluid_count() const { return nf_; }
+    std::span<const ParticleId> fluid_ids() const { return id_; }
+    // Spatial sorts since the start (those that changed the order).
+    std::int64_t sort_count() const { return sorts_; }
+    // Reorder the fluid arrays now (done automatically every sort_interval steps); the
+    // storage index of a particle changes, its id does not.
+    void sort_particles();
     std::span<const Vec> positions() const { return x_; }
     std::span<const Vec> velocities() const { return v_; }
     std::span<const double> densities() const { return rho_; }
@@ -380,7 +392,16 @@ class FluidSolver {
     Index nf_ = 0;
     std::vector<Vec> x_, v_, dvdt_, x_start_, v_start_;
     std::vector<double> rho_, p_, m_, drhodt_, rho_start_;
-    std::vector<Mat> tau_; // viscous stress 2 mu eps_dot
+    std::vector<Mat> tau_;       // viscous stress 2 mu eps_dot
+    std::vector<ParticleId> id_; // persistent id of the particle stored at each index
+    // Spatial sort: Z-order permutation, its keys, scratch arrays of apply_permutation.
+    std::vector<Index> sort_order_;
+    std::vector<std::uint64_t> sort_keys_;
+    std::vector<Vec> sort_vec_;
+    std::vector<double> sort_double_;
+    std::vector<Mat> sort_mat_;
+    std::vector<ParticleId> sort_id_;
+    std::int64_t sorts_ = 0;
 
     // Ghosts (ng_ = n_wall_ + external).
     Index ng_ = 0;
