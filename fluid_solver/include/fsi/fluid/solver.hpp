@@ -343,7 +343,8 @@ class FluidSolver {
     Index find_failure() const;
     std::string describe_failure(Index i, double t) const;
     // Force on point i from j (origin indices), x_ij = x_j - x_i, w = w(|x_ij|).
-    Vec pair_force(Index i, Index j, const Vec& xij, double w) const;
+    // Inlined into the pair loops (a call per pair costs ~10 % of the step).
+    [[gnu::always_inline]] inline Vec pair_force(Index i, Index j, const Vec& xij, double w) const;
     // sigma M^-1 of point a as seen by point b (one-sided ghosts: the side of b).
     const Mat& sigma_minv_seen(Index a, Index b, const Vec& xab) const;
     // p / rho^2 of point a as seen by point b, and the textbook SPH pressure force on a from b
