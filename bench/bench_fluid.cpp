@@ -50,6 +50,7 @@ void BM_FluidStepTallDamBreak(benchmark::State& state) {
     }
     if (sorted) {
         solver.sort_particles();
+        solver.step(dt); // the search after the reordering, outside the timed steps
     }
     const std::int64_t searches_before = solver.neighbour_search_count();
     std::int64_t pairs = 0;
@@ -75,14 +76,24 @@ void BM_FluidStepTallDamBreak(benchmark::State& state) {
 
 } // namespace
 
+// Fixed step counts, so that the timed steps of the sorted and unsorted variants contain the
+// same share of neighbour searches (one every few steps) even when a loaded machine gives a
+// benchmark little wall time.
 BENCHMARK(BM_FluidStepTallDamBreak)
-    ->ArgsProduct({{71, 224}, {0, 1}})
+    ->ArgsProduct({{71}, {0, 1}})
+    ->Iterations(60)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->MeasureProcessCPUTime();
+BENCHMARK(BM_FluidStepTallDamBreak)
+    ->ArgsProduct({{224}, {0, 1}})
+    ->Iterations(12)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime()
     ->MeasureProcessCPUTime();
 BENCHMARK(BM_FluidStepTallDamBreak)
     ->ArgsProduct({{707}, {0, 1}})
-    ->Iterations(3)
+    ->Iterations(4)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime()
     ->MeasureProcessCPUTime();

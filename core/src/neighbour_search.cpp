@@ -236,7 +236,8 @@ struct Target {
 } // namespace
 
 template <class TargetAt>
-void CellList::gather(Index n, TargetAt&& target_at, double radius, NeighbourList& out) const {
+void CellList::gather(Index n, TargetAt&& target_at, double radius, NeighbourList& out,
+                      bool sort_lists) const {
     const double r2 = radius * radius;
     out.offsets.resize(static_cast<std::size_t>(n) + 1);
     out.offsets[0] = 0;
@@ -278,7 +279,7 @@ void CellList::gather(Index n, TargetAt&& target_at, double radius, NeighbourLis
                                   (j != t.self);
                     }
                 });
-                if (!std::is_sorted(first, cursor)) {
+                if (sort_lists && !std::is_sorted(first, cursor)) {
                     std::sort(first, cursor);
                 }
                 out.offsets[t.slot + 1] = static_cast<Index>(cursor - first);
@@ -307,7 +308,7 @@ void CellList::gather(Index n, TargetAt&& target_at, double radius, NeighbourLis
 }
 
 void CellList::query(std::span<const Vec> targets, double radius, bool exclude_self,
-                     NeighbourList& out) const {
+                     NeighbourList& out, bool sort_lists) const {
     check_radius(radius, cell_size_);
     if (targets.size() > static_cast<std::size_t>(std::numeric_limits<Index>::max())) {
         throw SimulationError("neighbour search: more than 2^31 targets in one process");
@@ -321,7 +322,7 @@ void CellList::query(std::span<const Vec> targets, double radius, bool exclude_s
         [&](Index k) {
             return Target{targets[k], exclude_self ? k : Index{-1}, k};
         },
-        radius, out);
+        radius, out, sort_lists);
 }
 
 void CellList::self_query(double radius, NeighbourList& out) const {

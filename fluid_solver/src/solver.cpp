@@ -324,15 +324,17 @@ void FluidSolver::find_neighbours() {
     }
     if (search) {
         cells_->build(all_x_);
+        // Lists in cell-visit order (not ascending): the fluid is in Z-order, not in the
+        // cell list's order, and sorting each list would cost several times the search.
         cells_->query(std::span<const Vec>(all_x_.data(), static_cast<std::size_t>(n)),
-                      search_radius, true, candidates_);
+                      search_radius, true, candidates_, false);
         candidate_x_.assign(all_x_.begin(), all_x_.end());
         candidates_valid_ = true;
         ++neighbour_searches_;
     }
 
     // The neighbour list proper: candidates with |x_IJ| < support (the same test as the cell
-    // list's, so the lists are those of a fresh search, in the same ascending order), and the
+    // list's, so the lists are those of a fresh search, in the same order), and the
     // kernel weight of every listed pair, computed once per evaluation. Ghost rows keep only
     // their fluid neighbours unless a ghost-ghost sum needs the others (own-kind shape tensors,
     // side axes of one-sided ghosts).

@@ -530,3 +530,42 @@ TEST(CoreMortonOrder, KeepsNeighboursInABoundedIndexWindowAtAnySize) {
     EXPECT_GT(in_morton[1], in_morton[0] - 0.05); // bounded window: does not drop with N
     EXPECT_LT(in_rows[1], in_rows[0] - 0.2);      // rows: drops as the domain widens
 }
+
+TEST(CoreCellList, UnsortedListsHoldTheSameNeighboursInAFixedOrder) {
+    // sort_lists = false: each list is the sorted list's set, in cell-visit order, the same
+    // for one and two threads.
+    const Box box = unit_box();
+    auto points = random_points(9000, box, 31);
+    std::vector<Index> order;
+    std::vector<std::uint64_t> keys;
+    fsi::core::morton_order(points, box, 0.01, order, keys);
+    std::vector<Vec> scratch;
+    fsi::core::apply_permutation<Vec>(order, points, scratch);
+    CellList cells(box, 0.03);
+    cells.build(points);
+    NeighbourList sorted;
+    NeighbourList unsorted;
+    cells.query(points, 0.03, true, sorted);
+    cells.query(points, 0.03, true, unsorted, false);
+    ASSERT_EQ(sorted.offsets, unsorted.offsets);
+    bool any_unsorted = false;
+    for (Index i = 0; i < static_cast<Index>(points.size()); ++i) {
+        std::vector<Index> row(unsorted.of(i).begin(), unsorted.of(i).end());
+        any_unsorted |= !std::is_sorted(row.begin(), row.end());
+        std::sort(row.begin(), row.end());
+        ASSERT_TRUE(std::equal(row.begin(), row.end(), sorted.of(i).begin(), sorted.of(i).end()));
+    }
+    EXPECT_TRUE(any_unsorted); // Z-order sources: the visit order is not ascending
+#ifdef _OPENMP
+    const int threads = omp_get_max_threads();
+    omp_set_num_threads(1);
+    NeighbourList one;
+    cells.query(points, 0.03, true, one, false);
+    omp_set_num_threads(2);
+    NeighbourList two;
+    cells.query(points, 0.03, true, two, false);
+    omp_set_num_threads(threads);
+    EXPECT_EQ(one.indices, two.indices);
+    EXPECT_EQ(one.indices, unsorted.indices);
+#endif
+}

@@ -65,9 +65,12 @@ class CellList {
     // Neighbour lists of targets among the sources built above. Throws ConfigError when
     // radius is negative, not finite or larger than cell_size(); SimulationError when a
     // target lies outside the domain or is not finite. exclude_self drops source i from the
-    // list of target i (use it when the targets are the sources).
-    void query(std::span<const Vec> targets, double radius, bool exclude_self,
-               NeighbourList& out) const;
+    // list of target i (use it when the targets are the sources). sort_lists = false leaves
+    // each list in the order of the cells visited (still deterministic and independent of the
+    // thread count, but not ascending): for sources in an order other than the cell order
+    // (e.g. morton_order), where sorting the lists would cost several times the search.
+    void query(std::span<const Vec> targets, double radius, bool exclude_self, NeighbourList& out,
+               bool sort_lists = true) const;
 
     // Convenience: self search (targets == sources, exclude_self = true). Visits the targets
     // in cell order, which keeps memory access local even when the input is not sorted.
@@ -99,7 +102,8 @@ class CellList {
     template <class Visitor> void visit_cell_ranges(const CellCoords& c, Visitor&& visit) const;
     // Lists of n targets; target(k) gives {position, own source index or -1, output row}.
     template <class TargetAt>
-    void gather(Index n, TargetAt&& target, double radius, NeighbourList& out) const;
+    void gather(Index n, TargetAt&& target, double radius, NeighbourList& out,
+                bool sort_lists = true) const;
 
     Box domain_;
     double cell_size_;

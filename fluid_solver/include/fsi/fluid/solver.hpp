@@ -31,7 +31,8 @@
 // The artificial viscosity uses the prescribed wall velocity of a ghost (as the continuity
 // equation does), so that it resists fluid approaching a wall for either slip condition.
 //
-// Deterministic: every loop is a per-particle gather over a sorted neighbour list.
+// Deterministic: every loop is a per-particle gather over a neighbour list in a fixed order
+// (that of the cells visited by the search; it depends on the positions only).
 
 #include "fsi/core/kernel.hpp"
 #include "fsi/core/neighbour_search.hpp"
