@@ -856,25 +856,14 @@ void FluidSolver::guard_solid(double t) {
 #pragma omp parallel for if (parallel_) schedule(dynamic, 64) reduction(+ : hits)
     for (Index i = 0; i < nf_; ++i) {
         guard_hit_[i] = 0;
-        SolidFraction c;
-        const Index begin = neighbours_.offsets[i];
-        const Index end = neighbours_.offsets[i + 1];
         const auto fraction_at = [&](const Vec& x) {
             SolidFraction sum;
-            for (Index q = begin; q < end; ++q) {
-                const Index k = neighbours_.indices[q];
-                const Index o = origin_[k];
-                if (o < nf_ || gkind_[o - nf_] != GhostKind::external) {
-                    continue;
-                }
-                const Index s = o - nf_;
-                // A periodic image is shifted by the period from its particle.
-                const Vec position = gx_[s] + (all_x_[k] - all_x_[o]);
+            for_each_external_neighbour(i, [&](Index s, const Vec& position) {
                 add_solid_particle(sum, solid_kernel_, x, position, gvol_[s], gv_[s]);
-            }
+            });
             return sum;
         };
-        c = fraction_at(x_[i]);
+        const SolidFraction c = fraction_at(x_[i]);
         if (!(c.fraction > 0.5)) {
             continue;
         }
@@ -905,21 +894,14 @@ void FluidSolver::guard_solid(double t) {
         const Vec loss = m_[i] * (guard_correction_[i].velocity - v_[i]);
         double weight_sum = 0.0;
         for (int pass = 0; pass < 2; ++pass) {
-            for (Index q = neighbours_.offsets[i]; q < neighbours_.offsets[i + 1]; ++q) {
-                const Index k = neighbours_.indices[q];
-                const Index o = origin_[k];
-                if (o < nf_ || gkind_[o - nf_] != GhostKind::external) {
-                    continue;
-                }
-                const Index s = o - nf_;
-                const Vec position = gx_[s] + (all_x_[k] - all_x_[o]);
+            for_each_external_neighbour(i, [&](Index s, const Vec& position) {
                 const double w = gvol_[s] * solid_kernel_.value((x_[i] - position).norm());
                 if (pass == 0) {
                     weight_sum += w;
                 } else if (weight_sum > 0.0) {
                     guard_impulse_[s] -= (w / weight_sum) * loss;
                 }
-            }
+            });
         }
         const double moved = (guard_correction_[i].position - x_[i]).norm();
         solid_guard_max_depth_ = std::max(solid_guard_max_depth_, 0.5 * moved);

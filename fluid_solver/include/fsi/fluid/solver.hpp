@@ -382,6 +382,19 @@ class FluidSolver {
     double guard_depth_ = 0.0;
     void guard_walls(double t);
     void guard_solid(double t);
+    // Calls f(s, position) for every external ghost s among particle i's listed neighbours,
+    // at the position of the image listed (a periodic image is shifted by the period).
+    template <class F> void for_each_external_neighbour(Index i, F&& f) const {
+        for (Index q = neighbours_.offsets[i]; q < neighbours_.offsets[i + 1]; ++q) {
+            const Index k = neighbours_.indices[q];
+            const Index o = origin_[k];
+            if (o < nf_ || gkind_[o - nf_] != GhostKind::external) {
+                continue;
+            }
+            const Index s = o - nf_;
+            f(s, Vec(gx_[s] + (all_x_[k] - all_x_[o])));
+        }
+    }
     std::int64_t solid_guard_events_ = 0;
     double solid_guard_max_depth_ = 0.0;
     double solid_spacing_ = 0.0;                         // dx_s = mean external ghost volume^(1/d)
