@@ -357,7 +357,11 @@ FluidScene build_scene(const core::CaseConfig& config) {
     p.domain.lower = lo - Vec::Constant(wall + p.dx);
     p.domain.upper = hi + Vec::Constant(wall + p.dx);
     if (!closed_top) {
-        p.domain.upper(core::kDim - 1) += hi(1) - lo(1);
+        // Spray thrown above the walls stays inside up to this height above the tank top.
+        const double headroom = tank.number_or("headroom", hi(1) - lo(1), core::non_negative("m"));
+        p.domain.upper(core::kDim - 1) += headroom;
+    } else if (tank.has("headroom")) {
+        tank.fail("headroom", "a closed tank has no room above its top; remove the key");
     }
     if (scene.motion.moving) {
         const Vec reach =

@@ -1016,7 +1016,8 @@ std::string FluidSolver::describe_failure(Index i, double t) const {
           << rho_[i];
     } else if (!params_.domain.contains(x_[i])) {
         s << "left the domain " << format_vec(params_.domain.lower) << " - "
-          << format_vec(params_.domain.upper) << " (velocity " << format_vec(v_[i]) << ")";
+          << format_vec(params_.domain.upper) << " (velocity " << format_vec(v_[i])
+          << "; above an open tank the domain is set by fluid.tank.headroom)";
     } else {
         s << "density collapse: rho = " << rho_[i] << " kg/m^3 outside ["
           << params_.min_density_ratio << ", " << params_.max_density_ratio

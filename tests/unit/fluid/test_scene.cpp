@@ -50,6 +50,30 @@ std::string error_of(const std::string& text) {
     return "";
 }
 
+std::string with_tank_keys(const std::string& keys) {
+    std::string text = tank_case("");
+    const std::string anchor = "wall_layers = 4\n";
+    text.replace(text.find(anchor), anchor.size(), anchor + keys);
+    return text;
+}
+
+TEST(FluidScene, OpenTopDomainReachesTheHeadroomAboveTheTank) {
+    // Default: one tank height (0.2 m) above the top; wall 4 dx + dx margin = 0.05 m.
+    const FluidScene plain = build(tank_case(""));
+    EXPECT_NEAR(plain.parameters.domain.upper(1), 0.2 + 0.05 + 0.2, 1e-12);
+    const FluidScene tall = build(with_tank_keys("headroom = 1.5\n"));
+    EXPECT_NEAR(tall.parameters.domain.upper(1), 0.2 + 0.05 + 1.5, 1e-12);
+    EXPECT_EQ(tall.parameters.domain.lower(1), plain.parameters.domain.lower(1));
+}
+
+TEST(FluidScene, HeadroomOfAClosedTankIsRefusedNamingTheKey) {
+    const std::string message = error_of(with_tank_keys("closed_top = true\nheadroom = 1.0\n"));
+    EXPECT_NE(message.find("headroom"), std::string::npos) << message;
+    EXPECT_NE(message.find("closed tank"), std::string::npos) << message;
+    const std::string negative = error_of(with_tank_keys("headroom = -1.0\n"));
+    EXPECT_NE(negative.find("headroom"), std::string::npos) << negative;
+}
+
 TEST(FluidScene, InternalWallAddsItsGhostsInsideTheTankOnly) {
     const FluidScene plain = build(tank_case(""));
     // A wall 4 dx thick from the floor to above the tank top: the part above the open top
