@@ -12,7 +12,12 @@
 //
 //   OMP_NUM_THREADS=1 build/release/bench/bench_solid --benchmark_counters_tabular=true
 //   OMP_NUM_THREADS=2 build/release/bench/bench_solid --benchmark_counters_tabular=true
+//
+// BM_SolidCantileverFirstOrderBodyOrder/N/K compares the memory order of the body (first
+// order): K = 0 columns (as above), 1 Z-order (core::morton_order over cells of dx, what
+// solid_case.cpp does with a case's body), 2 the fill order (rows, x fastest).
 #include "fsi/core/geometry.hpp"
+#include "fsi/core/neighbour_search.hpp"
 #include "fsi/solid/solid_model.hpp"
 
 #include <benchmark/benchmark.h>
@@ -27,7 +32,10 @@ namespace {
 
 // Beam [0, 5 h] x [-h/2, h/2] with a support layer [-3 delta, 0) held at u = 0, h chosen so
 // that the body has about `target` particles at dx = 0.01 m.
-std::unique_ptr<SolidModel> make_cantilever(double target, Kinematics kinematics) {
+enum class BodyOrder { columns = 0, z_order = 1, rows = 2 };
+
+std::unique_ptr<SolidModel> make_cantilever(double target, Kinematics kinematics,
+                                            BodyOrder order = BodyOrder::columns) {
     const double dx = 0.01;
     const int rows = static_cast<int>(std::lround(std::sqrt(target / 5.0)));
     const double depth = rows * dx;
@@ -38,9 +46,24 @@ std::unique_ptr<SolidModel> make_cantilever(double target, Kinematics kinematics
     // Neighbour order along the beam: columns (x outer, y inner), so that the neighbours of a
     // particle lie within a few columns (~7 x rows particles) instead of a few rows of the
     // long side (fill_box runs x fastest).
-    std::sort(x.begin(), x.end(), [](const Vec& a, const Vec& b) {
-        return a[0] < b[0] || (a[0] == b[0] && a[1] < b[1]);
-    });
+    if (order == BodyOrder::columns) {
+        std::sort(x.begin(), x.end(), [](const Vec& a, const Vec& b) {
+            return a[0] < b[0] || (a[0] == b[0] && a[1] < b[1]);
+        });
+    } else if (order == BodyOrder::z_order) {
+        fsi::core::Box bounds{x.front(), x.front()};
+        for (const Vec& xi : x) {
+            bounds.lower = bounds.lower.cwiseMin(xi);
+            bounds.upper = bounds.upper.cwiseMax(xi);
+        }
+        bounds.lower.array() -= 0.5 * dx;
+        bounds.upper.array() += 0.5 * dx;
+        std::vector<Index> permutation;
+        std::vector<std::uint64_t> keys;
+        fsi::core::morton_order(x, bounds, dx, permutation, keys);
+        std::vector<Vec> scratch;
+        fsi::core::apply_permutation(std::span<const Index>(permutation), x, scratch);
+    }
     std::vector<double> v(x.size(), dx * dx);
     SolidParameters p;
     p.density = 2400.0;
@@ -71,8 +94,8 @@ std::unique_ptr<SolidModel> make_cantilever(double target, Kinematics kinematics
     return model;
 }
 
-void run(benchmark::State& state, Kinematics kinematics) {
-    const auto model = make_cantilever(static_cast<double>(state.range(0)), kinematics);
+void run(benchmark::State& state, Kinematics kinematics, BodyOrder order = BodyOrder::columns) {
+    const auto model = make_cantilever(static_cast<double>(state.range(0)), kinematics, order);
     const double dt = 0.8 * model->stable_time_step();
     model->step(dt); // first touch of every array outside the timed loop
     for (auto _ : state) {
@@ -96,6 +119,10 @@ void BM_SolidCantileverSecondOrder(benchmark::State& state) {
     run(state, Kinematics::second_order);
 }
 
+void BM_SolidCantileverFirstOrderBodyOrder(benchmark::State& state) {
+    run(state, Kinematics::first_order, static_cast<BodyOrder>(state.range(1)));
+}
+
 } // namespace
 
 // Fixed iteration counts so that the 1e6-particle body (about 28 million bonds, ~3 GB) runs a
@@ -107,3 +134,19 @@ void BM_SolidCantileverSecondOrder(benchmark::State& state) {
 
 FSI_SOLID_SIZES(BM_SolidCantileverFirstOrder);
 FSI_SOLID_SIZES(BM_SolidCantileverSecondOrder);
+
+#define FSI_SOLID_ORDER(size, iterations, order)                                                   \
+    BENCHMARK(BM_SolidCantileverFirstOrderBodyOrder)                                               \
+        ->Args({size, order})                                                                      \
+        ->Iterations(iterations)                                                                   \
+        ->Unit(benchmark::kMillisecond)                                                            \
+        ->UseRealTime()
+FSI_SOLID_ORDER(10000, 1000, 0);
+FSI_SOLID_ORDER(10000, 1000, 1);
+FSI_SOLID_ORDER(10000, 1000, 2);
+FSI_SOLID_ORDER(100000, 100, 0);
+FSI_SOLID_ORDER(100000, 100, 1);
+FSI_SOLID_ORDER(100000, 100, 2);
+FSI_SOLID_ORDER(1000000, 10, 0);
+FSI_SOLID_ORDER(1000000, 10, 1);
+FSI_SOLID_ORDER(1000000, 10, 2);
