@@ -1037,18 +1037,22 @@ void FluidSolver::apply_density_filter() {
         mass_all_[i] = m_[i];
     }
     // Ghost masses and volumes keep the values of the last evaluation.
+    // Below this reciprocal condition number of the scaled MLS moment matrix (a full lattice
+    // gives 0.50, a half support under the free surface 0.17, a corner 0.14) the particle is a
+    // splash or a filament: Shepard instead.
+    constexpr double kMlsRcondMin = 0.02;
+    const bool mls = params_.density_filter == DensityFilter::mls;
 #pragma omp parallel for if (parallel_) schedule(static)
     for (Index i = 0; i < nf_; ++i) {
-        double sum_m = w0 * mass_all_[i];
-        double sum_v = w0 * vol_[i];
+        DensityFilterSums sums(h_);
+        sums.add(mass_all_[i], vol_[i], w0, Vec::Zero());
+        const Vec xi = all_x_[i];
         for (Index q = neighbours_.offsets[i]; q < neighbours_.offsets[i + 1]; ++q) {
             const Index k = neighbours_.indices[q];
             const Index o = origin_[k];
-            const double w = pair_w_[q];
-            sum_m += w * mass_all_[o];
-            sum_v += w * vol_[o];
+            sums.add(mass_all_[o], vol_[o], pair_w_[q], all_x_[k] - xi);
         }
-        rho_start_[i] = sum_m / sum_v;
+        rho_start_[i] = mls ? sums.mls(kMlsRcondMin) : sums.shepard();
     }
     for (Index i = 0; i < nf_; ++i) {
         rho_[i] = rho_start_[i];

@@ -37,6 +37,7 @@
 #include "fsi/core/kernel.hpp"
 #include "fsi/core/neighbour_search.hpp"
 #include "fsi/core/types.hpp"
+#include "fsi/fluid/density_filter.hpp"
 #include "fsi/fluid/physics.hpp"
 
 #include <algorithm>
@@ -81,6 +82,7 @@ struct FluidParameters {
     double viscosity = 0.0;            // mu [Pa s]
     double artificial_viscosity = 0.0; // alpha of (2-26)
     int density_filter_interval = 20;  // steps between density filters (2-24); 0 = off
+    DensityFilter density_filter = DensityFilter::shepard; // the filter's law (density_filter.hpp)
     double h_over_dx = 1.2;
     double support_over_h = 3.0;
     Vec gravity = Vec::Zero();     // [m/s^2]

@@ -1,0 +1,118 @@
+// Unit tests of the density filters (fluid_solver/include/fsi/fluid/density_filter.hpp): the
+// Shepard filter (2-24) and its first-order-consistent MLS form.
+#include "fsi/fluid/density_filter.hpp"
+
+#include "fsi/core/kernel.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <functional>
+#include <vector>
+
+using namespace fsi::fluid;
+using fsi::core::GaussianKernel;
+using fsi::core::Vec;
+
+namespace {
+constexpr double kDx = 0.01;
+constexpr double kH = 1.2 * kDx;
+constexpr double kRho0 = 1000.0;
+// Hydrostatic column at c0 = 20 m/s: d rho / dy = -rho0 g / c0^2 [kg/m^4].
+constexpr double kSlope = -kRho0 * 9.81 / (20.0 * 20.0);
+// A linear field is reproduced up to round-off of sums of ~100 terms of size rho0.
+constexpr double kRoundOff = 1e-10;
+constexpr double kRcondMin = 0.02;
+
+struct Point {
+    Vec x;
+    double volume;
+};
+
+// Square lattice of spacing dx over [-n dx, n dx] x [-n dx, top], every point moved by a
+// deterministic pseudo-random jitter of up to +-jitter dx, volumes varied by +-10 %.
+std::vector<Point> lattice(int n, double top, double jitter) {
+    std::vector<Point> points;
+    unsigned state = 12345u;
+    auto uniform = [&state]() { // [-1, 1)
+        state = state * 1664525u + 1013904223u;
+        return static_cast<double>(state >> 8) / static_cast<double>(1u << 23) - 1.0;
+    };
+    for (int j = -n; j <= n; ++j) {
+        for (int i = -n; i <= n; ++i) {
+            const Vec x(i * kDx, j * kDx);
+            if (x.y() > top + 1e-12) {
+                continue;
+            }
+            const bool centre = i == 0 && j == 0;
+            const Vec shift =
+                centre ? Vec(Vec::Zero()) : Vec(Vec(uniform(), uniform()) * (jitter * kDx));
+            points.push_back({x + shift, kDx * kDx * (1.0 + 0.1 * uniform())});
+        }
+    }
+    return points;
+}
+
+// Filter sums of the particle at the origin over the points, with m_J = rho(x_J) V_J.
+DensityFilterSums sums_at_origin(const std::vector<Point>& points,
+                                 const std::function<double(const Vec&)>& rho) {
+    const GaussianKernel kernel(kH);
+    DensityFilterSums sums(kH);
+    for (const Point& p : points) {
+        const double r = p.x.norm();
+        if (r <= kernel.support_radius()) {
+            sums.add(rho(p.x) * p.volume, p.volume, kernel.value(r), p.x);
+        }
+    }
+    return sums;
+}
+
+double hydrostatic(const Vec& x) {
+    return kRho0 + kSlope * (x.y() - 0.05);
+}
+} // namespace
+
+TEST(FluidDensityFilter, UniformFieldIsUnchangedByBothFilters) {
+    const auto points = lattice(4, 4 * kDx, 0.2);
+    const auto sums = sums_at_origin(points, [](const Vec&) { return kRho0; });
+    EXPECT_NEAR(sums.shepard(), kRho0, kRoundOff * kRho0);
+    bool fell_back = true;
+    EXPECT_NEAR(sums.mls(kRcondMin, &fell_back), kRho0, kRoundOff * kRho0);
+    EXPECT_FALSE(fell_back);
+}
+
+TEST(FluidDensityFilter, MlsKeepsAHydrostaticProfileOnADisorderedLattice) {
+    const auto points = lattice(4, 4 * kDx, 0.2);
+    const auto sums = sums_at_origin(points, hydrostatic);
+    EXPECT_NEAR(sums.mls(kRcondMin), hydrostatic(Vec::Zero()), kRoundOff * kRho0);
+}
+
+// The top row of a still tank (support cut at the free surface): Shepard raises its density
+// towards that of the rows below by about rho0 g / c0^2 times the offset of the support's
+// centroid (~0.3 h), i.e. > 0.05 kg/m^3 (20 Pa at c0 = 20 m/s); MLS keeps it.
+TEST(FluidDensityFilter, MlsKeepsTheHydrostaticProfileUnderAFreeSurfaceWhereShepardDoesNot) {
+    const auto points = lattice(4, 0.0, 0.0);
+    const auto sums = sums_at_origin(points, hydrostatic);
+    const double exact = hydrostatic(Vec::Zero());
+    bool fell_back = true;
+    EXPECT_NEAR(sums.mls(kRcondMin, &fell_back), exact, kRoundOff * kRho0);
+    EXPECT_FALSE(fell_back);
+    EXPECT_GT(sums.shepard() - exact, 0.05);
+}
+
+TEST(FluidDensityFilter, MlsReproducesALinearFieldInAnyDirection) {
+    const auto points = lattice(4, 1 * kDx, 0.3);
+    const auto field = [](const Vec& x) { return kRho0 + 3.0e3 * x.x() - 1.5e3 * x.y(); };
+    const auto sums = sums_at_origin(points, field);
+    EXPECT_NEAR(sums.mls(kRcondMin), kRho0, kRoundOff * kRho0);
+}
+
+TEST(FluidDensityFilter, MlsFallsBackToShepardForASplashParticle) {
+    // The particle and one neighbour: A has rank 2 < 3.
+    const std::vector<Point> points{{Vec::Zero(), kDx * kDx}, {Vec(kDx, 0.0), kDx * kDx}};
+    const auto sums = sums_at_origin(points, hydrostatic);
+    bool fell_back = false;
+    const double rho = sums.mls(kRcondMin, &fell_back);
+    EXPECT_TRUE(fell_back);
+    EXPECT_EQ(rho, sums.shepard());
+}
