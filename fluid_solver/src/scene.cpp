@@ -113,9 +113,11 @@ FluidScene build_scene(const core::CaseConfig& config) {
     p.artificial_viscosity = fluid.number_or("artificial_viscosity", 0.0, core::in_range(0, 10));
     p.density_filter_interval =
         static_cast<int>(fluid.integer_or("density_filter_interval", 20, 0, 1000000));
-    p.density_filter = fluid.choice_or("density_filter", "shepard", {"shepard", "mls"}) == "mls"
-                           ? DensityFilter::mls
-                           : DensityFilter::shepard;
+    const std::string density_filter =
+        fluid.choice_or("density_filter", "shepard", {"shepard", "mls", "hydrostatic"});
+    p.density_filter = density_filter == "mls"           ? DensityFilter::mls
+                       : density_filter == "hydrostatic" ? DensityFilter::hydrostatic
+                                                         : DensityFilter::shepard;
     p.cfl = fluid.number_or("cfl", 0.25, core::in_range(1e-6, 1.0));
     p.viscous_number = fluid.number_or("viscous_number", 0.125, core::in_range(1e-6, 1.0));
     p.force_number = fluid.number_or("force_number", 0.25, core::in_range(1e-6, 1.0));

@@ -1052,7 +1052,15 @@ void FluidSolver::apply_density_filter() {
             const Index o = origin_[k];
             sums.add(mass_all_[o], vol_[o], pair_w_[q], all_x_[k] - xi);
         }
-        rho_start_[i] = mls ? sums.mls(kMlsRcondMin) : sums.shepard();
+        if (params_.density_filter == DensityFilter::hydrostatic) {
+            // Hydrostatic density gradient rho g / c^2, c^2 = dp/drho of (2-6) at rho_I.
+            const double ratio = rho_[i] / params_.rest_density;
+            const double c2 =
+                params_.sound_speed * params_.sound_speed * std::pow(ratio, params_.gamma - 1.0);
+            rho_start_[i] = sums.shepard_hydrostatic((rho_[i] / c2) * params_.gravity);
+        } else {
+            rho_start_[i] = mls ? sums.mls(kMlsRcondMin) : sums.shepard();
+        }
     }
     for (Index i = 0; i < nf_; ++i) {
         rho_[i] = rho_start_[i];

@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <functional>
 #include <vector>
@@ -115,4 +116,37 @@ TEST(FluidDensityFilter, MlsFallsBackToShepardForASplashParticle) {
     const double rho = sums.mls(kRcondMin, &fell_back);
     EXPECT_TRUE(fell_back);
     EXPECT_EQ(rho, sums.shepard());
+}
+
+// The hydrostatic Shepard form: exact for the hydrostatic profile where the support is cut by
+// the free surface (k = the profile's gradient), where plain Shepard is not.
+TEST(FluidDensityFilter, HydrostaticShepardKeepsTheProfileUnderAFreeSurface) {
+    const auto points = lattice(4, 0.0, 0.2);
+    const auto sums = sums_at_origin(points, hydrostatic);
+    EXPECT_NEAR(sums.shepard_hydrostatic(Vec(0.0, kSlope)), hydrostatic(Vec::Zero()),
+                kRoundOff * kRho0);
+}
+
+// Unlike MLS its weights are positive: the result lies between the extremes of the neighbours'
+// rho_J - k . x_JI (a noisy field is smoothed, never overshot).
+TEST(FluidDensityFilter, HydrostaticShepardStaysWithinTheNeighboursRange) {
+    const auto points = lattice(4, 0.0, 0.2);
+    const GaussianKernel kernel(kH);
+    const auto noisy = [](const Vec& x) {
+        return hydrostatic(x) + 0.5 * std::sin(977.0 * x.x() + 1313.0 * x.y());
+    };
+    double low = 1e300;
+    double high = -1e300;
+    for (const Point& p : points) {
+        if (p.x.norm() <= kernel.support_radius()) {
+            const double shifted = noisy(p.x) - kSlope * p.x.y();
+            low = std::min(low, shifted);
+            high = std::max(high, shifted);
+        }
+    }
+    const double rho = sums_at_origin(points, noisy).shepard_hydrostatic(Vec(0.0, kSlope));
+    EXPECT_GE(rho, low);
+    EXPECT_LE(rho, high);
+    EXPECT_LT(high - low, 1.5); // the noise spans about +-0.5 kg/m^3: the check is not empty
+    EXPECT_GT(high - low, 0.5);
 }

@@ -24,7 +24,11 @@ using core::Vec;
 //            A = sum_J V_J w_IJ [1, x_JI^T; x_JI, x_JI x_JI^T]: exact for every linear field
 //            (so it keeps the hydrostatic profile), falls back to Shepard where A is
 //            ill-conditioned (a splash particle, too few neighbours).
-enum class DensityFilter : std::uint8_t { shepard = 0, mls = 1 };
+//   hydrostatic: Shepard of the density less its hydrostatic increment,
+//            rho_I = sum_J V_J w_IJ (rho_J - k . x_JI) / sum_J V_J w_IJ, k = rho_I g / c^2(rho_I)
+//            (c^2 = dp/drho of the EOS): positive weights like (2-24), and exact for the
+//            hydrostatic profile under a free surface or in a corner.
+enum class DensityFilter : std::uint8_t { shepard = 0, mls = 1, hydrostatic = 2 };
 
 // Sums of one particle's filter, fed neighbour by neighbour (I itself with x_JI = 0).
 class DensityFilterSums {
@@ -46,6 +50,13 @@ class DensityFilterSums {
 
     // (2-24): sum m w / sum V w [kg/m^3].
     double shepard() const { return mass_sum_(0) / moment_(0, 0); }
+
+    // Shepard of rho_J - k . x_JI [kg/m^3]: k [kg/m^4] = the density gradient of the hydrostatic
+    // state, rho g / c^2.
+    double shepard_hydrostatic(const Vec& k) const {
+        const Vec first_moment = moment_.template block<core::kDim, 1>(1, 0) / inv_length_;
+        return (mass_sum_(0) - k.dot(first_moment)) / moment_(0, 0);
+    }
 
     // First-order-consistent density [kg/m^3]; Shepard when the reciprocal condition number of
     // the scaled A is below rcond_min (sets *fell_back, if given).
