@@ -7,6 +7,9 @@ acceptance criterion (printed as PASS/FAIL lines) fails.
       still water (fluid_solver on cases/hydrostatic_tank.toml run to 20 s): kinetic energy
       and peak speed do not grow after the start-up, particle pressures stay hydrostatic, no
       particle crosses a wall. Figures still_water_pressure.png, still_water_energy.png.
+  stability.py still-compare LABEL=RUN_DIR... --png FILE
+      kinetic energy against time of several still-water runs (e.g. density-filter variants)
+      in one log-scale figure, with the energy ratio of each printed (no assertion).
   stability.py tensile --driver BIN --case CASE --workdir DIR [--gradient ulph sph] [--check]
       the sealed box under tension (tests/stability/tensile_box.*) once per run (ulph, sph;
       ulph_as, sph_as = with the artificial stress): nearest-neighbour distances at the end,
@@ -672,6 +675,31 @@ def blowup(args):
     return failures
 
 
+def still_compare(args):
+    fig, ax = plt.subplots(figsize=(8, 4.4))
+    for item in args.runs:
+        label, _, run = item.partition("=")
+        probes = load_probes(Path(run) / "probes.csv")
+        t, energy = probes["t"], probes["energy.energy"]
+        t_end = load_config(Path(run))["case"]["t_end"]
+        early = energy[(t >= 0.25 * t_end) & (t <= 0.5 * t_end + 1e-12)].max()
+        late = energy[(t >= 0.75 * t_end) & (t <= t_end + 1e-12)].max()
+        print(f"{label}: max KE over the late window {late:.3e} J/m, early {early:.3e} J/m, "
+              f"ratio {late / early:.3f}, reached t = {t[-1]:.4g} s")
+        shown = t > 0.0
+        ax.semilogy(t[shown], energy[shown], label=f"{label} (ratio {late / early:.2f})", lw=1)
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel("kinetic energy [J/m]")
+    ax.grid(alpha=0.3, which="both")
+    ax.legend(fontsize=8)
+    ax.set_title("still water: kinetic energy (ratio = max over the last quarter / second quarter)")
+    fig.tight_layout()
+    fig.savefig(args.png, dpi=120)
+    plt.close(fig)
+    print(f"figure: {args.png}")
+    return []
+
+
 def main(argv):
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     sub = parser.add_subparsers(dest="command", required=True)
@@ -679,6 +707,9 @@ def main(argv):
     p.add_argument("run")
     p.add_argument("--out")
     p.add_argument("--check", action="store_true")
+    p = sub.add_parser("still-compare")
+    p.add_argument("runs", nargs="+", metavar="LABEL=RUN_DIR")
+    p.add_argument("--png", required=True)
     p = sub.add_parser("tensile")
     p.add_argument("--driver", required=True)
     p.add_argument("--case", required=True)
@@ -719,7 +750,8 @@ def main(argv):
     p.add_argument("--check", action="store_true")
     p.add_argument("command_line", nargs=argparse.REMAINDER)
     args = parser.parse_args(argv)
-    failures = {"blowup": blowup, "still": still, "tensile": tensile, "coupling": coupling}[args.command](args)
+    failures = {"blowup": blowup, "still": still, "still-compare": still_compare,
+                "tensile": tensile, "coupling": coupling}[args.command](args)
     if failures:
         print(f"{len(failures)} criterion/criteria failed")
     return 1 if (failures and args.check) else 0
