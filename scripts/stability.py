@@ -368,22 +368,27 @@ COUPLING_DEADLINE = 600.0  # [s] wall per coupled run on a loaded two-core machi
 # coupler's interface-energy check: "coupler: interface energy in window N ... exceeds ...".
 FAILURE_MESSAGE = re.compile(r"(fluid|solid)[ _a-z']* failed in window \d+: .*(unstable|NaN|"
                              r"density|outside|left the domain|non-finite)|"
-                             r"coupler: interface energy in window \d+ .*exceeds.*unstable.*",
+                             r"coupler: interface energy in window \d+ .*exceeds.*unstable.*|"
+                             r"coupler: interface residual in window \d+ .*added-mass instability.*",
                              re.IGNORECASE)
 ENERGY_MESSAGE = re.compile(r"coupler: interface energy in window \d+ \(t = [0-9.e-]+ s\).*"
                             r"exceeds coupling.energy_factor.*explicit coupling unstable - "
                             r"reduce coupling.window")
+# ... or by its interface-residual check (coupling.residual_check, off by default).
+RESIDUAL_MESSAGE = re.compile(r"coupler: interface residual in window \d+ \(t = [0-9.e-]+ s\).*"
+                              r"above coupling.residual_growth.*added-mass instability")
 
 
-def max_energy_ratio(run):
+def max_energy_ratio(run, column="energy_ratio"):
     """Largest max(work on the solid, energy created) / available energy over the windows of
-    run/coupler/windows.csv (NaN if absent)."""
+    run/coupler/windows.csv (NaN if absent); `column` = "residual_amplification": the largest
+    amplification factor of the alternating interface residual."""
     path = run / "coupler" / "windows.csv"
     best = float("nan")
     try:
         with open(path, newline="") as f:
             for r in csv.DictReader(f):
-                value = float(r.get("energy_ratio") or "nan")
+                value = float(r.get(column) or "nan")
                 if math.isfinite(value) and not (value <= best):
                     best = value
     except (OSError, ValueError):
@@ -450,6 +455,8 @@ def classify(args, ratio, window, cfg, out, rc, text, wall):
     row["message"] = match.group(0) if match else ""
     row["energy_ratio"] = max_energy_ratio(out)
     row["energy_stop"] = bool(ENERGY_MESSAGE.search(row["message"]))
+    row["amplification"] = max_energy_ratio(out, "residual_amplification")
+    row["residual_stop"] = bool(RESIDUAL_MESSAGE.search(row["message"]))
     reached = rc == 0 and row["t"] >= t_end * (1 - 1e-9)
     row["stable"] = bool(reached and row["load"] <= COUPLING_LOAD_LIMIT)
     return row
@@ -478,8 +485,10 @@ def rows_from_csv(path, t_end, reference_rows=None):
             row = dict(ratio=float(r["ratio"]), window=float(r["window"]), rc=rc,
                        t=float(r["t_reached"]), load=float(r["max_load_over_hydro"]),
                        tip=float(r["max_tip_ux"]), wall=float(r["wall_s"]), message=r["message"],
-                       energy_ratio=float(r.get("max_energy_ratio") or "nan"))
+                       energy_ratio=float(r.get("max_energy_ratio") or "nan"),
+                       amplification=float(r.get("max_residual_amplification") or "nan"))
             row["energy_stop"] = bool(ENERGY_MESSAGE.search(row["message"]))
+            row["residual_stop"] = bool(RESIDUAL_MESSAGE.search(row["message"]))
             row["stable"] = bool(rc == 0 and row["t"] >= t_end * (1 - 1e-9)
                                  and row["load"] <= COUPLING_LOAD_LIMIT)
             rows.append(row)
@@ -529,7 +538,9 @@ def coupling(args):
         print(f"  ratio {ratio:5g} window {window:9.3g} s: "
               f"{'stable' if row['stable'] else 'UNSTABLE'} (tip / reference "
               f"{row['tip_ratio']:.3f}, interface energy {row['energy_ratio']:.3g} x available"
-              f"{', stopped by the energy check' if row['energy_stop'] else ''})")
+              f"{', stopped by the energy check' if row['energy_stop'] else ''}"
+              f", residual amplification {row['amplification']:.3g}"
+              f"{', stopped by the residual check' if row['residual_stop'] else ''})")
         wanted = expect.get((ratio, window))
         if wanted == "stable":
             verdict(row["stable"], f"ratio {ratio:g}, window {window:g} s is stable", failures)
@@ -574,11 +585,12 @@ def coupling(args):
         with open(args.csv, "w", newline="") as f:
             writer = csv.writer(f)
             writer.writerow(["ratio", "window", "stable", "exit", "t_reached", "max_load_over_hydro",
-                             "max_tip_ux", "wall_s", "message", "max_energy_ratio"])
+                             "max_tip_ux", "wall_s", "message", "max_energy_ratio",
+                             "max_residual_amplification"])
             for r in rows:
                 writer.writerow([r["ratio"], r["window"], int(r["stable"]), r["rc"], r["t"],
                                  r["load"], r["tip"], f"{r['wall']:.1f}", r["message"],
-                                 r["energy_ratio"]])
+                                 r["energy_ratio"], r["amplification"]])
         print(f"table: {args.csv}")
     if args.png:
         draw_coupling_map(rows, args)
@@ -595,10 +607,13 @@ def draw_coupling_map(rows, args):
         ax.add_patch(plt.Rectangle((i - 0.45, j - 0.45), 0.9, 0.9, color=colour, alpha=0.8))
         energy = (f"\nE x{r['energy_ratio']:.2g}" if math.isfinite(r.get("energy_ratio", math.nan))
                   else "")
+        if math.isfinite(r.get("amplification", math.nan)):
+            energy += f", A {r['amplification']:.2g}"
         if r["stable"]:
             text = f"stable\ntip x{r['tip_ratio']:.2f}" + energy
         elif r["rc"] not in (0, None):
-            by = "energy check" if r.get("energy_stop") else "solver"
+            by = ("energy check" if r.get("energy_stop") else
+                  "residual check" if r.get("residual_stop") else "solver")
             text = f"stopped by\n{by}\nt = {r['t']:.3g} s"
         else:
             measure = (f"tip x{r['tip_ratio']:.2f}" if math.isfinite(r["tip_ratio"])
@@ -615,7 +630,8 @@ def draw_coupling_map(rows, args):
                  f"green: t_end reached, |F_x| <= {COUPLING_LOAD_LIMIT:g} rho g H^2/2, max tip u_x <= "
                  f"{COUPLING_TIP_LIMIT:g} x reference\nred: stopped by a solver or by the coupler's "
                  "interface-energy check, or UNDETECTED (exit 0, wrong)\n"
-                 "E: largest max(work on the solid, energy created) / available energy",
+                 "E: largest max(work on the solid, energy created) / available energy; "
+                 "A: largest amplification of the alternating interface residual",
                  fontsize=9)
     fig.tight_layout()
     fig.savefig(args.png, dpi=120)

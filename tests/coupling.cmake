@@ -18,9 +18,11 @@ foreach(scenario ${FSI_COUPLING_SCENARIOS})
 endforeach()
 
 # Unit tests of the coupler library (the generic rule links fsi_coupling only).
-if(TARGET coupling_test_coupler_settings)
-  target_link_libraries(coupling_test_coupler_settings PRIVATE fsi_coupler)
-endif()
+foreach(test coupling_test_coupler_settings coupling_test_interface_residual)
+  if(TARGET ${test})
+    target_link_libraries(${test} PRIVATE fsi_coupler)
+  endif()
+endforeach()
 # The coupled loop against a scripted coupler: the test plays the ROUTER side itself.
 if(TARGET coupling_test_coupled_run)
   target_link_libraries(coupling_test_coupled_run PRIVATE cppzmq Threads::Threads)

@@ -1,5 +1,7 @@
 #include "fsi/coupler/coupler.hpp"
 
+#include "fsi/coupler/interface_residual.hpp"
+
 #include "fsi/core/output.hpp"
 #include "fsi/coupling/interface_energy.hpp"
 #include "fsi/coupling/time_windows.hpp"
@@ -68,11 +70,13 @@ struct Coupler::Impl {
     std::int64_t window = 0;
     std::ofstream windows_csv;
     coupling::InterfaceEnergyMonitor energy;
+    InterfaceResidualMonitor residual;
     double energy_bound = 0.0; // the fluid's available energy (Hello) [J; 2D: J/m]
 
     Impl(CouplerSettings s, CouplerOptions o)
         : settings(std::move(s)), options(std::move(o)),
-          schedule(settings.t_begin, settings.t_end, settings.window), energy(settings.scheme) {}
+          schedule(settings.t_begin, settings.t_end, settings.window), energy(settings.scheme),
+          residual(settings.residual_windows) {}
 
     static constexpr const char* kEnergyUnit = core::kDim == 2 ? "J/m" : "J";
 
@@ -102,6 +106,30 @@ struct Coupler::Impl {
                      : " (below the added-mass limit no window is stable: a heavier solid or an "
                        "implicit scheme is needed)")
              << "; coupling.energy_check = false runs on regardless";
+        throw CouplingError(what.str());
+    }
+
+    // After window n: stop the run if the interface residual has grown while alternating
+    // for coupling.residual_windows windows (the added-mass mode).
+    void check_residual(std::int64_t n) const {
+        const double factor = residual.amplification();
+        if (!settings.residual_check || !(factor > settings.residual_growth)) {
+            return;
+        }
+        std::ostringstream what;
+        what << std::setprecision(4) << "coupler: interface residual in window " << n
+             << " (t = " << schedule.end(n) << " s): the residual between the solid's motion and "
+             << "the fluid's prediction of it (" << residual.residual()
+             << " m) has flipped direction in each of the last " << residual.estimate().windows()
+             << " windows and grown by a factor of " << factor
+             << " per window (geometric mean), above coupling.residual_growth = "
+             << settings.residual_growth
+             << ": added-mass instability of the explicit coupling - reduce coupling.window"
+             << (settings.scheme == coupling::Scheme::parallel_explicit
+                     ? " or use scheme = \"serial\""
+                     : " (below the added-mass limit no window is stable: a heavier solid or an "
+                       "implicit scheme is needed)")
+             << "; coupling.residual_check = false runs on regardless";
         throw CouplingError(what.str());
     }
 
@@ -464,7 +492,11 @@ struct Coupler::Impl {
         // interface energy up to the window end (coupling/include/fsi/coupling/
         // interface_energy.hpp): work on the solid, of the fluid, created, and
         // max(work on the solid, created) / the fluid's available energy.
-        windows_csv << ",window_wall_s,work_solid,work_fluid,energy_created,energy_ratio\n"
+        // Then the interface residual (interface_residual.hpp): |r_n|, |x_n - x_{n-1}|,
+        // cos(r_n, r_{n-1}) and the amplification factor (NaN while the residual has not
+        // alternated for coupling.residual_windows consecutive windows).
+        windows_csv << ",window_wall_s,work_solid,work_fluid,energy_created,energy_ratio,"
+                       "residual,residual_step,residual_cosine,residual_amplification\n"
                     << std::setprecision(17);
     }
 
@@ -485,7 +517,8 @@ struct Coupler::Impl {
         }
         windows_csv << "," << window_wall_seconds << "," << energy.solid_work() << ","
                     << energy.fluid_work() << "," << energy.created() << "," << energy_ratio()
-                    << "\n";
+                    << "," << residual.residual() << "," << residual.step() << ","
+                    << residual.cosine() << "," << residual.amplification() << "\n";
         windows_csv.flush();
     }
 
@@ -495,6 +528,7 @@ struct Coupler::Impl {
         Advanced fluid = receive_advanced(Role::fluid, 0);
         Advanced solid = receive_advanced(Role::solid, 0);
         energy.start(solid.data, fluid.data);
+        residual.start(solid.data);
         core::Progress progress("coupler", settings.t_end, options.quiet);
         const Clock::time_point started = Clock::now();
         const bool serial = settings.scheme == coupling::Scheme::serial_explicit;
@@ -515,8 +549,12 @@ struct Coupler::Impl {
                 solid = receive_advanced(Role::solid, n);
             }
             energy.end_window(fluid.data, solid.data, dt);
+            residual.end_window(solid.data, dt);
             log_window(n, fluid, solid, seconds_since(window_started));
             check_energy(n);
+            check_residual(n);
+            summary.max_amplification =
+                std::fmax(summary.max_amplification, residual.amplification());
             summary.max_energy_ratio = std::fmax(summary.max_energy_ratio, energy_ratio());
             summary.windows = n;
             summary.fluid_substeps += fluid.substeps;

@@ -87,7 +87,9 @@ void write_timing(const std::filesystem::path& file, const CouplerSummary& summa
          << "overhead_seconds = " << summary.overhead_seconds() << "\n"
          << "overhead_fraction = " << summary.overhead_fraction() << "\n"
          << "# max(work on the solid, energy created by the interface) / available energy\n"
-         << "max_energy_ratio = " << summary.max_energy_ratio << "\n";
+         << "max_energy_ratio = " << summary.max_energy_ratio << "\n"
+         << "# largest amplification factor of the alternating interface residual (nan: none)\n"
+         << "max_residual_amplification = " << summary.max_amplification << "\n";
     core::write_text_file(file, toml.str());
 }
 

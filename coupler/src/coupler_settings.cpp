@@ -1,5 +1,6 @@
 #include "fsi/coupler/coupler_settings.hpp"
 
+#include <limits>
 #include <sstream>
 
 namespace fsi::coupler {
@@ -39,6 +40,12 @@ CouplerSettings read_coupler_settings(const core::CaseConfig& config) {
     settings.energy_check = coupling.boolean_or("energy_check", true);
     settings.energy_factor =
         coupling.number_or("energy_factor", kDefaultEnergyFactor, core::positive("-"));
+    settings.residual_check = coupling.boolean_or("residual_check", kDefaultResidualCheck);
+    settings.residual_windows =
+        coupling.integer_or("residual_windows", kDefaultResidualWindows, 2, 100000);
+    settings.residual_growth = coupling.number_or(
+        "residual_growth", kDefaultResidualGrowth,
+        core::NumberRule{1.0, std::numeric_limits<double>::infinity(), true, false, "-"});
     return settings;
 }
 

@@ -101,3 +101,24 @@ TEST(CouplerSettings, NonPositiveEnergyFactorIsRefused) {
     const std::string what = error_of({"coupling.energy_factor=0.0"});
     EXPECT_NE(what.find("coupling.energy_factor"), std::string::npos) << what;
 }
+
+TEST(CouplerSettings, ResidualCheckDefaultsAndOverrides) {
+    const CouplerSettings settings = read();
+    EXPECT_EQ(settings.residual_check, kDefaultResidualCheck);
+    EXPECT_EQ(settings.residual_windows, kDefaultResidualWindows);
+    EXPECT_EQ(settings.residual_growth, kDefaultResidualGrowth);
+    const CouplerSettings set =
+        read({"coupling.residual_check=true", "coupling.residual_windows=12",
+              "coupling.residual_growth=1.2"});
+    EXPECT_TRUE(set.residual_check);
+    EXPECT_EQ(set.residual_windows, 12);
+    EXPECT_EQ(set.residual_growth, 1.2);
+}
+
+TEST(CouplerSettings, ResidualGrowthNotAboveOneIsRefused) {
+    // A factor <= 1 would stop a decaying (stable) oscillation.
+    const std::string what = error_of({"coupling.residual_growth=1.0"});
+    EXPECT_NE(what.find("coupling.residual_growth"), std::string::npos) << what;
+    EXPECT_NE(error_of({"coupling.residual_windows=1"}).find("coupling.residual_windows"),
+              std::string::npos);
+}

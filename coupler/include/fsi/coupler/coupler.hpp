@@ -43,6 +43,9 @@ struct CouplerSummary {
     // Largest max(work on the solid, energy created by the interface) / the fluid's available
     // energy over the windows (NaN if the fluid announced none; docs/coupling.md).
     double max_energy_ratio = std::numeric_limits<double>::quiet_NaN();
+    // Largest amplification factor of the alternating interface residual (NaN if it never
+    // alternated for coupling.residual_windows windows; interface_residual.hpp).
+    double max_amplification = std::numeric_limits<double>::quiet_NaN();
     // Coupling overhead = wall_seconds - critical_compute_seconds: messages, data copies,
     // polling and scheduling between the windows (docs/performance.md).
     [[nodiscard]] double overhead_seconds() const {

@@ -9,16 +9,25 @@
 //   heartbeat_interval = 1.0  # [s] a silent side sends a Heartbeat this often (< timeout)
 //   energy_check = true       # stop a run whose interface creates energy (docs/coupling.md)
 //   energy_factor = 1.0       # [-] ... beyond this multiple of the energy the fluid holds
+//   residual_check = false    # stop a run whose interface residual grows while alternating
+//   residual_windows = 8      # [-] ... sustained over this many consecutive windows
+//   residual_growth = 1.5     # [-] ... by more than this factor per window (geometric mean)
 
 #include "fsi/core/config.hpp"
 #include "fsi/coupling/messages.hpp"
 
+#include <cstdint>
 #include <string>
 
 namespace fsi::coupler {
 
 // Default of [coupling] energy_factor (docs/coupling.md, "Interface-energy check").
 inline constexpr double kDefaultEnergyFactor = 1.0;
+// Defaults of [coupling] residual_check, residual_windows, residual_growth (docs/coupling.md,
+// "Interface-residual check"; docs/stability.md section 4 for why it is off by default).
+inline constexpr bool kDefaultResidualCheck = false;
+inline constexpr std::int64_t kDefaultResidualWindows = 8;
+inline constexpr double kDefaultResidualGrowth = 1.5;
 
 struct CouplerSettings {
     std::string case_name;
@@ -32,6 +41,9 @@ struct CouplerSettings {
     double heartbeat_interval = 1.0;
     bool energy_check = true;
     double energy_factor = kDefaultEnergyFactor;
+    bool residual_check = kDefaultResidualCheck;
+    std::int64_t residual_windows = kDefaultResidualWindows;
+    double residual_growth = kDefaultResidualGrowth;
 };
 
 // Reads [case] and [coupling]; throws ConfigError naming file, key and value. The case kind
