@@ -549,12 +549,16 @@ def coupling(args):
             verdict(row["stable"], f"ratio {ratio:g}, window {window:g} s is stable", failures)
             verdict(row["energy_ratio"] < ENERGY_MARGIN, f"its interface energy "
                     f"{row['energy_ratio']:.3g} x available < {ENERGY_MARGIN:g}", failures)
-        elif wanted in ("unstable", "energy"):
+        elif wanted in ("unstable", "energy", "residual"):
             verdict(not row["stable"], f"ratio {ratio:g}, window {window:g} s is unstable",
                     failures)
             if wanted == "energy":
                 verdict(row["energy_stop"], "stopped by the coupler's interface-energy check "
                         f"(ratio {row['energy_ratio']:.3g}): '{row['message'][:300]}'", failures)
+            if wanted == "residual":
+                verdict(row["residual_stop"], "stopped by the coupler's interface-residual check "
+                        f"(amplification {row['amplification']:.3g}): '{row['message'][:300]}'",
+                        failures)
             verdict(rc not in (0, None), f"the unstable run exited non-zero (exit {rc}; None = "
                     "hung past the deadline)", failures)
             verdict(bool(row["message"]), "a message names the process that stopped and the "
@@ -748,7 +752,7 @@ def main(argv):
     p.add_argument("--window", type=float, nargs="+", default=[])
     p.add_argument("--scheme", default="serial", choices=["serial", "parallel"])
     p.add_argument("--t-end", type=float)
-    p.add_argument("--expect", nargs="*", metavar="RATIO:WINDOW:stable|unstable")
+    p.add_argument("--expect", nargs="*", metavar="RATIO:WINDOW:stable|stable_energy|unstable|energy|residual")
     p.add_argument("--png")
     p.add_argument("--csv")
     p.add_argument("--reference-csv", help="table of a sweep whose smallest stable window at "

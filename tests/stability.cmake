@@ -140,6 +140,13 @@ if(TARGET fluid_solver AND TARGET solid_solver AND TARGET coupler)
     COMMAND ${_coupling} --workdir ${FSI_STAB_OUT}/coupling_limit_solver --t-end 0.15 --expect 0.1:1.6e-4:unstable --set coupling.energy_check=false --check)
   set_tests_properties(stability_coupling_limit_solver_check PROPERTIES LABELS "stability;verification"
     TIMEOUT 300 ENVIRONMENT OMP_NUM_THREADS=1 REQUIRED_FILES "${_coupled_bins}")
+  # The same point with the coupler's interface-residual check switched on (off by default,
+  # docs/stability.md section 4): it stops the run on the alternating growth of the interface
+  # residual (t = 0.001 s, before the energy check at 0.0027 s), same stop guarantees.
+  add_test(NAME stability_coupling_limit_residual_check
+    COMMAND ${_coupling} --workdir ${FSI_STAB_OUT}/coupling_limit_residual --t-end 0.15 --expect 0.1:1.6e-4:residual --set coupling.residual_check=true --check)
+  set_tests_properties(stability_coupling_limit_residual_check PROPERTIES LABELS "stability;verification"
+    TIMEOUT 300 ENVIRONMENT OMP_NUM_THREADS=1 REQUIRED_FILES "${_coupled_bins}")
 
   # 4. The maps (label slow): density ratio 0.1 ... 10 x six windows, 0.2 s, serial and
   # parallel scheme; PNG and CSV (the figures of docs/stability.md). The parallel runs are
