@@ -604,7 +604,7 @@ def coupling(args):
 def draw_coupling_map(rows, args):
     ratios = sorted({r["ratio"] for r in rows})
     windows = sorted({r["window"] for r in rows})
-    fig, ax = plt.subplots(figsize=(8.5, 5.5))
+    fig, ax = plt.subplots(figsize=(8.5, 5.8))
     for r in rows:
         i, j = ratios.index(r["ratio"]), windows.index(r["window"])
         colour = "tab:green" if r["stable"] else "tab:red"
@@ -634,8 +634,8 @@ def draw_coupling_map(rows, args):
                  f"green: t_end reached, |F_x| <= {COUPLING_LOAD_LIMIT:g} rho g H^2/2, max tip u_x <= "
                  f"{COUPLING_TIP_LIMIT:g} x reference\nred: stopped by a solver or by the coupler's "
                  "interface-energy check, or UNDETECTED (exit 0, wrong)\n"
-                 "E: largest max(work on the solid, energy created) / available energy; "
-                 "A: largest amplification of the alternating interface residual",
+                 "E: largest max(work on the solid, energy created) / available energy\n"
+                 "A: largest amplification of the interface residual while it alternates",
                  fontsize=9)
     fig.tight_layout()
     fig.savefig(args.png, dpi=120)
