@@ -28,7 +28,7 @@ if(TARGET fluid_solver)
   # The same at dx = H/20 (label slow). FAILS at present: two slowly growing circulation cells
   # raise the kinetic energy 1.8 times between the windows (docs/stability.md, test 1). No
   # density-filter variant (fluid.density_filter = shepard | hydrostatic | mls, interval 5 or
-  # 20, off) passes both resolutions: the table in docs/stability.md §1.
+  # 20 or 100, off) passes both resolutions: the table in docs/stability.md §1.
   add_test(NAME stability_still_water_fine
     COMMAND sh -c "${_fluid} --case ${_still} --output ${FSI_STAB_OUT}/still_fine --force --quiet --set fluid.dx=0.01 --set case.t_end=20 --set case.output_interval=0.1 --set case.probe_interval=0.01 && ${FSI_STAB_SH} still ${FSI_STAB_OUT}/still_fine --check")
   set_tests_properties(stability_still_water_fine PROPERTIES LABELS "stability;slow" TIMEOUT 3600
