@@ -341,41 +341,84 @@ void FluidSolver::find_neighbours() {
     const double support2 = support_ * support_;
     const bool ghost_pairs = params_.ghost_shape == GhostShape::own_kind ||
                              (params_.one_sided_external && ng_ > n_wall_);
-    // Pass 1: the kept candidates of each row and their squared distances, packed at the start
-    // of the row's candidate range (branch-free: the cursor advances by the test).
-    candidate_kept_.resize(candidates_.indices.size());
-    candidate_r2_.resize(candidates_.indices.size());
+    // Two passes over the candidates, with no candidate-sized buffers: pass 1 counts the kept
+    // candidates of each row (the CSR offsets), pass 2 recomputes the same test and writes the
+    // kept indices and their weights straight into the CSR rows. Per listed pair and
+    // evaluation that streams 8 bytes per candidate (its index, twice) and 12 per pair (index
+    // and weight, written once), against 16 and 24 with kept/r2 copies and a copy pass.
+    const Index* const candidate = candidates_.indices.data();
+    const Index* const candidate_offset = candidates_.offsets.data();
+    const Vec* const x = all_x_.data();
+    const Index* const origin = origin_.data();
+    const Index n_fluid = nf_;
     neighbours_.offsets.resize(static_cast<std::size_t>(n) + 1);
     neighbours_.offsets[0] = 0;
 #pragma omp parallel for if (parallel_) schedule(static)
     for (Index i = 0; i < n; ++i) {
-        const Vec xi = all_x_[i];
-        const bool fluid_row = i < nf_ || ghost_pairs;
-        Index out = candidates_.offsets[i];
-        for (Index q = candidates_.offsets[i]; q < candidates_.offsets[i + 1]; ++q) {
-            const Index k = candidates_.indices[q];
-            const double r2 = core::squared_distance(all_x_[k], xi);
-            candidate_kept_[out] = k;
-            candidate_r2_[out] = r2;
-            out += (r2 < support2) & (fluid_row | (origin_[k] < nf_));
+        const Vec xi = x[i];
+        Index count = 0;
+        if (i < n_fluid || ghost_pairs) {
+#pragma omp simd reduction(+ : count)
+            for (Index q = candidate_offset[i]; q < candidate_offset[i + 1]; ++q) {
+                count += core::squared_distance(x[candidate[q]], xi) < support2;
+            }
+        } else {
+            for (Index q = candidate_offset[i]; q < candidate_offset[i + 1]; ++q) {
+                const Index k = candidate[q];
+                count += (core::squared_distance(x[k], xi) < support2) & (origin[k] < n_fluid);
+            }
         }
-        neighbours_.offsets[i + 1] = out - candidates_.offsets[i];
+        neighbours_.offsets[i + 1] = count;
     }
     for (Index i = 0; i < n; ++i) {
         neighbours_.offsets[i + 1] += neighbours_.offsets[i];
     }
-    // Pass 2: copy them to the CSR rows with their kernel weights.
     neighbours_.indices.resize(static_cast<std::size_t>(neighbours_.offsets[n]));
     pair_w_.resize(neighbours_.indices.size());
-#pragma omp parallel for if (parallel_) schedule(static)
+    Index* const listed = neighbours_.indices.data();
+    double* const weight = pair_w_.data();
+    const Index* const offset = neighbours_.offsets.data();
+    // Pass 2: chunks of a row's candidates are compacted in small stack buffers (branch-free:
+    // the cursor advances by the test), then copied to the row with their weights, an exp
+    // per pair in a vectorised loop. A row whose count differs from pass 1 (impossible unless
+    // the compiler evaluates the same expression differently twice) is reported, not written
+    // out of bounds.
+    constexpr Index kChunk = 128;
+    bool mismatch = false;
+#pragma omp parallel for if (parallel_) schedule(static) reduction(|| : mismatch)
     for (Index i = 0; i < n; ++i) {
-        const Index from = candidates_.offsets[i];
-        const Index begin = neighbours_.offsets[i];
-        const Index count = neighbours_.offsets[i + 1] - begin;
-        for (Index c = 0; c < count; ++c) {
-            neighbours_.indices[begin + c] = candidate_kept_[from + c];
-            pair_w_[begin + c] = kernel_.value_squared(candidate_r2_[from + c]);
+        const Vec xi = x[i];
+        const bool fluid_row = i < n_fluid || ghost_pairs;
+        Index out = offset[i];
+        for (Index q0 = candidate_offset[i]; q0 < candidate_offset[i + 1]; q0 += kChunk) {
+            const Index q1 = std::min(q0 + kChunk, candidate_offset[i + 1]);
+            Index kept[kChunk];
+            double r2[kChunk];
+            Index m = 0;
+            for (Index q = q0; q < q1; ++q) {
+                const Index k = candidate[q];
+                const double d2 = core::squared_distance(x[k], xi);
+                kept[m] = k;
+                r2[m] = d2;
+                m += (d2 < support2) & (fluid_row | (origin[k] < n_fluid));
+            }
+            if (m > offset[i + 1] - out) {
+                mismatch = true;
+                m = offset[i + 1] - out;
+            }
+#pragma omp simd
+            for (Index c = 0; c < m; ++c) {
+                listed[out + c] = kept[c];
+                weight[out + c] = kernel_.value_squared_in_support(r2[c]);
+            }
+            out += m;
         }
+        mismatch = mismatch || out != offset[i + 1];
+    }
+    if (mismatch) {
+        throw core::SimulationError("fluid: the neighbour filter counted a different number of "
+                                    "pairs in its two passes (inconsistent floating-point "
+                                    "evaluation; build without -ffast-math)");
     }
     blocked_pairs_ = 0;
     if (params_.one_sided_external && ng_ > n_wall_) {

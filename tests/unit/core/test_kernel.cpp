@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -173,5 +174,45 @@ TEST(CoreGaussianKernel, LatticeShapeTensorIsIsotropic) {
             << m;
         EXPECT_NEAR(moments.kernel_sum, 1.0, kKernelSumTolerance)
             << "offset " << offset.transpose();
+    }
+}
+
+TEST(CoreExpVectorisable, MatchesStdExpOverTheKernelRange) {
+    // Range reduction + degree-13 Taylor polynomial: truncation < 5e-18, round-off of the
+    // Estrin sum and the reduction 2 ulp (4.3e-16 measured); 6.7e-16 = three ulps.
+    constexpr double kRelative = 6.7e-16;
+    double worst = 0.0;
+    for (int k = 0; k <= 2000000; ++k) {
+        const double x = -9.0 * k / 2000000.0;
+        const double exact = std::exp(x);
+        worst = std::max(worst, std::abs(fsi::core::exp_vectorisable(x) - exact) / exact);
+    }
+    EXPECT_LT(worst, kRelative);
+    EXPECT_EQ(fsi::core::exp_vectorisable(0.0), 1.0);
+}
+
+TEST(CoreExpVectorisable, MatchesStdExpOverItsWholeDomain) {
+    // The same bound over [-700, 700]: n ln2 is exact for |n| <= 1010 (ln2 split), and 2^n
+    // stays a normal number.
+    constexpr double kRelative = 6.7e-16;
+    double worst = 0.0;
+    for (int k = 0; k <= 200000; ++k) {
+        const double x = -700.0 + 1400.0 * k / 200000.0;
+        const double exact = std::exp(x);
+        worst = std::max(worst, std::abs(fsi::core::exp_vectorisable(x) - exact) / exact);
+    }
+    EXPECT_LT(worst, kRelative);
+}
+
+TEST(CoreGaussianKernel, ValueSquaredInSupportAgreesWithValueSquared) {
+    // exp_vectorisable and r2 / h^2 as a product: an ulp of exp plus an ulp of the argument
+    // (|x| exp(x) <= 1/e), i.e. a few ulps of the peak value.
+    constexpr double kRoundOff = 1e-15;
+    const GaussianKernel w(0.004 * 1.2);
+    const double support2 = w.support_radius() * w.support_radius();
+    for (int k = 0; k < 1000; ++k) {
+        const double r2 = support2 * k / 1000.0;
+        const double exact = w.value_squared(r2);
+        EXPECT_NEAR(w.value_squared_in_support(r2), exact, kRoundOff * w.value(0.0)) << r2;
     }
 }

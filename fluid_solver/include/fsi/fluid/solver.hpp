@@ -450,10 +450,8 @@ class FluidSolver {
     // Artificial stress R = epsilon max(-p, 0) per point (sph: R / rho^2).
     std::vector<double> artificial_stress_;
     std::unique_ptr<core::CellList> cells_;
-    core::NeighbourList candidates_;    // pairs within support + skin at the last search
-    std::vector<Vec> candidate_x_;      // all_x_ at the last search
-    std::vector<Index> candidate_kept_; // per-evaluation filter buffers (candidate-sized)
-    std::vector<double> candidate_r2_;
+    core::NeighbourList candidates_; // pairs within support + skin at the last search
+    std::vector<Vec> candidate_x_;   // all_x_ at the last search
     core::NeighbourList neighbours_;
     std::vector<double> pair_w_; // kernel weight per listed pair
 };

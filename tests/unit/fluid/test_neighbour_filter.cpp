@@ -1,0 +1,84 @@
+// The fluid's neighbour lists (Verlet candidates filtered at every evaluation, written straight
+// into the CSR rows with their weights) equal a fresh brute-force search at every step, and the
+// weights equal the kernel's std::exp value to round-off.
+#include "fsi/fluid/solver.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <random>
+#include <vector>
+
+using namespace fsi::fluid;
+using fsi::core::Box;
+using fsi::core::Index;
+using fsi::core::Vec;
+
+namespace {
+
+constexpr double kDx = 0.01;
+
+// n x n jittered lattice with random velocities (up to 3 m/s): pairs cross the support radius
+// within a few steps, so the filter keeps a changing subset of the candidates.
+FluidInit random_patch(int n) {
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    FluidInit init;
+    for (int j = 0; j < n; ++j) {
+        for (int i = 0; i < n; ++i) {
+            const Vec x((i + 0.5 + 0.2 * u(rng)) * kDx, (j + 0.5 + 0.2 * u(rng)) * kDx);
+            init.position.push_back(x);
+            init.velocity.push_back(Vec(3.0 * u(rng), 3.0 * u(rng)));
+            init.density.push_back(1000.0 * (1.0 + 0.01 * u(rng)));
+        }
+    }
+    return init;
+}
+
+} // namespace
+
+TEST(FluidNeighbourFilter, ListsEqualAFreshSearchAndWeightsTheKernel) {
+    FluidParameters p;
+    p.dx = kDx;
+    p.sound_speed = 20.0;
+    p.domain = Box{Vec(-1.0, -1.0), Vec(2.0, 2.0)};
+    FluidSolver solver(p, random_patch(24), WallInit{}, WallMotion{});
+    const auto& kernel = solver.kernel();
+    const double support2 = kernel.support_radius() * kernel.support_radius();
+    // exp_vectorisable against std::exp and r2 / h^2 as a product: a few ulps of the peak.
+    constexpr double kRoundOff = 1e-15;
+    std::int64_t kept_changes = 0;
+    std::vector<Index> previous;
+    for (int step = 0; step < 30; ++step) {
+        solver.step(2e-5);
+        solver.evaluate_rates(); // the lists of the current positions (a step ends after its last
+                                 // evaluation)
+        const auto x = solver.positions();
+        const Index n = solver.fluid_count();
+        const auto& list = solver.neighbour_list();
+        const auto w = solver.pair_weights();
+        ASSERT_EQ(list.offsets.size(), static_cast<std::size_t>(n) + 1); // no ghosts
+        ASSERT_EQ(w.size(), list.indices.size());
+        for (Index i = 0; i < n; ++i) {
+            std::vector<Index> expected;
+            for (Index j = 0; j < n; ++j) {
+                if (j != i && fsi::core::squared_distance(x[j], x[i]) < support2) {
+                    expected.push_back(j);
+                }
+            }
+            std::vector<Index> got(list.of(i).begin(), list.of(i).end());
+            for (Index q = list.offsets[i]; q < list.offsets[i + 1]; ++q) {
+                const double r2 = fsi::core::squared_distance(x[list.indices[q]], x[i]);
+                ASSERT_NEAR(w[q], kernel.value_squared(r2), kRoundOff * kernel.value(0.0));
+            }
+            std::sort(got.begin(), got.end());
+            ASSERT_EQ(got, expected) << "row " << i << " at step " << step;
+        }
+        kept_changes += previous != list.indices;
+        previous = list.indices;
+    }
+    // The lists were rebuilt from the same candidates while the pairs changed (Verlet reuse):
+    // fewer searches than the 90 evaluations (3 per loop), and the lists not constant.
+    EXPECT_LT(solver.neighbour_search_count(), 3 * 30 / 2);
+    EXPECT_GT(kept_changes, 5);
+}
