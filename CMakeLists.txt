@@ -17,6 +17,7 @@ set_property(CACHE FSI_DIM PROPERTY STRINGS 2 3)
 option(FSI_BUILD_TESTS "Build the test suite" ON)
 option(FSI_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(FSI_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(FSI_NATIVE "Optimise for this machine's CPU (-march=native: AVX2/AVX-512 where present); the binaries may not run on another CPU" OFF)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
@@ -44,6 +45,11 @@ if(FSI_SANITIZE)
   target_compile_options(fsi_project_options INTERFACE -Wno-maybe-uninitialized)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
+endif()
+
+if(FSI_NATIVE)
+  # Every target, so that Eigen's vector widths and alignment agree across object files.
+  add_compile_options(-march=native)
 endif()
 
 add_subdirectory(core)
