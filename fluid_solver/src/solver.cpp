@@ -611,6 +611,90 @@ Vec FluidSolver::artificial_stress_force(Index a, Index b, const Vec& xab, doubl
                                        xab);
 }
 
+namespace {
+
+// What the plain pair force reads (no periodic images, so point k is particle k; no one-sided
+// ghosts, SPH pressure or artificial stress), as raw pointers the compiler can keep in
+// registers across a row.
+struct PlainPairData {
+    const Vec* x;
+    const Mat* sigma_minv;
+    const Mat* minv;
+    const Vec* cont_v;
+    const Vec* visc_v;
+    const double* vol;
+    double av_scale;  // alpha h c0 rho0
+    double av_eps;    // 0.01 h^2
+    double viscosity; // mu
+};
+
+// FluidSolver::pair_force for the plain case, the same operations in the same order (the same
+// bits), with the optional terms chosen at compile time.
+template <bool kArtificialViscosity, bool kLaplacian>
+[[gnu::always_inline]] inline Vec plain_pair_force(const PlainPairData& d, Index a, Index b,
+                                                   const Vec& xab, double w) {
+    Vec f = (d.sigma_minv[a] + d.sigma_minv[b]) * xab;
+    const Mat minv_sum = d.minv[a] + d.minv[b];
+    if constexpr (kArtificialViscosity) {
+        const double vx = (d.cont_v[b] - d.cont_v[a]).dot(xab);
+        const double pi = std::min(vx, 0.0) / (xab.squaredNorm() + d.av_eps);
+        const double coefficient = d.av_scale * pi;
+        f += (coefficient * 0.5) * (minv_sum * xab);
+    }
+    if constexpr (kLaplacian) {
+        f += (d.viscosity * minv_sum.trace() / core::kDim) * (d.visc_v[b] - d.visc_v[a]);
+    }
+    f *= d.vol[a] * d.vol[b] * w;
+    return f;
+}
+
+} // namespace
+
+// The momentum pass and the ghost reactions with the plain pair force (evaluate_at): the same
+// sums in the same order as the general loops, without the origin_ indirection (origin_[k] ==
+// k without periodic images) and without run-time switches inside the pair loop.
+template <bool kArtificialViscosity, bool kLaplacian>
+void FluidSolver::plain_force_passes(const Vec& g) {
+    const PlainPairData d{all_x_.data(),
+                          sigma_minv_.data(),
+                          minv_.data(),
+                          cont_v_.data(),
+                          visc_v_.data(),
+                          vol_.data(),
+                          artificial_viscosity_scale_,
+                          0.01 * h_ * h_,
+                          params_.viscosity};
+    const Index* offsets = neighbours_.offsets.data();
+    const Index* indices = neighbours_.indices.data();
+    const double* weights = pair_w_.data();
+    const Index nf = nf_;
+#pragma omp parallel for if (parallel_) schedule(static)
+    for (Index i = 0; i < nf; ++i) {
+        const Vec xi = d.x[i];
+        Vec force = Vec::Zero();
+        for (Index q = offsets[i]; q < offsets[i + 1]; ++q) {
+            const Index k = indices[q];
+            force += plain_pair_force<kArtificialViscosity, kLaplacian>(d, i, k, d.x[k] - xi,
+                                                                        weights[q]);
+        }
+        dvdt_[i] = force / m_[i] + g;
+    }
+#pragma omp parallel for if (parallel_) schedule(dynamic, 64)
+    for (Index s = 0; s < ng_; ++s) {
+        const Index i = nf + s;
+        const Vec xi = d.x[i];
+        Vec force = Vec::Zero();
+        for (Index q = offsets[i]; q < offsets[i + 1]; ++q) {
+            const Index k = indices[q];
+            if (k < nf) {
+                force += plain_pair_force<kArtificialViscosity, kLaplacian>(d, i, k, d.x[k] - xi,
+                                                                            weights[q]);
+            }
+        }
+        greaction_[s] = force;
+    }
+}
+
 void FluidSolver::evaluate_rates() {
     evaluate_at(time_);
 }
@@ -814,6 +898,20 @@ void FluidSolver::evaluate_at(double t) {
     }
 
     // Momentum (2-28) as a sum of antisymmetric pair forces.
+    if (!params_.periodic_x && !params_.one_sided_external && !sph_pressure_ &&
+        !artificial_stress_on_) {
+        const bool av = artificial_viscosity_scale_ > 0.0;
+        if (av && laplacian_viscosity_) {
+            plain_force_passes<true, true>(g);
+        } else if (av) {
+            plain_force_passes<true, false>(g);
+        } else if (laplacian_viscosity_) {
+            plain_force_passes<false, true>(g);
+        } else {
+            plain_force_passes<false, false>(g);
+        }
+        return;
+    }
 #pragma omp parallel for if (parallel_) schedule(static)
     for (Index i = 0; i < nf_; ++i) {
         Vec force = Vec::Zero();

@@ -350,6 +350,9 @@ class FluidSolver {
     [[gnu::always_inline]] inline Vec pair_force(Index i, Index j, const Vec& xij, double w) const;
     // sigma M^-1 of point a as seen by point b (one-sided ghosts: the side of b).
     const Mat& sigma_minv_seen(Index a, Index b, const Vec& xab) const;
+    // Momentum pass and ghost reactions when the pair force is plain (no periodic images,
+    // one-sided ghosts, SPH pressure or artificial stress): the same sums, specialised.
+    template <bool kArtificialViscosity, bool kLaplacian> void plain_force_passes(const Vec& g);
     // p / rho^2 of point a as seen by point b, and the textbook SPH pressure force on a from b
     // (pressure_gradient = sph).
     double pressure_over_density2_seen(Index a, Index b, const Vec& xab) const;
