@@ -8,6 +8,10 @@
 #include <cmath>
 #include <sstream>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 namespace fsi::fluid {
 
 namespace {
@@ -628,6 +632,17 @@ struct PlainPairData {
     double viscosity; // mu
 };
 
+// std::min(a, b) = (b < a) ? b : a as a min instruction: GCC compiles std::min(vx, 0.0) of the
+// artificial viscosity to a conditional jump, mispredicted for about every other pair
+// (approaching and receding neighbours alternate). Same value, signed zeros and NaNs included.
+[[gnu::always_inline]] inline double min_no_branch(double a, double b) {
+#if defined(__SSE2__)
+    return _mm_cvtsd_f64(_mm_min_sd(_mm_set_sd(b), _mm_set_sd(a)));
+#else
+    return std::min(a, b);
+#endif
+}
+
 // FluidSolver::pair_force for the plain case, the same operations in the same order (the same
 // bits), with the optional terms chosen at compile time.
 template <bool kArtificialViscosity, bool kLaplacian>
@@ -637,7 +652,7 @@ template <bool kArtificialViscosity, bool kLaplacian>
     const Mat minv_sum = d.minv[a] + d.minv[b];
     if constexpr (kArtificialViscosity) {
         const double vx = (d.cont_v[b] - d.cont_v[a]).dot(xab);
-        const double pi = std::min(vx, 0.0) / (xab.squaredNorm() + d.av_eps);
+        const double pi = min_no_branch(vx, 0.0) / (xab.squaredNorm() + d.av_eps);
         const double coefficient = d.av_scale * pi;
         f += (coefficient * 0.5) * (minv_sum * xab);
     }
@@ -693,6 +708,57 @@ void FluidSolver::plain_force_passes(const Vec& g) {
         }
         greaction_[s] = force;
     }
+}
+
+// The fused shape-tensor / velocity-gradient / divergence pass of evaluate_at over the fluid
+// rows; returns the number of shape-tensor fallbacks. kImages: periodic images present (point
+// k stands for particle origin_[k]; otherwise origin_[k] == k and the lookup is skipped).
+template <bool kImages, bool kVelocityGradient> Index FluidSolver::shape_pass(double p_in_stress) {
+    const double mu = params_.viscosity;
+    const Index* offsets = neighbours_.offsets.data();
+    const Index* indices = neighbours_.indices.data();
+    const double* weights = pair_w_.data();
+    const Index* origin = origin_.data();
+    const Vec* x = all_x_.data();
+    const Vec* cont_v = cont_v_.data();
+    const Vec* visc_v = visc_v_.data();
+    const double* vol = vol_.data();
+    Index fallbacks = 0;
+#pragma omp parallel for if (parallel_) schedule(static) reduction(+ : fallbacks)
+    for (Index i = 0; i < nf_; ++i) {
+        Mat shape = Mat::Zero();
+        Mat visc_sum = Mat::Zero();
+        Mat cont_sum = Mat::Zero();
+        const Vec xi = x[i];
+        const Vec vi = v_[i];
+        const Index begin = offsets[i];
+        const Index end = offsets[i + 1];
+        for (Index q = begin; q < end; ++q) {
+            const Index k = indices[q];
+            const Index o = kImages ? origin[k] : k;
+            const Vec xij = x[k] - xi;
+            const double wv = weights[q] * vol[o];
+            shape += wv * (xij * xij.transpose());
+            cont_sum += (wv * (cont_v[o] - vi)) * xij.transpose();
+            if constexpr (kVelocityGradient) {
+                visc_sum += (wv * (visc_v[o] - vi)) * xij.transpose();
+            }
+        }
+        const ShapeInverse inv = invert_shape_tensor(
+            shape, static_cast<int>(end - begin), params_.min_neighbours, params_.rcond_min, m0_);
+        minv_[i] = inv.inverse;
+        fallbacks += inv.fallback ? 1 : 0;
+        const double div_v = (inv.inverse.array() * cont_sum.array()).sum();
+        drhodt_[i] = -rho_[i] * div_v;
+        if constexpr (kVelocityGradient) {
+            const Mat eps_dot = strain_rate(visc_sum * inv.inverse);
+            tau_[i] = 2.0 * mu * eps_dot;
+            sigma_minv_[i] = newtonian_stress(p_in_stress * p_[i], mu, eps_dot) * inv.inverse;
+        } else {
+            sigma_minv_[i] = (-p_in_stress * p_[i]) * inv.inverse;
+        }
+    }
+    return fallbacks;
 }
 
 void FluidSolver::evaluate_rates() {
@@ -827,40 +893,14 @@ void FluidSolver::evaluate_at(double t) {
     // in the continuity equation (2-16), so that grad v = D M^-1 (M^-1 is symmetric) and
     // div v = sum_ab (M^-1)_ab D_ab, once M^-1 is known.
     const bool need_velocity_gradient = !laplacian_viscosity_ && mu > 0.0;
+    const bool images = params_.periodic_x;
     Index fallbacks = 0;
-#pragma omp parallel for if (parallel_) schedule(static) reduction(+ : fallbacks)
-    for (Index i = 0; i < nf_; ++i) {
-        Mat shape = Mat::Zero();
-        Mat visc_sum = Mat::Zero();
-        Mat cont_sum = Mat::Zero();
-        const Vec xi = all_x_[i];
-        const Vec vi = v_[i];
-        const Index begin = neighbours_.offsets[i];
-        const Index end = neighbours_.offsets[i + 1];
-        for (Index q = begin; q < end; ++q) {
-            const Index k = neighbours_.indices[q];
-            const Index o = origin_[k];
-            const Vec xij = all_x_[k] - xi;
-            const double wv = pair_w_[q] * vol_[o];
-            shape += wv * (xij * xij.transpose());
-            cont_sum += (wv * (cont_v_[o] - vi)) * xij.transpose();
-            if (need_velocity_gradient) {
-                visc_sum += (wv * (visc_v_[o] - vi)) * xij.transpose();
-            }
-        }
-        const ShapeInverse inv = invert_shape_tensor(
-            shape, static_cast<int>(end - begin), params_.min_neighbours, params_.rcond_min, m0_);
-        minv_[i] = inv.inverse;
-        fallbacks += inv.fallback ? 1 : 0;
-        const double div_v = (inv.inverse.array() * cont_sum.array()).sum();
-        drhodt_[i] = -rho_[i] * div_v;
-        if (need_velocity_gradient) {
-            const Mat eps_dot = strain_rate(visc_sum * inv.inverse);
-            tau_[i] = 2.0 * mu * eps_dot;
-            sigma_minv_[i] = newtonian_stress(p_in_stress * p_[i], mu, eps_dot) * inv.inverse;
-        } else {
-            sigma_minv_[i] = (-p_in_stress * p_[i]) * inv.inverse;
-        }
+    if (images) {
+        fallbacks = need_velocity_gradient ? shape_pass<true, true>(p_in_stress)
+                                           : shape_pass<true, false>(p_in_stress);
+    } else {
+        fallbacks = need_velocity_gradient ? shape_pass<false, true>(p_in_stress)
+                                           : shape_pass<false, false>(p_in_stress);
     }
     fallbacks_ = fallbacks;
 

@@ -353,6 +353,8 @@ class FluidSolver {
     // Momentum pass and ghost reactions when the pair force is plain (no periodic images,
     // one-sided ghosts, SPH pressure or artificial stress): the same sums, specialised.
     template <bool kArtificialViscosity, bool kLaplacian> void plain_force_passes(const Vec& g);
+    // The fused shape-tensor / velocity-gradient / divergence pass over the fluid rows.
+    template <bool kImages, bool kVelocityGradient> Index shape_pass(double p_in_stress);
     // p / rho^2 of point a as seen by point b, and the textbook SPH pressure force on a from b
     // (pressure_gradient = sph).
     double pressure_over_density2_seen(Index a, Index b, const Vec& xab) const;
