@@ -1178,13 +1178,17 @@ void FluidSolver::step(double dt) {
 Index FluidSolver::find_failure() const {
     const double low = params_.min_density_ratio * params_.rest_density;
     const double high = params_.max_density_ratio * params_.rest_density;
+    // The lowest failing index (a min reduction: the same for any number of threads); run
+    // twice per step, so serial it would be a few per cent of a two-thread step.
+    Index first = nf_;
+#pragma omp parallel for if (parallel_) schedule(static) reduction(min : first)
     for (Index i = 0; i < nf_; ++i) {
         if (!finite(x_[i]) || !finite(v_[i]) || !std::isfinite(rho_[i]) ||
             !params_.domain.contains(x_[i]) || rho_[i] < low || rho_[i] > high) {
-            return i;
+            first = std::min(first, i);
         }
     }
-    return -1;
+    return first < nf_ ? first : -1;
 }
 
 std::string FluidSolver::describe_failure(Index i, double t) const {
