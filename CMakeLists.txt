@@ -50,6 +50,9 @@ endif()
 if(FSI_NATIVE)
   # Every target, so that Eigen's vector widths and alignment agree across object files.
   add_compile_options(-march=native)
+  # GCC 12 reports false "may be used uninitialized" warnings inside Eigen's AVX-512 packet
+  # code (predux of 8-double packets); they are not project bugs.
+  target_compile_options(fsi_project_options INTERFACE -Wno-maybe-uninitialized)
 endif()
 
 add_subdirectory(core)
