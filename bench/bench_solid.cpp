@@ -17,7 +17,7 @@
 // order): K = 0 columns (as above), 1 Z-order (core::morton_order over cells of dx, what
 // solid_case.cpp does with a case's body), 2 the fill order (rows, x fastest).
 #include "fsi/core/geometry.hpp"
-#include "fsi/core/neighbour_search.hpp"
+#include "fsi/solid/solid_case.hpp"
 #include "fsi/solid/solid_model.hpp"
 
 #include <benchmark/benchmark.h>
@@ -51,18 +51,7 @@ std::unique_ptr<SolidModel> make_cantilever(double target, Kinematics kinematics
             return a[0] < b[0] || (a[0] == b[0] && a[1] < b[1]);
         });
     } else if (order == BodyOrder::z_order) {
-        fsi::core::Box bounds{x.front(), x.front()};
-        for (const Vec& xi : x) {
-            bounds.lower = bounds.lower.cwiseMin(xi);
-            bounds.upper = bounds.upper.cwiseMax(xi);
-        }
-        bounds.lower.array() -= 0.5 * dx;
-        bounds.upper.array() += 0.5 * dx;
-        std::vector<Index> permutation;
-        std::vector<std::uint64_t> keys;
-        fsi::core::morton_order(x, bounds, dx, permutation, keys);
-        std::vector<Vec> scratch;
-        fsi::core::apply_permutation(std::span<const Index>(permutation), x, scratch);
+        z_order_body(x, dx);
     }
     std::vector<double> v(x.size(), dx * dx);
     SolidParameters p;

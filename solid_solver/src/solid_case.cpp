@@ -137,18 +137,7 @@ std::vector<Vec> read_bodies(const core::ConfigTable& solid, double dx) {
     // apart in memory, which costs 1.9x per step at 10^6 particles (bench/README.md). Particle
     // ids of the outputs are this order's indices; probes, boundaries and loads select
     // particles by position.
-    core::Box bounds{points.front(), points.front()};
-    for (const Vec& x : points) {
-        bounds.lower = bounds.lower.cwiseMin(x);
-        bounds.upper = bounds.upper.cwiseMax(x);
-    }
-    bounds.lower.array() -= 0.5 * dx;
-    bounds.upper.array() += 0.5 * dx;
-    std::vector<Index> order;
-    std::vector<std::uint64_t> keys;
-    core::morton_order(points, bounds, dx, order, keys);
-    std::vector<Vec> scratch;
-    core::apply_permutation(std::span<const Index>(order), points, scratch);
+    z_order_body(points, dx);
     return points;
 }
 
@@ -726,6 +715,24 @@ int solid_solver_main(int argc, char** argv) {
         core::log_error("solid", std::string("unexpected error: ") + e.what());
         return 1;
     }
+}
+
+void z_order_body(std::vector<Vec>& points, double dx) {
+    if (points.empty()) {
+        return;
+    }
+    core::Box bounds{points.front(), points.front()};
+    for (const Vec& x : points) {
+        bounds.lower = bounds.lower.cwiseMin(x);
+        bounds.upper = bounds.upper.cwiseMax(x);
+    }
+    bounds.lower.array() -= 0.5 * dx;
+    bounds.upper.array() += 0.5 * dx;
+    std::vector<Index> order;
+    std::vector<std::uint64_t> keys;
+    core::morton_order(points, bounds, dx, order, keys);
+    std::vector<Vec> scratch;
+    core::apply_permutation(std::span<const Index>(order), points, scratch);
 }
 
 } // namespace fsi::solid

@@ -36,6 +36,9 @@ struct SolidScene {
 // core::ConfigError naming file, key and value for every bad input (including a fixed time
 // step above the stability limit).
 SolidScene build_solid_scene(const core::ConfigTable& solid);
+// Puts a body's lattice points in Z-order (core::morton_order over cells of dx, bounding box
+// of the points): what build_solid_scene does with a case's body before its bonds are built.
+void z_order_body(std::vector<Vec>& points, double dx);
 
 // CSV column names "<probe>.<quantity>" of the probes, and their current values.
 std::vector<std::string> probe_columns(const std::vector<SolidProbe>& probes);
