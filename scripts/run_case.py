@@ -354,6 +354,12 @@ def main(argv):
 
     signal.signal(signal.SIGINT, _on_signal)
     signal.signal(signal.SIGTERM, _on_signal)
+    if kind == "fsi" and "OMP_WAIT_POLICY" not in os.environ:
+        # The participants take turns (a window each), so an OpenMP thread of the waiting one
+        # must sleep, not spin on a core the other needs: passive waiting made the plate 5x
+        # faster on 2 cores beside another job (docs/performance.md). Set the variable to
+        # choose otherwise.
+        os.environ["OMP_WAIT_POLICY"] = "passive"
     children = []
     try:
         for name, command in commands:
