@@ -1,6 +1,6 @@
-# fsi_proto: C++ code generated from the wire contract proto/fsi/v1/*.proto.
+# fsi_proto: C++ code generated from the wire contract proto/fsi/v2/*.proto.
 # Generated code is not project code: compiled without -Werror (no fsi_project_options).
-file(GLOB FSI_PROTO_FILES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/fsi/v1/*.proto)
+file(GLOB FSI_PROTO_FILES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/fsi/v2/*.proto)
 add_library(fsi_proto STATIC ${FSI_PROTO_FILES})
 set_target_properties(fsi_proto PROPERTIES POSITION_INDEPENDENT_CODE ON)
 protobuf_generate(

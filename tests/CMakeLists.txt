@@ -12,7 +12,7 @@ endfunction()
 
 foreach(area core fluid solid coupling)
   if(area STREQUAL "core")
-    set(lib fsi_core)
+    set(lib fsi_snapshots) # fsi_core and its HDF5 snapshot writer
   else()
     set(lib fsi_${area})
   endif()
@@ -29,7 +29,7 @@ endforeach()
 # (tests/<area>.cmake), so that parts of the project can be worked on independently.
 # Labels: integration (real processes), verification (analytic/convergence, bounded time),
 # slow (validation runs; excluded from the default test command).
-foreach(area core fluid solid coupling fsi stability)
+foreach(area core fluid solid coupling fsi stability fem conformance)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}.cmake)
     include(${CMAKE_CURRENT_SOURCE_DIR}/${area}.cmake)
   endif()

@@ -33,6 +33,17 @@ FluidAdapter::FluidAdapter(fluid::FluidScene scene, FluidCouplingSettings settin
 
 FluidAdapter::~FluidAdapter() = default;
 
+coupling::GhostRequirements FluidAdapter::ghost_requirements() {
+    const fluid::FluidParameters& parameters = scene_.parameters;
+    coupling::GhostRequirements needs;
+    needs.spacing = parameters.dx;
+    needs.band_depth = parameters.support_radius();
+    needs.dim = core::kDim;
+    needs.lattice_origin = scene_.tank_inner.lower;
+    needs.lattice_origin.array() += 0.5 * parameters.dx;
+    return needs;
+}
+
 double FluidAdapter::available_energy() {
     if (scene_.motion.moving) {
         return 0.0; // the tank's motion supplies energy: no bound known

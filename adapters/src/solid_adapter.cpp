@@ -98,28 +98,11 @@ class SolidAdapter::Snapshot {
     std::vector<double> displacement_, velocity_, stress_, damage_, interface_, force_, pressure_;
 };
 
-SolidCouplingSettings read_solid_coupling_settings(const core::ConfigTable& root) {
+SolidCouplingSettings read_solid_coupling_settings(const core::ConfigTable& solid) {
     SolidCouplingSettings settings;
-    double support = 0.0;
-    if (const auto fluid = root.optional_table("fluid"); fluid && fluid->has("dx")) {
-        const double dx = fluid->number("dx", core::positive("m"));
-        // Read without recording defaults: [fluid] belongs to the fluid solver.
-        const double h_over_dx =
-            fluid->has("h_over_dx") ? fluid->number("h_over_dx", core::in_range(0.5, 3.0)) : 1.2;
-        const double support_over_h =
-            fluid->has("support_over_h") ? fluid->number("support_over_h", core::in_range(1.5, 5.0))
-                                         : 3.0;
-        support = support_over_h * h_over_dx * dx;
-    }
-    const core::ConfigTable solid = root.table("solid");
     const auto table = solid.optional_table("coupling");
     if (table && table->has("band_width")) {
         settings.band_width = table->number("band_width", core::positive("m"));
-    } else if (support > 0.0) {
-        settings.band_width = support;
-    } else {
-        solid.fail("coupling", "give solid.coupling.band_width [m] (the fluid kernel support) or "
-                               "fluid.dx to derive it from");
     }
     if (table && (table->has("wetted_lower") || table->has("wetted_upper"))) {
         core::Box box;
@@ -244,6 +227,36 @@ SolidAdapter::SolidAdapter(solid::SolidScene scene, std::vector<Index> band,
     pressures_.assign(band_.size(), 0.0);
 }
 
+SolidAdapter::SolidAdapter(solid::SolidScene scene, SolidCouplingSettings settings,
+                           std::filesystem::path output_dir)
+    : scene_(std::move(scene)), output_dir_(std::move(output_dir)), settings_(std::move(settings)) {
+}
+
+void SolidAdapter::select_band_for(const coupling::GhostRequirements& needs) {
+    const solid::SolidModel& model = *scene_.model;
+    if (!(settings_->band_width > 0.0)) {
+        if (!needs.stated()) {
+            throw core::ConfigError("solid: the fluid stated no band depth (ghost requirements) "
+                                    "and solid.coupling.band_width is not given");
+        }
+        settings_->band_width = needs.band_depth;
+    }
+    band_ = select_band(model, *settings_);
+    if (band_.empty()) {
+        throw core::ConfigError("solid: the interface band is empty: no solid particle lies on "
+                                "a free surface inside the wetted region "
+                                "(solid.coupling.wetted_lower / wetted_upper)");
+    }
+    forces_.assign(band_.size(), Vec::Zero());
+    pressures_.assign(band_.size(), 0.0);
+    std::ostringstream s;
+    s << model.size() << " particles, " << band_.size() << " in the interface band (width "
+      << settings_->band_width << " m"
+      << (needs.stated() ? ", the fluid asked for " + std::to_string(needs.band_depth) + " m" : "")
+      << ")";
+    core::log_info("solid", s.str());
+}
+
 SolidAdapter::~SolidAdapter() = default;
 
 coupling::InterfaceDescription SolidAdapter::describe() {
@@ -258,7 +271,10 @@ coupling::InterfaceDescription SolidAdapter::describe() {
     return description;
 }
 
-void SolidAdapter::initialize(const coupling::Welcome& /*welcome*/) {
+void SolidAdapter::initialize(const coupling::Welcome& welcome) {
+    if (settings_) {
+        select_band_for(welcome.ghost_requirements);
+    }
     if (!output_dir_.empty()) {
         snapshots_ = std::make_unique<core::SnapshotWriter>(output_dir_, "solid");
         std::vector<std::string> columns = solid::probe_columns(scene_.probes);
@@ -367,26 +383,20 @@ int run_coupled_solid(const core::RunOptions& options) {
     const core::ConfigTable root = config.root();
     const std::string name = core::read_case_header(root).name;
     solid::SolidScene scene = solid::build_solid_scene(root.table("solid"));
-    const SolidCouplingSettings settings = read_solid_coupling_settings(root);
+    SolidCouplingSettings settings = read_solid_coupling_settings(root.table("solid"));
     config.check_all_keys_used({"fluid", "coupling"});
-    const solid::SolidModel& model = *scene.model;
-    std::vector<Index> band = select_band(model, settings);
-    if (band.empty()) {
-        root.table("solid").fail("coupling", "the interface band is empty: no solid particle "
-                                             "lies on a free surface inside the wetted region");
-    }
     core::prepare_output_directory(options.output_dir, options.force);
     core::write_text_file(options.output_dir / "config.resolved.toml", config.resolved_toml());
     {
         std::ostringstream s;
-        s << "case " << name << ": " << model.size() << " particles, " << band.size()
-          << " in the interface band (width " << settings.band_width
-          << " m), dt = " << scene.time_step << " s (dt_crit = " << scene.critical_time_step
+        s << "case " << name << ": " << scene.model->size()
+          << " particles, dt = " << scene.time_step << " s (dt_crit = " << scene.critical_time_step
           << " s)";
         core::log_info("solid", s.str());
     }
 
-    SolidAdapter adapter(std::move(scene), std::move(band), options.output_dir);
+    // The band is selected in initialize(), by the band depth the fluid asks for (Welcome).
+    SolidAdapter adapter(std::move(scene), settings, options.output_dir);
     if (settings.contact_box) {
         adapter.set_contact_box(*settings.contact_box);
     }

@@ -72,6 +72,7 @@ struct Coupler::Impl {
     coupling::InterfaceEnergyMonitor energy;
     InterfaceResidualMonitor residual;
     double energy_bound = 0.0; // the fluid's available energy (Hello) [J; 2D: J/m]
+    coupling::InterfaceDescription solid_interface; // the solid's InterfaceDefinition
 
     Impl(CouplerSettings s, CouplerOptions o)
         : settings(std::move(s)), options(std::move(o)),
@@ -235,22 +236,97 @@ struct Coupler::Impl {
         std::ostringstream reason;
         if (envelope.protocol_version != coupling::kProtocolVersion ||
             hello.protocol_version != coupling::kProtocolVersion) {
-            reason << "protocol version mismatch: " << name << " speaks fsi.v1 protocol version "
-                   << hello.protocol_version << ", the coupler speaks version "
-                   << coupling::kProtocolVersion << " (rebuild both from the same sources)";
+            reason << "protocol version mismatch: " << name << " speaks protocol version "
+                   << hello.protocol_version << " ("
+                   << coupling::protocol_name(hello.protocol_version)
+                   << "), the coupler speaks version " << coupling::kProtocolVersion << " ("
+                   << coupling::protocol_name(coupling::kProtocolVersion)
+                   << "; rebuild both from the same sources)";
         } else if (hello.dim != core::kDim) {
             reason << "dimension mismatch: " << name << " was built for " << hello.dim
                    << "D, the coupler for " << core::kDim << "D (FSI_DIM)";
         } else if (peer(hello.role).connected) {
             reason << "a " << coupling::to_string(hello.role) << " participant ("
                    << peer(hello.role).name << ") is already connected";
-        } else if (hello.role == Role::solid && hello.interface.size() == 0) {
-            reason << name << " announced no interface particles (nothing to couple)";
-        } else if (hello.role == Role::fluid && hello.interface.size() != 0) {
-            reason << name << " announced interface particles; only the solid describes the "
-                   << "interface";
+        } else if (hello.role == Role::fluid) {
+            const coupling::GhostRequirements& needs = hello.ghost_requirements;
+            if (!needs.stated() || !std::isfinite(needs.spacing) ||
+                !std::isfinite(needs.band_depth) || !needs.lattice_origin.allFinite()) {
+                reason << name << " stated no usable ghost requirements (spacing " << needs.spacing
+                       << " m, band depth " << needs.band_depth
+                       << " m; both must be finite and > 0): the solid cannot place its "
+                       << "interface points";
+            } else if (needs.dim != core::kDim) {
+                reason << name << " asks for ghosts in " << needs.dim << "D, the run is "
+                       << core::kDim << "D";
+            }
         }
         return reason.str();
+    }
+
+    // Reason to refuse the solid's interface sample points, or empty.
+    static std::string check_interface(const coupling::InterfaceDescription& points,
+                                       const std::string& name) {
+        std::ostringstream reason;
+        if (points.size() == 0) {
+            reason << name << " defined no interface points (nothing to couple)";
+            return reason.str();
+        }
+        std::vector<core::ParticleId> ids = points.ids;
+        std::sort(ids.begin(), ids.end());
+        if (const auto twin = std::adjacent_find(ids.begin(), ids.end()); twin != ids.end()) {
+            reason << name << " defined interface point id " << *twin << " twice";
+            return reason.str();
+        }
+        for (std::size_t i = 0; i < points.size(); ++i) {
+            if (!(points.volumes[i] > 0.0) || !std::isfinite(points.volumes[i]) ||
+                !points.reference_positions[i].allFinite()) {
+                reason << name << " defined interface point " << points.ids[i] << " with volume "
+                       << points.volumes[i] << " at (" << points.reference_positions[i].transpose()
+                       << "): volumes must be finite and > 0, positions finite";
+                return reason.str();
+            }
+        }
+        return reason.str();
+    }
+
+    coupling::Welcome make_welcome() const {
+        coupling::Welcome welcome;
+        welcome.t_begin = settings.t_begin;
+        welcome.t_end = settings.t_end;
+        welcome.window_size = settings.window;
+        welcome.window_count = schedule.count();
+        welcome.scheme = settings.scheme;
+        welcome.output_interval = settings.output_interval;
+        welcome.probe_interval = settings.probe_interval;
+        welcome.timeout = settings.timeout;
+        welcome.heartbeat_interval = settings.heartbeat_interval;
+        welcome.case_name = settings.case_name;
+        return welcome;
+    }
+
+    // The solid's InterfaceDefinition, which answers its Welcome.
+    void receive_interface() {
+        Peer& solid = peer(Role::solid);
+        Envelope envelope = receive_from(Role::solid, 0, "its InterfaceDefinition");
+        auto* definition = std::get_if<coupling::InterfaceDefinition>(&envelope.body);
+        if (definition == nullptr || envelope.window != 0) {
+            throw CouplingError(
+                "coupler: protocol error: expected the InterfaceDefinition of " + solid.name +
+                " after its Welcome, got " + std::string(coupling::body_name(envelope.body)) +
+                " of window " + std::to_string(envelope.window) + " (a solid of " +
+                coupling::protocol_name(1) + " sends its interface in Hello; rebuild it for " +
+                coupling::protocol_name(coupling::kProtocolVersion) + ")");
+        }
+        const std::string reason = check_interface(definition->points, solid.name);
+        if (!reason.empty()) {
+            throw CouplingError("coupler: " + reason);
+        }
+        solid_interface = std::move(definition->points);
+        if (!options.quiet) {
+            log_info(solid.name + " defined " + std::to_string(solid_interface.size()) +
+                     " interface points");
+        }
     }
 
     void handshake() {
@@ -318,11 +394,7 @@ struct Coupler::Impl {
             p.last_heard = Clock::now();
             p.last_sent = Clock::now() - std::chrono::hours(1);
             if (!options.quiet) {
-                log_info(name + " connected" +
-                         (p.hello.role == Role::solid
-                              ? " with " + std::to_string(p.hello.interface.size()) +
-                                    " interface particles"
-                              : std::string()));
+                log_info(name + " connected");
             }
         }
         energy_bound = peer(Role::fluid).hello.available_energy;
@@ -330,43 +402,41 @@ struct Coupler::Impl {
             log_warning(peer(Role::fluid).name +
                         " announced no available energy: the interface-energy check is off");
         }
-        for (Role role : {Role::fluid, Role::solid}) {
-            coupling::Welcome welcome;
-            welcome.t_begin = settings.t_begin;
-            welcome.t_end = settings.t_end;
-            welcome.window_size = settings.window;
-            welcome.window_count = schedule.count();
-            welcome.scheme = settings.scheme;
-            welcome.output_interval = settings.output_interval;
-            welcome.probe_interval = settings.probe_interval;
-            welcome.timeout = settings.timeout;
-            welcome.heartbeat_interval = settings.heartbeat_interval;
-            welcome.case_name = settings.case_name;
-            if (role == Role::fluid) {
-                welcome.solid_interface = peer(Role::solid).hello.interface;
-            }
-            send(role, 0, std::move(welcome));
-        }
+        // The solid first: it places its interface points by the fluid's needs, which the
+        // fluid then receives in its own Welcome.
+        coupling::Welcome welcome = make_welcome();
+        welcome.ghost_requirements = peer(Role::fluid).hello.ghost_requirements;
+        send(Role::solid, 0, std::move(welcome));
+        receive_interface();
+        welcome = make_welcome();
+        welcome.solid_interface = solid_interface;
+        send(Role::fluid, 0, std::move(welcome));
     }
 
     // ---- windows --------------------------------------------------------------------
 
-    // Wait for `role`'s Advanced of window `window_index`; messages of the other peer are
-    // kept for later. Deadlines apply to every connected peer.
+    // Wait for `role`'s Advanced of window `window_index`.
     Advanced receive_advanced(Role role, std::int64_t window_index) {
+        return check_advanced(role, receive_from(role, window_index, "its Advanced"), window_index);
+    }
+
+    // The next message of `role` other than a Heartbeat (`awaited`: what it should be, for
+    // messages); messages of the other peer are kept for later. Deadlines apply to every
+    // connected peer; an Abort throws.
+    Envelope receive_from(Role role, std::int64_t window_index, const std::string& awaited) {
         Peer& expected = peer(role);
         for (;;) {
             if (expected.pending) {
                 Envelope envelope = std::move(*expected.pending);
                 expected.pending.reset();
-                return check_advanced(role, std::move(envelope), window_index);
+                return envelope;
             }
             check_stop();
             for (Peer& p : peers) {
                 if (seconds_since(p.last_heard) > settings.timeout) {
                     std::ostringstream what;
                     what << "coupler: no message from " << p.name << " for " << settings.timeout
-                         << " s (" << (&p == &expected ? "waiting for its Advanced" : "idle")
+                         << " s (" << (&p == &expected ? "waiting for " + awaited : "idle")
                          << " in window " << window_index
                          << ", t = " << schedule.begin(std::max<std::int64_t>(window_index, 1))
                          << " s): the participant is hung or gone";
@@ -425,7 +495,7 @@ struct Coupler::Impl {
                 from->pending = std::move(envelope);
                 continue;
             }
-            return check_advanced(role, std::move(envelope), window_index);
+            return envelope;
         }
     }
 
@@ -449,7 +519,7 @@ struct Coupler::Impl {
                 throw CouplingError(what.str());
             }
         }
-        const std::size_t n = peer(Role::solid).hello.interface.size();
+        const std::size_t n = solid_interface.size();
         const coupling::InterfaceData& data = advanced->data;
         auto require = [&](std::size_t size, std::string_view field) {
             if (size != n) {

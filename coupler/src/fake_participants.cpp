@@ -139,6 +139,13 @@ coupling::InterfaceDescription FakeSolid::describe() {
 void FakeSolid::initialize(const coupling::Welcome& welcome) {
     t_ = welcome.t_begin;
     open_exchange_log(exchange_, output_dir_);
+    // What the fluid asked for (the fake's column is prescribed and does not use it).
+    const coupling::GhostRequirements& needs = welcome.ghost_requirements;
+    std::vector<double> values{needs.spacing, needs.band_depth, static_cast<double>(needs.dim)};
+    for (int d = 0; d < core::kDim; ++d) {
+        values.push_back(needs.lattice_origin[d]);
+    }
+    log_scalars(exchange_, "received", 0, t_, "ghost_requirements", values);
 }
 
 void FakeSolid::write_interface(InterfaceData& data) {
@@ -187,6 +194,10 @@ FakeFluid::FakeFluid(const core::ConfigTable& section, std::filesystem::path out
     pressure_ = section.number_or("pressure", 1000.0, core::any_number("Pa"));
     pressure_rate_ = section.number_or("pressure_rate", 0.0, core::any_number("Pa/s"));
     available_energy_ = section.number_or("available_energy", 0.0, core::non_negative("J/m"));
+    requirements_.spacing = section.number_or("ghost_spacing", 0.01, core::positive("m"));
+    requirements_.band_depth =
+        section.number_or("band_depth", 3.6 * requirements_.spacing, core::positive("m"));
+    requirements_.lattice_origin = section.vector_or("lattice_origin", core::Vec::Zero());
 }
 
 void FakeFluid::initialize(const coupling::Welcome& welcome) {

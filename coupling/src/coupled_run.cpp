@@ -1,6 +1,6 @@
 #include "fsi/coupling/coupled_run.hpp"
 
-#include "fsi/core/output.hpp"
+#include "fsi/core/log.hpp"
 #include "fsi/coupling/participant.hpp"
 #include "fsi/coupling/time_windows.hpp"
 
@@ -23,9 +23,13 @@ double seconds_since(std::chrono::steady_clock::time_point t) {
 CoupledRunSummary run_loop(SolverAdapter& adapter, Participant& participant,
                            const CoupledRunOptions& options) {
     const std::string component(to_string(options.role));
-    const Welcome& welcome = participant.connect(adapter.describe(), adapter.can_checkpoint(),
-                                                 adapter.available_energy());
+    const Welcome& welcome = participant.connect(
+        adapter.ghost_requirements(), adapter.can_checkpoint(), adapter.available_energy());
     adapter.initialize(welcome);
+    if (options.role == Role::solid) {
+        // The sample points, placed by the fluid's needs the Welcome forwarded.
+        participant.send(0, 0, InterfaceDefinition{adapter.describe()});
+    }
     if (!options.quiet) {
         std::ostringstream line;
         line << "connected to the coupler at " << options.endpoint << ": "

@@ -1,6 +1,6 @@
 #include "fsi/coupling/messages.hpp"
 
-#include "fsi/v1/fsi.pb.h"
+#include "fsi/v2/fsi.pb.h"
 
 #include <sstream>
 #include <type_traits>
@@ -71,7 +71,7 @@ void check_size(std::size_t size, std::size_t expected, std::string_view field) 
     }
 }
 
-void to_proto(const InterfaceDescription& in, v1::InterfaceDescription* out) {
+void to_proto(const InterfaceDescription& in, v2::InterfaceDescription* out) {
     const std::size_t n = in.ids.size();
     if (in.reference_positions.size() != n || in.volumes.size() != n) {
         std::ostringstream what;
@@ -88,7 +88,7 @@ void to_proto(const InterfaceDescription& in, v1::InterfaceDescription* out) {
     pack(in.volumes, out->mutable_volumes());
 }
 
-InterfaceDescription from_proto(const v1::InterfaceDescription& in, std::string_view sender) {
+InterfaceDescription from_proto(const v2::InterfaceDescription& in, std::string_view sender) {
     InterfaceDescription out;
     out.ids.assign(in.ids().begin(), in.ids().end());
     const auto n = static_cast<std::int64_t>(out.ids.size());
@@ -103,7 +103,34 @@ InterfaceDescription from_proto(const v1::InterfaceDescription& in, std::string_
     return out;
 }
 
-void to_proto(const InterfaceData& in, v1::InterfaceData* out) {
+void to_proto(const GhostRequirements& in, v2::GhostRequirements* out) {
+    out->set_spacing(in.spacing);
+    out->set_band_depth(in.band_depth);
+    out->set_dim(in.dim);
+    for (int d = 0; d < core::kDim; ++d) {
+        out->add_lattice_origin(in.lattice_origin[d]);
+    }
+}
+
+GhostRequirements from_proto(const v2::GhostRequirements& in, std::string_view sender) {
+    GhostRequirements out;
+    out.spacing = in.spacing();
+    out.band_depth = in.band_depth();
+    out.dim = in.dim();
+    if (in.lattice_origin_size() == core::kDim) {
+        for (int d = 0; d < core::kDim; ++d) {
+            out.lattice_origin[d] = in.lattice_origin(d);
+        }
+    } else if (in.lattice_origin_size() != 0 && out.dim == core::kDim) {
+        throw CouplingError(describe(sender, "ghost_requirements.lattice_origin has " +
+                                                 std::to_string(in.lattice_origin_size()) +
+                                                 " values, expected " +
+                                                 std::to_string(core::kDim)));
+    }
+    return out;
+}
+
+void to_proto(const InterfaceData& in, v2::InterfaceData* out) {
     // All non-empty arrays must describe the same number of particles.
     std::size_t n = 0;
     for (std::size_t size : {in.positions.size(), in.velocities.size(), in.accelerations.size(),
@@ -122,7 +149,7 @@ void to_proto(const InterfaceData& in, v1::InterfaceData* out) {
     pack(in.pressures, out->mutable_pressures());
 }
 
-InterfaceData from_proto(const v1::InterfaceData& in, std::string_view sender) {
+InterfaceData from_proto(const v2::InterfaceData& in, std::string_view sender) {
     // The particle count is that of the longest array; every other non-empty one must match.
     std::int64_t n = 0;
     for (int size : {in.positions_size() / core::kDim, in.velocities_size() / core::kDim,
@@ -139,16 +166,20 @@ InterfaceData from_proto(const v1::InterfaceData& in, std::string_view sender) {
     return out;
 }
 
-v1::Role to_proto(Role role) {
-    return role == Role::fluid ? v1::ROLE_FLUID : v1::ROLE_SOLID;
+v2::Role to_proto(Role role) {
+    return role == Role::fluid ? v2::ROLE_FLUID : v2::ROLE_SOLID;
 }
 
-v1::Scheme to_proto(Scheme scheme) {
-    return scheme == Scheme::serial_explicit ? v1::SCHEME_SERIAL_EXPLICIT
-                                             : v1::SCHEME_PARALLEL_EXPLICIT;
+v2::Scheme to_proto(Scheme scheme) {
+    return scheme == Scheme::serial_explicit ? v2::SCHEME_SERIAL_EXPLICIT
+                                             : v2::SCHEME_PARALLEL_EXPLICIT;
 }
 
 } // namespace
+
+std::string protocol_name(std::uint32_t version) {
+    return "fsi.v" + std::to_string(version);
+}
 
 std::string_view to_string(Role role) {
     return role == Role::fluid ? "fluid" : "solid";
@@ -159,15 +190,15 @@ std::string_view to_string(Scheme scheme) {
 }
 
 std::string_view body_name(const Body& body) {
-    static constexpr std::string_view names[] = {"Hello",          "Welcome",   "Reject",
-                                                 "AdvanceRequest", "Advanced",  "Checkpoint",
-                                                 "Abort",          "Heartbeat", "Finish"};
+    static constexpr std::string_view names[] = {
+        "Hello",      "Welcome", "Reject",    "AdvanceRequest", "Advanced",
+        "Checkpoint", "Abort",   "Heartbeat", "Finish",         "InterfaceDefinition"};
     static_assert(std::variant_size_v<Body> == std::size(names));
     return names[body.index()];
 }
 
 std::string encode(const Envelope& envelope) {
-    v1::Envelope out;
+    v2::Envelope out;
     out.set_protocol_version(envelope.protocol_version);
     out.set_window(envelope.window);
     out.set_iteration(envelope.iteration);
@@ -182,7 +213,9 @@ std::string encode(const Envelope& envelope) {
                 m->set_dim(body.dim);
                 m->set_can_checkpoint(body.can_checkpoint);
                 m->set_available_energy(body.available_energy);
-                to_proto(body.interface, m->mutable_interface());
+                if (body.ghost_requirements.stated()) {
+                    to_proto(body.ghost_requirements, m->mutable_ghost_requirements());
+                }
             } else if constexpr (std::is_same_v<T, Welcome>) {
                 auto* m = out.mutable_welcome();
                 m->set_t_begin(body.t_begin);
@@ -196,6 +229,11 @@ std::string encode(const Envelope& envelope) {
                 m->set_heartbeat_interval(body.heartbeat_interval);
                 to_proto(body.solid_interface, m->mutable_solid_interface());
                 m->set_case_name(body.case_name);
+                if (body.ghost_requirements.stated()) {
+                    to_proto(body.ghost_requirements, m->mutable_ghost_requirements());
+                }
+            } else if constexpr (std::is_same_v<T, InterfaceDefinition>) {
+                to_proto(body.points, out.mutable_interface_definition()->mutable_points());
             } else if constexpr (std::is_same_v<T, Reject>) {
                 out.mutable_reject()->set_reason(body.reason);
             } else if constexpr (std::is_same_v<T, AdvanceRequest>) {
@@ -211,8 +249,8 @@ std::string encode(const Envelope& envelope) {
                 m->set_wall_seconds(body.wall_seconds);
             } else if constexpr (std::is_same_v<T, Checkpoint>) {
                 out.mutable_checkpoint()->set_action(body.action == Checkpoint::Action::save
-                                                         ? v1::Checkpoint::ACTION_SAVE
-                                                         : v1::Checkpoint::ACTION_RESTORE);
+                                                         ? v2::Checkpoint::ACTION_SAVE
+                                                         : v2::Checkpoint::ACTION_RESTORE);
             } else if constexpr (std::is_same_v<T, Abort>) {
                 out.mutable_abort()->set_reason(body.reason);
                 out.mutable_abort()->set_origin(body.origin);
@@ -229,22 +267,23 @@ std::string encode(const Envelope& envelope) {
 }
 
 Envelope decode(std::string_view bytes, std::string_view sender, int dim) {
-    v1::Envelope in;
+    v2::Envelope in;
     if (!in.ParseFromArray(bytes.data(), static_cast<int>(bytes.size()))) {
-        throw CouplingError(
-            describe(sender, "not a fsi.v1.Envelope (" + std::to_string(bytes.size()) + " bytes)"));
+        throw CouplingError(describe(sender, "not a " + protocol_name(kProtocolVersion) +
+                                                 ".Envelope (" + std::to_string(bytes.size()) +
+                                                 " bytes)"));
     }
     Envelope out;
     out.protocol_version = in.protocol_version();
     out.window = in.window();
     out.iteration = in.iteration();
     switch (in.body_case()) {
-    case v1::Envelope::kHello: {
+    case v2::Envelope::kHello: {
         const auto& m = in.hello();
         Hello hello;
-        if (m.role() == v1::ROLE_FLUID) {
+        if (m.role() == v2::ROLE_FLUID) {
             hello.role = Role::fluid;
-        } else if (m.role() == v1::ROLE_SOLID) {
+        } else if (m.role() == v2::ROLE_SOLID) {
             hello.role = Role::solid;
         } else {
             throw CouplingError(describe(sender, "Hello without a role (fluid or solid)"));
@@ -256,22 +295,22 @@ Envelope decode(std::string_view bytes, std::string_view sender, int dim) {
         hello.available_energy = m.available_energy();
         // A peer of another dimension is rejected by the receiver; its arrays cannot be laid
         // out in our Vec type, so they are left empty.
-        if (hello.dim == dim) {
-            hello.interface = from_proto(m.interface(), sender);
+        if (hello.dim == dim && m.has_ghost_requirements()) {
+            hello.ghost_requirements = from_proto(m.ghost_requirements(), sender);
         }
         out.body = std::move(hello);
         break;
     }
-    case v1::Envelope::kWelcome: {
+    case v2::Envelope::kWelcome: {
         const auto& m = in.welcome();
         Welcome welcome;
         welcome.t_begin = m.t_begin();
         welcome.t_end = m.t_end();
         welcome.window_size = m.window_size();
         welcome.window_count = m.window_count();
-        if (m.scheme() == v1::SCHEME_SERIAL_EXPLICIT) {
+        if (m.scheme() == v2::SCHEME_SERIAL_EXPLICIT) {
             welcome.scheme = Scheme::serial_explicit;
-        } else if (m.scheme() == v1::SCHEME_PARALLEL_EXPLICIT) {
+        } else if (m.scheme() == v2::SCHEME_PARALLEL_EXPLICIT) {
             welcome.scheme = Scheme::parallel_explicit;
         } else {
             throw CouplingError(describe(sender, "Welcome with an unknown coupling scheme " +
@@ -283,41 +322,47 @@ Envelope decode(std::string_view bytes, std::string_view sender, int dim) {
         welcome.heartbeat_interval = m.heartbeat_interval();
         welcome.solid_interface = from_proto(m.solid_interface(), sender);
         welcome.case_name = m.case_name();
+        if (m.has_ghost_requirements()) {
+            welcome.ghost_requirements = from_proto(m.ghost_requirements(), sender);
+        }
         out.body = std::move(welcome);
         break;
     }
-    case v1::Envelope::kReject:
+    case v2::Envelope::kInterfaceDefinition:
+        out.body = InterfaceDefinition{from_proto(in.interface_definition().points(), sender)};
+        break;
+    case v2::Envelope::kReject:
         out.body = Reject{in.reject().reason()};
         break;
-    case v1::Envelope::kAdvanceRequest: {
+    case v2::Envelope::kAdvanceRequest: {
         const auto& m = in.advance_request();
         out.body = AdvanceRequest{m.t_begin(), m.dt_window(), from_proto(m.data(), sender)};
         break;
     }
-    case v1::Envelope::kAdvanced: {
+    case v2::Envelope::kAdvanced: {
         const auto& m = in.advanced();
         out.body = Advanced{m.t(), from_proto(m.data(), sender), m.substeps(), m.wall_seconds()};
         break;
     }
-    case v1::Envelope::kCheckpoint:
-        if (in.checkpoint().action() == v1::Checkpoint::ACTION_SAVE) {
+    case v2::Envelope::kCheckpoint:
+        if (in.checkpoint().action() == v2::Checkpoint::ACTION_SAVE) {
             out.body = Checkpoint{Checkpoint::Action::save};
-        } else if (in.checkpoint().action() == v1::Checkpoint::ACTION_RESTORE) {
+        } else if (in.checkpoint().action() == v2::Checkpoint::ACTION_RESTORE) {
             out.body = Checkpoint{Checkpoint::Action::restore};
         } else {
             throw CouplingError(describe(sender, "Checkpoint without an action"));
         }
         break;
-    case v1::Envelope::kAbort:
+    case v2::Envelope::kAbort:
         out.body = Abort{in.abort().reason(), in.abort().origin()};
         break;
-    case v1::Envelope::kHeartbeat:
+    case v2::Envelope::kHeartbeat:
         out.body = Heartbeat{};
         break;
-    case v1::Envelope::kFinish:
+    case v2::Envelope::kFinish:
         out.body = Finish{in.finish().t()};
         break;
-    case v1::Envelope::BODY_NOT_SET:
+    case v2::Envelope::BODY_NOT_SET:
     default:
         throw CouplingError(describe(sender, "envelope without a body"));
     }
@@ -327,8 +372,10 @@ Envelope decode(std::string_view bytes, std::string_view sender, int dim) {
 void check_protocol_version(const Envelope& envelope, std::string_view sender) {
     if (envelope.protocol_version != kProtocolVersion) {
         std::ostringstream what;
-        what << "protocol version mismatch: " << sender << " speaks fsi.v1 protocol version "
-             << envelope.protocol_version << ", this program speaks version " << kProtocolVersion;
+        what << "protocol version mismatch: " << sender << " speaks protocol version "
+             << envelope.protocol_version << " (" << protocol_name(envelope.protocol_version)
+             << "), this program speaks version " << kProtocolVersion << " ("
+             << protocol_name(kProtocolVersion) << ")";
         throw CouplingError(what.str());
     }
 }

@@ -159,15 +159,15 @@ Participant::Participant(ParticipantOptions options) : impl_(std::make_unique<Im
 
 Participant::~Participant() = default;
 
-const Welcome& Participant::connect(const InterfaceDescription& interface, bool can_checkpoint,
-                                    double available_energy) {
+const Welcome& Participant::connect(const GhostRequirements& ghost_requirements,
+                                    bool can_checkpoint, double available_energy) {
     Hello hello;
     hello.role = impl_->options.role;
     hello.solver_name = impl_->options.solver_name;
     hello.protocol_version = impl_->options.protocol_version;
     hello.dim = impl_->options.dim;
     hello.can_checkpoint = can_checkpoint;
-    hello.interface = interface;
+    hello.ghost_requirements = ghost_requirements;
     hello.available_energy = available_energy;
     impl_->send_bytes(Envelope{impl_->options.protocol_version, 0, 0, std::move(hello)}, false);
     Envelope reply = impl_->wait("the Welcome");

@@ -155,6 +155,12 @@ def scenario_scheme(ctx, scheme):
     fluid = read_exchange(run.output / "fluid" / "exchange.csv")
     solid = read_exchange(run.output / "solid" / "exchange.csv")
     lag = 1 if scheme == "parallel" else 0
+    # The fluid's ghost requirements (its defaults: spacing 0.01 m, band depth 3.6 spacings,
+    # 2D, lattice origin 0) reach the solid in its Welcome, bit for bit.
+    for i, expected in enumerate((0.01, 3.6 * 0.01, 2.0, 0.0, 0.0)):
+        got = solid.get(("received", 0, "ghost_requirements", i, 0))
+        check(got is not None and got[1] == expected,
+              f"ghost requirement {i}: the solid received {got}, the fluid stated {expected!r}")
     for n in range(1, WINDOWS + 1):
         t_begin = (n - 1) * WINDOW
         for i in range(PARTICLES):
@@ -424,7 +430,11 @@ SCENARIOS = {
     "parallel": lambda ctx: scenario_scheme(ctx, "parallel"),
     "version_mismatch": lambda ctx: scenario_rejected(
         ctx, "fluid.protocol_version=99", "protocol version mismatch: fluid 'fake_fluid' speaks "
-                                          "fsi.v1 protocol version 99"),
+                                          "protocol version 99 (fsi.v99)"),
+    "version_one": lambda ctx: scenario_rejected(
+        ctx, "solid.protocol_version=1", "protocol version mismatch: solid 'fake_solid' speaks "
+                                         "protocol version 1 (fsi.v1), the coupler speaks "
+                                         "version 2 (fsi.v2"),
     "dimension_mismatch": lambda ctx: scenario_rejected(
         ctx, "solid.dim=3", "dimension mismatch: solid 'fake_solid' was built for 3D"),
     "participant_failure": scenario_participant_failure,

@@ -20,11 +20,19 @@ namespace {
 // Every receive of the scripted coupler waits at most this long (a hung loop fails the test).
 constexpr std::chrono::milliseconds kReceiveDeadline{5000};
 
-// A solid with one interface particle that records what the loop asks of it.
+// A solid with one interface point that records what the loop asks of it. Its point's volume
+// is the square of the spacing the fluid asked for (fsi.v2: describe() after initialize()).
 class RecordingSolid : public SolverAdapter {
   public:
-    InterfaceDescription describe() override { return {{7}, {Vec::Constant(0.5)}, {1e-4}}; }
-    void initialize(const Welcome& welcome) override { t = welcome.t_begin; }
+    InterfaceDescription describe() override {
+        ++describes;
+        return {{7}, {Vec::Constant(0.5)}, {spacing * spacing}};
+    }
+    void initialize(const Welcome& welcome) override {
+        EXPECT_EQ(describes, 0) << "describe() before initialize()";
+        t = welcome.t_begin;
+        spacing = welcome.ghost_requirements.spacing;
+    }
     void write_interface(InterfaceData& data) override {
         data.positions = {Vec::Constant(t)}; // the clock, readable by the coupler
         data.velocities = {Vec::Zero()};
@@ -49,6 +57,8 @@ class RecordingSolid : public SolverAdapter {
     }
 
     double t = 0.0;
+    double spacing = 0.0;
+    int describes = 0;
     double saved = -1.0;
     double last_force = 0.0;
     int substeps = 0;
@@ -112,6 +122,8 @@ class ScriptedCoupler {
         w.probe_interval = 1.0;
         w.timeout = 5.0;
         w.heartbeat_interval = 0.5;
+        w.ghost_requirements.spacing = 0.01;
+        w.ghost_requirements.band_depth = 0.036;
         return w;
     }
 
@@ -146,8 +158,13 @@ TEST(CouplingCoupledRun, CheckpointRestoreRepeatsAWindowFromItsStart) {
     });
     const Hello hello = coupler.expect<Hello>(0);
     EXPECT_TRUE(hello.can_checkpoint);
-    ASSERT_EQ(hello.interface.size(), 1u);
+    EXPECT_FALSE(hello.ghost_requirements.stated()); // a solid states no requirements
     coupler.send(0, coupler.welcome());
+    // The interface points answer the Welcome, placed by its ghost requirements.
+    const InterfaceDefinition definition = coupler.expect<InterfaceDefinition>(0);
+    ASSERT_EQ(definition.points.size(), 1u);
+    EXPECT_EQ(definition.points.volumes[0], 0.01 * 0.01);
+    EXPECT_EQ(solid.describes, 1);
     EXPECT_EQ(coupler.expect<Advanced>(0).data.positions.at(0)[0], 0.0);
 
     coupler.send(1, Checkpoint{Checkpoint::Action::save});
@@ -186,6 +203,7 @@ TEST(CouplingCoupledRun, RequestForTheWrongTimeIsRefusedWithAnAbort) {
     });
     (void)coupler.expect<Hello>(0);
     coupler.send(0, coupler.welcome());
+    (void)coupler.expect<InterfaceDefinition>(0);
     (void)coupler.expect<Advanced>(0);
     coupler.send(1, request(0.5, 1.0, 0.0));      // the participant is at t = 0
     const Abort abort = coupler.expect<Abort>(1); // names the window it refused
@@ -209,6 +227,7 @@ TEST(CouplingCoupledRun, AbortFromTheCouplerStopsTheParticipantWithItsReason) {
     });
     (void)coupler.expect<Hello>(0);
     coupler.send(0, coupler.welcome());
+    (void)coupler.expect<InterfaceDefinition>(0);
     (void)coupler.expect<Advanced>(0);
     coupler.send(1, Abort{"fluid diverged", "the coupler"});
     participant.join();
@@ -237,6 +256,7 @@ TEST(CouplingCoupledRun, ComputeTimeIsTheSumOfTheReportedWindowTimesAndFitsInThe
     });
     (void)coupler.expect<Hello>(0);
     coupler.send(0, coupler.welcome());
+    (void)coupler.expect<InterfaceDefinition>(0);
     EXPECT_EQ(coupler.expect<Advanced>(0).wall_seconds, 0.0); // initial data: nothing computed
     double reported = 0.0;
     coupler.send(1, request(0.0, 1.0, 1.0));

@@ -53,25 +53,49 @@ Envelope round_trip(const Envelope& envelope) {
 
 } // namespace
 
+GhostRequirements requirements() {
+    GhostRequirements needs;
+    needs.spacing = 0.004 / 3.0;
+    needs.band_depth = 3.6 * needs.spacing;
+    needs.dim = fsi::core::kDim;
+    needs.lattice_origin = awkward_vectors(1, 0.7)[0];
+    return needs;
+}
+
+void expect_same_requirements(const GhostRequirements& a, const GhostRequirements& b) {
+    EXPECT_EQ(a.spacing, b.spacing);
+    EXPECT_EQ(a.band_depth, b.band_depth);
+    EXPECT_EQ(a.dim, b.dim);
+    expect_bitwise_equal({a.lattice_origin}, {b.lattice_origin});
+}
+
 TEST(CouplingMessages, HelloRoundTripKeepsEveryField) {
     Hello hello;
-    hello.role = Role::solid;
-    hello.solver_name = "solid_solver";
+    hello.role = Role::fluid;
+    hello.solver_name = "fluid_solver";
     hello.dim = fsi::core::kDim;
     hello.can_checkpoint = true;
-    hello.interface = description(7);
+    hello.ghost_requirements = requirements();
     hello.available_energy = 2.0 / 3.0;
     const Envelope out = round_trip(Envelope{kProtocolVersion, 0, 0, hello});
     const auto& back = std::get<Hello>(out.body);
-    EXPECT_EQ(back.role, Role::solid);
-    EXPECT_EQ(back.solver_name, "solid_solver");
+    EXPECT_EQ(back.role, Role::fluid);
+    EXPECT_EQ(back.solver_name, "fluid_solver");
     EXPECT_EQ(back.protocol_version, kProtocolVersion);
     EXPECT_EQ(back.dim, fsi::core::kDim);
     EXPECT_TRUE(back.can_checkpoint);
     EXPECT_EQ(back.available_energy, hello.available_energy);
-    EXPECT_EQ(back.interface.ids, hello.interface.ids);
-    EXPECT_EQ(back.interface.volumes, hello.interface.volumes);
-    expect_bitwise_equal(back.interface.reference_positions, hello.interface.reference_positions);
+    expect_same_requirements(back.ghost_requirements, hello.ghost_requirements);
+}
+
+TEST(CouplingMessages, InterfaceDefinitionRoundTripKeepsEveryPointBitForBit) {
+    const InterfaceDefinition definition{description(7)};
+    const Envelope out = round_trip(Envelope{kProtocolVersion, 0, 0, definition});
+    const auto& back = std::get<InterfaceDefinition>(out.body);
+    EXPECT_EQ(back.points.ids, definition.points.ids);
+    EXPECT_EQ(back.points.volumes, definition.points.volumes);
+    expect_bitwise_equal(back.points.reference_positions, definition.points.reference_positions);
+    EXPECT_EQ(body_name(out.body), "InterfaceDefinition");
 }
 
 TEST(CouplingMessages, WelcomeRoundTripKeepsSettingsAndSolidInterface) {
@@ -87,6 +111,7 @@ TEST(CouplingMessages, WelcomeRoundTripKeepsSettingsAndSolidInterface) {
     welcome.heartbeat_interval = 0.75;
     welcome.case_name = "dam_break_plate";
     welcome.solid_interface = description(3);
+    welcome.ghost_requirements = requirements();
     const Envelope out = round_trip(Envelope{kProtocolVersion, 0, 0, welcome});
     const auto& back = std::get<Welcome>(out.body);
     EXPECT_EQ(back.t_end, 1.5);
@@ -101,6 +126,7 @@ TEST(CouplingMessages, WelcomeRoundTripKeepsSettingsAndSolidInterface) {
     EXPECT_EQ(back.solid_interface.ids, welcome.solid_interface.ids);
     expect_bitwise_equal(back.solid_interface.reference_positions,
                          welcome.solid_interface.reference_positions);
+    expect_same_requirements(back.ghost_requirements, welcome.ghost_requirements);
 }
 
 TEST(CouplingMessages, AdvanceRequestRoundTripKeepsSolidStateAndEnvelope) {
@@ -207,23 +233,33 @@ TEST(CouplingMessages, InconsistentArrayLengthsAreRefusedOnEncode) {
                  CouplingError);
     InterfaceDescription bad = description(2);
     bad.volumes.pop_back();
-    Hello hello;
-    hello.role = Role::solid;
-    hello.interface = bad;
-    EXPECT_THROW(encode(Envelope{kProtocolVersion, 0, 0, hello}), CouplingError);
+    EXPECT_THROW(encode(Envelope{kProtocolVersion, 0, 0, InterfaceDefinition{bad}}), CouplingError);
 }
 
 TEST(CouplingMessages, HelloOfAnotherDimensionKeepsItsDimensionButNoArrays) {
     Hello hello;
-    hello.role = Role::solid;
+    hello.role = Role::fluid;
     hello.dim = fsi::core::kDim;
-    hello.interface = description(4);
+    hello.ghost_requirements = requirements();
     const std::string bytes = encode(Envelope{kProtocolVersion, 0, 0, hello});
     const int other_dim = fsi::core::kDim == 2 ? 3 : 2;
     // The receiver is told it expects other_dim: the arrays cannot be laid out, only reported.
-    const auto back = std::get<Hello>(decode(bytes, "solid 's'", other_dim).body);
+    const auto back = std::get<Hello>(decode(bytes, "fluid 'f'", other_dim).body);
     EXPECT_EQ(back.dim, fsi::core::kDim);
-    EXPECT_EQ(back.interface.size(), 0u);
+    EXPECT_FALSE(back.ghost_requirements.stated());
+}
+
+TEST(CouplingProtocolVersion, VersionOneIsRefusedByItsPackageName) {
+    try {
+        check_protocol_version(Envelope{1, 0, 0, Heartbeat{}}, "solid 'old_solid'");
+        FAIL() << "a fsi.v1 peer was accepted";
+    } catch (const CouplingError& error) {
+        const std::string what = error.what();
+        EXPECT_NE(what.find("solid 'old_solid' speaks protocol version 1 (fsi.v1)"),
+                  std::string::npos)
+            << what;
+        EXPECT_NE(what.find("version 2 (fsi.v2)"), std::string::npos) << what;
+    }
 }
 
 TEST(CouplingProtocolVersion, MatchingVersionIsAccepted) {

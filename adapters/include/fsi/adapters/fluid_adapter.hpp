@@ -67,6 +67,10 @@ class FluidAdapter : public coupling::SolverAdapter {
     ~FluidAdapter() override;
 
     coupling::InterfaceDescription describe() override { return {}; }
+    // What the fluid needs of the solid's sample points: its spacing dx, its kernel support
+    // 3 h (the depth of the band of ghosts), and its lattice (the tank's particle sites,
+    // tank_inner.lower + (i + 1/2) dx).
+    coupling::GhostRequirements ghost_requirements() override;
     // Potential energy of the water above the lowest point of the tank plus its kinetic
     // energy at the start [J/m] (coupling::available_energy); 0 (unknown) with moving walls.
     double available_energy() override;

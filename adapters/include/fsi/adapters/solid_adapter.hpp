@@ -10,8 +10,9 @@
 // the forces of this window; parallel: those of the previous one).
 //
 // Case keys (all optional), [solid.coupling]:
-//   band_width = <m>            default: the fluid support 3 h = support_over_h * h_over_dx *
-//                               dx of [fluid] (defaults 3, 1.2)
+//   band_width = <m>            default: the band depth the fluid asks for in its ghost
+//                               requirements (its kernel support 3 h), forwarded in the Welcome;
+//                               the solid never reads [fluid]
 //   wetted_lower / wetted_upper only particles inside this box belong to the band (e.g. leave
 //                               out a clamped root buried in the tank floor)
 //   band = "surface" | "all"    "all": every particle (inside the wetted box) is in the band,
@@ -46,7 +47,7 @@ namespace fsi::adapters {
 using core::Index;
 
 struct SolidCouplingSettings {
-    double band_width = 0.0; // [m]
+    double band_width = 0.0; // [m]; 0: the fluid's band depth (Welcome)
     std::optional<core::Box> wetted_region;
     std::optional<bool> whole_body;       // band = "all" (true) / "surface"; absent: by the failure
     std::optional<core::Box> contact_box; // rigid box the solid is kept in
@@ -64,8 +65,8 @@ Index apply_box_contact(std::span<const core::Vec> reference_positions, const co
 std::vector<Index> select_band(const solid::SolidModel& model,
                                const SolidCouplingSettings& settings);
 
-// [solid.coupling] of a case, with the default band width from [fluid] of the same case.
-SolidCouplingSettings read_solid_coupling_settings(const core::ConfigTable& root);
+// [solid.coupling] of the [solid] table of a case.
+SolidCouplingSettings read_solid_coupling_settings(const core::ConfigTable& solid);
 
 // Surface particles of a lattice body: fewer than 2 d neighbours within 1.01 dx.
 std::vector<Index> surface_particles(std::span<const core::Vec> reference_positions, double dx);
@@ -77,8 +78,12 @@ std::vector<Index> interface_band(std::span<const core::Vec> reference_positions
 
 class SolidAdapter : public coupling::SolverAdapter {
   public:
-    // output_dir empty: no snapshots/probes (tests).
+    // A given band (tests). output_dir empty: no snapshots/probes.
     SolidAdapter(solid::SolidScene scene, std::vector<Index> band,
+                 std::filesystem::path output_dir);
+    // The band selected in initialize() by these settings, with the band depth the fluid asks
+    // for (welcome.ghost_requirements) unless settings.band_width is given.
+    SolidAdapter(solid::SolidScene scene, SolidCouplingSettings settings,
                  std::filesystem::path output_dir);
     ~SolidAdapter() override;
 
@@ -101,6 +106,7 @@ class SolidAdapter : public coupling::SolverAdapter {
 
   private:
     class Snapshot;
+    void select_band_for(const coupling::GhostRequirements& needs);
     solid::SolidScene scene_;
     std::vector<Index> band_;
     std::filesystem::path output_dir_;
@@ -114,6 +120,7 @@ class SolidAdapter : public coupling::SolverAdapter {
     std::optional<core::Box> contact_box_;
     solid::SolidModel::State contact_state_;
     std::int64_t contact_events_ = 0;
+    std::optional<SolidCouplingSettings> settings_; // band chosen in initialize()
 
   public:
     // Kinematic contact with a rigid box (SolidCouplingSettings::contact_box), after each step.

@@ -21,6 +21,7 @@
 //  - <dir>/config.resolved.toml : the configuration that ran (written by the solver).
 
 #include "fsi/core/error.hpp"
+#include "fsi/core/log.hpp"
 #include "fsi/core/types.hpp"
 
 #include <chrono>
@@ -82,30 +83,5 @@ class ProbeWriter {
     std::filesystem::path file_;
     std::vector<std::string> columns_;
 };
-
-// Progress line at most every `interval` seconds of wall time:
-//   [fluid] t = 0.1234 s / 2 s (6.2 %), 412 steps/s, ETA 3 min 05 s
-class Progress {
-  public:
-    Progress(std::string name, double t_end, bool quiet, double interval_seconds = 1.0);
-    void update(double time, std::int64_t step);
-    void finish(double time, std::int64_t step);
-
-  private:
-    std::string name_;
-    double t_end_;
-    bool quiet_;
-    double interval_;
-    std::chrono::steady_clock::time_point start_, last_, first_;
-    std::int64_t last_step_ = 0;
-    std::int64_t first_step_ = 0;
-    double first_time_ = 0.0;
-    bool started_ = false;
-};
-
-// Log lines on stderr, prefixed with the component: "[fluid] warning: ...".
-void log_info(std::string_view component, std::string_view message);
-void log_warning(std::string_view component, std::string_view message);
-void log_error(std::string_view component, std::string_view message);
 
 } // namespace fsi::core

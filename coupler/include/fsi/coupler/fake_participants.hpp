@@ -11,6 +11,8 @@
 //     [fluid] pressure = 1000.0, pressure_rate = 0.0
 //     available_energy = 0.0 [J per unit depth]: announced in Hello as the energy it can give
 //     the solid (0 = unknown: the coupler's interface-energy check is off)
+//     ghost_spacing = 0.01 [m], band_depth = 0.036 [m], lattice_origin = [0, 0]: the ghost
+//     requirements it states in Hello (the fake solid logs what its Welcome forwarded)
 //
 // Both: time_step [s] (their "stable" substep), work_per_step [s] (wall time spent per
 // substep, to emulate a real solver), and, for tests of the failure paths, stall_at_window
@@ -85,6 +87,7 @@ class FakeFluid : public coupling::SolverAdapter {
     FakeFluid(const core::ConfigTable& section, std::filesystem::path output_dir);
     coupling::InterfaceDescription describe() override { return {}; }
     double available_energy() override { return available_energy_; }
+    coupling::GhostRequirements ghost_requirements() override { return requirements_; }
     void initialize(const coupling::Welcome& welcome) override;
     void write_interface(coupling::InterfaceData& data) override;
     void read_interface(const coupling::InterfaceData& data, double t_begin,
@@ -98,7 +101,8 @@ class FakeFluid : public coupling::SolverAdapter {
 
   private:
     double pressure(double t) const { return pressure_ + pressure_rate_ * t; }
-    double available_energy_ = 0.0; // [J/m] announced in Hello
+    double available_energy_ = 0.0;            // [J/m] announced in Hello
+    coupling::GhostRequirements requirements_; // announced in Hello
 
     FakeSettings settings_;
     std::filesystem::path output_dir_;

@@ -1,8 +1,9 @@
 #pragma once
 // The coupled time loop, written once for every solver (STYLE.md rule 3):
 //
-//   connect (Hello -> Welcome), initialize, write output at t_begin, send the initial data
-//   (window 0); then for each instruction of the coupler:
+//   connect (Hello -> Welcome), initialize, the solid: send its InterfaceDefinition
+//   (describe()); write output at t_begin, send the initial data (window 0); then for each
+//   instruction of the coupler:
 //     AdvanceRequest(window n): read_interface, substeps to the window end (output at the
 //       case cadence, heartbeats between substeps), write_interface, send Advanced(n)
 //     Checkpoint: checkpoint() / restore()

@@ -1,5 +1,5 @@
 #pragma once
-// The coupling messages as plain C++ values, and their wire encoding (proto/fsi/v1/fsi.proto).
+// The coupling messages as plain C++ values, and their wire encoding (proto/fsi/v2/fsi.proto).
 //
 // Solvers and the coupler work with these structs; only coupling/src knows protobuf. Vector
 // arrays travel particle-major (x0, y0, x1, y1, ...) with the dimension announced in Hello;
@@ -17,9 +17,14 @@
 
 namespace fsi::coupling {
 
-// Version of the message protocol spoken by this build (package fsi.v1). Bumped on any
-// change a peer of the previous version would misread.
-inline constexpr std::uint32_t kProtocolVersion = 1;
+// Version of the message protocol spoken by this build (package fsi.v2). Bumped on any
+// change a peer of the previous version would misread. Version 1 (fsi.v1) sent the solid's
+// interface in its Hello; version 2 has the fluid state its GhostRequirements and the solid
+// answer with an InterfaceDefinition after its Welcome.
+inline constexpr std::uint32_t kProtocolVersion = 2;
+
+// "fsi.v2" for 2, "fsi.v1" for 1: the package name of a protocol version, for messages.
+std::string protocol_name(std::uint32_t version);
 
 // A lost or misbehaving peer, a rejected handshake, an aborted run.
 class CouplingError : public core::Error {
@@ -33,7 +38,8 @@ enum class Scheme { serial_explicit, parallel_explicit };
 std::string_view to_string(Role role);
 std::string_view to_string(Scheme scheme); // "serial" | "parallel" (case-file spelling)
 
-// The solid's interface particles in the reference configuration (sent once).
+// The solid's interface sample points in the reference configuration (sent once). A particle
+// solid may send its own particles; a mesh-based solid places points by GhostRequirements.
 struct InterfaceDescription {
     std::vector<core::ParticleId> ids;
     std::vector<core::Vec> reference_positions; // [m]
@@ -52,13 +58,25 @@ struct InterfaceData {
     std::vector<double> pressures;        // [Pa]
 };
 
+// What the fluid needs of the solid's interface (docs/coupling.md §7): it takes the solid's
+// sample points as its own ghost particles. The fluid states it in Hello; the coupler forwards
+// it to the solid in Welcome, so that no solid reads the fluid's settings.
+struct GhostRequirements {
+    double spacing = 0.0;    // [m] fluid particle spacing: sample points at most this far apart
+    double band_depth = 0.0; // [m] fluid kernel support: points down to this depth below the
+                             //     wetted surface
+    int dim = core::kDim;    // spatial dimension of the fluid
+    core::Vec lattice_origin = core::Vec::Zero(); // [m] a site of the fluid's particle lattice
+    bool stated() const { return spacing > 0.0 && band_depth > 0.0; }
+};
+
 struct Hello {
     Role role = Role::fluid;
     std::string solver_name;
     std::uint32_t protocol_version = kProtocolVersion;
     int dim = core::kDim;
     bool can_checkpoint = false;
-    InterfaceDescription interface; // empty for the fluid
+    GhostRequirements ghost_requirements; // fluid: what it needs; solid: unused
     // Fluid: energy it can give the solid at t_begin [J; 2D: J/m] (SolverAdapter::
     // available_energy); 0 = unknown (the coupler's energy check is then off).
     double available_energy = 0.0;
@@ -72,10 +90,16 @@ struct Welcome {
     Scheme scheme = Scheme::serial_explicit;
     double output_interval = 0.0;
     double probe_interval = 0.0;
-    double timeout = 0.0;            // [s] silence after which a peer counts as lost
-    double heartbeat_interval = 0.0; // [s]
-    InterfaceDescription solid_interface;
+    double timeout = 0.0;                 // [s] silence after which a peer counts as lost
+    double heartbeat_interval = 0.0;      // [s]
+    InterfaceDescription solid_interface; // to the fluid: the solid's sample points
     std::string case_name;
+    GhostRequirements ghost_requirements; // to the solid: what the fluid needs
+};
+
+// The solid's interface sample points, sent right after its Welcome (window 0).
+struct InterfaceDefinition {
+    InterfaceDescription points;
 };
 
 struct Reject {
@@ -112,7 +136,7 @@ struct Finish {
 };
 
 using Body = std::variant<Hello, Welcome, Reject, AdvanceRequest, Advanced, Checkpoint, Abort,
-                          Heartbeat, Finish>;
+                          Heartbeat, Finish, InterfaceDefinition>;
 
 // Name of the body type, for messages: "Hello", "AdvanceRequest", ...
 std::string_view body_name(const Body& body);

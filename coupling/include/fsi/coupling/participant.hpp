@@ -32,10 +32,11 @@ class Participant {
     Participant(const Participant&) = delete;
     Participant& operator=(const Participant&) = delete;
 
-    // Send Hello with this participant's interface (empty for the fluid) and the energy it can
-    // give (fluid; 0 = unknown), wait for Welcome.
+    // Send Hello with what the fluid needs of the solid's interface (the fluid; the solid sends
+    // none) and the energy it can give (fluid; 0 = unknown), wait for Welcome. The solid then
+    // sends its InterfaceDefinition (send(0, 0, ...)).
     // Throws CouplingError with the coupler's reason on Reject, or on silence.
-    const Welcome& connect(const InterfaceDescription& interface, bool can_checkpoint,
+    const Welcome& connect(const GhostRequirements& ghost_requirements, bool can_checkpoint,
                            double available_energy = 0.0);
 
     // Next instruction of the coupler: an AdvanceRequest, Checkpoint or Finish. Heartbeats

@@ -11,8 +11,13 @@ class SolverAdapter {
   public:
     virtual ~SolverAdapter() = default;
 
-    // The solid: its interface particles (the band the fluid sees), reference configuration.
-    // The fluid: an empty description.
+    // The fluid: what it needs of the solid's interface (its spacing, kernel support, lattice),
+    // sent in Hello and forwarded to the solid in its Welcome. The solid: nothing (default).
+    virtual GhostRequirements ghost_requirements() { return {}; }
+
+    // The solid: its interface sample points (the band the fluid sees), reference
+    // configuration, placed by welcome.ghost_requirements (docs/coupling.md §7). Called once,
+    // after initialize(). The fluid: an empty description (never called).
     virtual InterfaceDescription describe() = 0;
 
     // The fluid: the most energy it can give the solid, at the start [J; 2D: J/m] -- its
@@ -21,8 +26,9 @@ class SolverAdapter {
     // creates energy beyond it (docs/coupling.md). 0 = unknown (no check), the default.
     virtual double available_energy() { return 0.0; }
 
-    // Called once after the handshake: the run's settings, and (for the fluid) the solid's
-    // interface description in welcome.solid_interface. Size buffers here.
+    // Called once after the handshake: the run's settings; for the fluid the solid's interface
+    // description in welcome.solid_interface, for the solid the fluid's needs in
+    // welcome.ghost_requirements. Size buffers here.
     virtual void initialize(const Welcome& welcome) = 0;
 
     // Data this side sends, for the window just finished (window 0: the initial state).
