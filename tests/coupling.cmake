@@ -27,3 +27,13 @@ endforeach()
 if(TARGET coupling_test_coupled_run)
   target_link_libraries(coupling_test_coupled_run PRIVATE cppzmq Threads::Threads)
 endif()
+
+# fsi_coupling links nothing of the project but fsi_base (standard library, Eigen headers), so
+# that an outside solid links it without the core (docs/coupling.md §7). The coupling unit tests
+# above link fsi_coupling alone, which checks the symbols; this checks the declared links.
+get_target_property(FSI_COUPLING_LINKS fsi_coupling LINK_LIBRARIES)
+foreach(lib fsi_core fsi_snapshots fsi_fluid fsi_solid fsi_coupler)
+  if(lib IN_LIST FSI_COUPLING_LINKS)
+    message(FATAL_ERROR "fsi_coupling must not link ${lib} (it links: ${FSI_COUPLING_LINKS})")
+  endif()
+endforeach()

@@ -25,6 +25,13 @@ CoupledRunSummary run_loop(SolverAdapter& adapter, Participant& participant,
     const std::string component(to_string(options.role));
     const Welcome& welcome = participant.connect(
         adapter.ghost_requirements(), adapter.can_checkpoint(), adapter.available_energy());
+    if (options.role == Role::solid && welcome.ghost_requirements.stated() &&
+        welcome.ghost_requirements.dim != options.dim) {
+        std::ostringstream what;
+        what << participant.name() << ": the fluid asks for interface points in "
+             << welcome.ghost_requirements.dim << "D, this solid is " << options.dim << "D";
+        throw CouplingError(what.str());
+    }
     adapter.initialize(welcome);
     if (options.role == Role::solid) {
         // The sample points, placed by the fluid's needs the Welcome forwarded.

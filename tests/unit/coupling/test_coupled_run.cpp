@@ -273,3 +273,30 @@ TEST(CouplingCoupledRun, ComputeTimeIsTheSumOfTheReportedWindowTimesAndFitsInThe
     EXPECT_GT(summary.wait_seconds, 0.0);
     EXPECT_LE(summary.compute_seconds + summary.wait_seconds, run_wall);
 }
+
+// Obligation 2 (docs/coupling.md §7): a solid asked for points of another dimension refuses.
+TEST(CouplingCoupledRun, SolidRefusesGhostRequirementsOfAnotherDimension) {
+    ScriptedCoupler coupler;
+    RecordingSolid solid;
+    std::optional<std::string> failure;
+    std::thread participant([&] {
+        try {
+            run_coupled(solid, {coupler.endpoint(), Role::solid, "recording", true, 5.0});
+        } catch (const CouplingError& error) {
+            failure = error.what();
+        }
+    });
+    (void)coupler.expect<Hello>(0);
+    Welcome welcome = coupler.welcome();
+    welcome.ghost_requirements.dim = fsi::core::kDim + 1;
+    coupler.send(0, welcome);
+    const Abort abort = coupler.expect<Abort>(0);
+    participant.join();
+    ASSERT_TRUE(failure.has_value());
+    const std::string expected = "asks for interface points in " +
+                                 std::to_string(fsi::core::kDim + 1) + "D, this solid is " +
+                                 std::to_string(fsi::core::kDim) + "D";
+    EXPECT_NE(failure->find(expected), std::string::npos) << *failure;
+    EXPECT_NE(abort.reason.find(expected), std::string::npos) << abort.reason;
+    EXPECT_EQ(solid.describes, 0); // no points were placed
+}
