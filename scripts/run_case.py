@@ -6,6 +6,8 @@
 case.kind (after any --set case.kind=...) decides what runs:
     fluid -> BUILD/fluid_solver/fluid_solver            writes into DIR
     solid -> BUILD/solid_solver/solid_solver            writes into DIR
+             (solid.program = "fem_solid": BUILD/fem_solid/fem_solid, the finite-element solid,
+             here and in an fsi run)
     fsi   -> BUILD/coupler/coupler + fluid_solver + solid_solver, connected over a private
              ipc:// endpoint; they write into DIR/coupler, DIR/fluid and DIR/solid
 
@@ -31,6 +33,7 @@ import tomllib
 from pathlib import Path
 
 KINDS = ("fluid", "solid", "fsi")
+SOLID_PROGRAMS = ("solid_solver", "fem_solid")  # solid.program: the solid executable
 GRACE_SECONDS = 5.0  # after SIGINT/SIGTERM, a program gets this long before SIGKILL
 POLL_SECONDS = 0.05  # supervision cadence
 SETTLE_SECONDS = 2.0  # after a failure, the others get this long to stop by themselves
@@ -105,17 +108,36 @@ def parse_override(text):
     return key, value
 
 
-def read_kind(case_file, overrides):
-    """case.kind of the case file after the overrides, validated."""
+def load_case(case_file):
+    """The parsed case file (a clear UsageError if it cannot be read)."""
     try:
         with open(case_file, "rb") as f:
-            document = tomllib.load(f)
+            return tomllib.load(f)
     except FileNotFoundError:
         raise UsageError(f"case file '{case_file}' not found")
     except IsADirectoryError:
         raise UsageError(f"case file '{case_file}' is a directory")
     except tomllib.TOMLDecodeError as e:
         raise UsageError(f"{case_file}: invalid TOML: {e}")
+
+
+def read_solid_program(case_file, document, overrides):
+    """solid.program after the overrides: which solid executable runs the [solid] part."""
+    solid = document.get("solid")
+    program = solid.get("program", "solid_solver") if isinstance(solid, dict) else "solid_solver"
+    source = f"{case_file}: solid.program"
+    for text in overrides:
+        key, value = parse_override(text)
+        if key == "solid.program":
+            program, source = value, "--set solid.program"
+    if program not in SOLID_PROGRAMS:
+        expected = " | ".join(f'"{k}"' for k in SOLID_PROGRAMS)
+        raise UsageError(f"{source} = {program!r}: expected one of {expected}")
+    return program
+
+
+def read_kind(case_file, document, overrides):
+    """case.kind of the case file after the overrides, validated."""
     kind = document.get("case", {}).get("kind") if isinstance(document.get("case"), dict) else None
     source = f"{case_file}: case.kind"
     for text in overrides:
@@ -165,7 +187,9 @@ def plan(args):
     case_file = Path(args.case)
     if not case_file.is_file():
         raise UsageError(f"case file '{case_file}' not found")
-    kind = read_kind(case_file, args.overrides)
+    document = load_case(case_file)
+    kind = read_kind(case_file, document, args.overrides)
+    solid_program = read_solid_program(case_file, document, args.overrides)
     output = Path(args.output) if args.output else Path("output") / case_file.stem
     check_output_directory(output, args.force)
     build = Path(args.build_dir)
@@ -178,8 +202,15 @@ def plan(args):
 
     def solver(role):
         override = args.fluid_solver if role == "fluid" else args.solid_solver
-        name = f"{role}_solver"
-        return find_executable(override or build / name / name, f"{role} solver")
+        if override:
+            return find_executable(override, f"{role} solver")
+        name = "fluid_solver" if role == "fluid" else solid_program
+        path = build / name / name
+        if name == "fem_solid" and not path.is_file():
+            raise UsageError(f"{case_file}: solid.program = \"fem_solid\", but {path} is not "
+                             f"built: it needs deal.II (Debian libdeal.ii-dev; ./fsi setup "
+                             f"installs it) and the CMake option FSI_BUILD_FEM=ON (the default)")
+        return find_executable(path, f"{role} solver")
 
     commands = []
     endpoint_dir = None

@@ -395,6 +395,12 @@ std::vector<SolidProbe> read_probes(const core::ConfigTable& solid, const SolidM
 } // namespace
 
 SolidScene build_solid_scene(const core::ConfigTable& solid) {
+    // solid.program: which solid program the run script starts for [solid] (docs/coupling.md).
+    if (solid.has("program") &&
+        solid.choice("program", {"solid_solver", "fem_solid"}) != "solid_solver") {
+        solid.fail("program", "this case is for the finite-element solid: run it with fem_solid "
+                              "(./fsi run starts it)");
+    }
     const double dx = solid.number("dx", core::positive("m"));
     const SolidParameters parameters = read_parameters(solid, dx);
     std::vector<Vec> points = read_bodies(solid, dx);

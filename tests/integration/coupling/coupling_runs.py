@@ -416,6 +416,8 @@ def scenario_run_script_errors(ctx):
     busy.mkdir(exist_ok=True)
     (busy / "old.txt").write_text("x")
     expect([case, "--output", str(busy)], 2, "exists and is not empty")
+    expect([case, "--set", "solid.program=abaqus"], 2,
+           "--set solid.program = 'abaqus': expected one of \"solid_solver\" | \"fem_solid\"")
     fake = ["--fluid-solver", str(ctx.build / "coupler/fake_fluid"),
             "--solid-solver", str(ctx.build / "coupler/fake_solid")]
     for kind, processes in (("fluid", ["fake_fluid:"]), ("solid", ["fake_solid:"]),
