@@ -63,6 +63,7 @@ add_subdirectory(fluid_solver)
 add_subdirectory(solid_solver)
 add_subdirectory(coupler)
 add_subdirectory(adapters)
+add_subdirectory(conformance)
 # The finite-element solid (deal.II, Debian libdeal.ii-dev): built where deal.II is found.
 if(FSI_BUILD_FEM AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/fem_solid/CMakeLists.txt)
   add_subdirectory(fem_solid)
