@@ -3,6 +3,7 @@
 #include "fsi/core/output.hpp"
 #include "fsi/coupling/coupled_run.hpp"
 
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <iomanip>
@@ -105,15 +106,90 @@ core::Vec PrescribedMotion::acceleration(double t) const {
     return amplitude * (-omega * omega * std::sin(omega * t));
 }
 
+core::Vec RigidBody::position(const core::Vec& reference) const {
+    static_assert(core::kDim == 2, "the free rigid fake solid is two-dimensional");
+    const core::Vec r = reference - centroid0;
+    return centre + core::Vec(std::cos(angle) * r[0] - std::sin(angle) * r[1],
+                              std::sin(angle) * r[0] + std::cos(angle) * r[1]);
+}
+
+void RigidBody::advance(double dt) {
+    centre += velocity * dt + 0.5 * dt * dt * acceleration;
+    velocity += dt * acceleration;
+    angle += spin * dt + 0.5 * dt * dt * angular_acceleration;
+    spin += dt * angular_acceleration;
+}
+
+namespace {
+
+// Cell centres of the one [[solid.body]] box at `spacing` (free_rigid), volume spacing^2.
+coupling::InterfaceDescription rigid_points(const core::ConfigTable& section, double spacing,
+                                            bool missing_face) {
+    const std::vector<core::ConfigTable> bodies = section.tables("body");
+    if (bodies.size() != 1) {
+        section.fail("body", "motion = \"free_rigid\" needs exactly one [[solid.body]] box");
+    }
+    const core::Vec lower = bodies[0].vector("lower");
+    const core::Vec upper = bodies[0].vector("upper");
+    std::array<std::int64_t, 2> cells{};
+    for (int d = 0; d < 2; ++d) {
+        const double extent = upper[d] - lower[d];
+        cells[d] = std::llround(extent / spacing);
+        if (cells[d] < 1 || std::abs(cells[d] * spacing - extent) > 1e-9 * extent) {
+            bodies[0].fail("upper", "the box's sides must be positive multiples of " +
+                                        std::to_string(spacing) + " m (solid.spacing)");
+        }
+    }
+    coupling::InterfaceDescription points;
+    for (std::int64_t i = missing_face ? 1 : 0; i < cells[0]; ++i) {
+        for (std::int64_t j = 0; j < cells[1]; ++j) {
+            points.ids.push_back(1000 + i * cells[1] + j);
+            points.reference_positions.push_back(
+                lower +
+                spacing * core::Vec(static_cast<double>(i) + 0.5, static_cast<double>(j) + 0.5));
+            points.volumes.push_back(spacing * spacing);
+        }
+    }
+    return points;
+}
+
+RigidBody make_rigid_body(const coupling::InterfaceDescription& points, double density) {
+    RigidBody body;
+    core::Vec moment = core::Vec::Zero();
+    for (std::size_t s = 0; s < points.size(); ++s) {
+        body.mass += density * points.volumes[s];
+        moment += density * points.volumes[s] * points.reference_positions[s];
+    }
+    body.centroid0 = moment / body.mass;
+    body.centre = body.centroid0;
+    for (std::size_t s = 0; s < points.size(); ++s) {
+        body.inertia += density * points.volumes[s] *
+                        (points.reference_positions[s] - body.centroid0).squaredNorm();
+    }
+    return body;
+}
+
+} // namespace
+
 // ---- fake solid ---------------------------------------------------------------------------
 
 FakeSolid::FakeSolid(const core::ConfigTable& section, std::filesystem::path output_dir)
     : settings_(read_fake_settings(section)), output_dir_(std::move(output_dir)) {
+    const std::string motion = section.choice_or("motion", "constant_velocity",
+                                                 {"constant_velocity", "sinusoid", "free_rigid"});
+    if (motion == "free_rigid") {
+        const double spacing = section.number_or("spacing", 0.01, core::positive("m"));
+        const std::string broken =
+            section.choice_or("broken", "none", {"none", "force_sign", "missing_face"});
+        force_sign_ = broken == "force_sign" ? -1.0 : 1.0;
+        interface_ = rigid_points(section, spacing, broken == "missing_face");
+        rigid_ = make_rigid_body(
+            interface_, section.table("material").number("density", core::positive("kg/m^3")));
+        return;
+    }
     const auto count = section.integer_or("particles", 4, 1, 10'000'000);
     const double spacing = section.number_or("spacing", 0.01, core::positive("m"));
     const core::Vec origin = section.vector_or("origin", core::Vec::Zero());
-    const std::string motion =
-        section.choice_or("motion", "constant_velocity", {"constant_velocity", "sinusoid"});
     if (motion == "constant_velocity") {
         motion_.kind = PrescribedMotion::Kind::constant_velocity;
         motion_.velocity = section.vector_or("velocity", core::Vec::Zero());
@@ -156,6 +232,17 @@ void FakeSolid::write_interface(InterfaceData& data) {
     data.forces.clear();
     data.pressures.clear();
     for (std::size_t i = 0; i < n; ++i) {
+        if (rigid_) {
+            const RigidBody& b = *rigid_;
+            const core::Vec x = b.position(interface_.reference_positions[i]);
+            const core::Vec r = x - b.centre;
+            const core::Vec across(-r[1], r[0]); // z x r
+            data.positions[i] = x;
+            data.velocities[i] = b.velocity + b.spin * across;
+            data.accelerations[i] =
+                b.acceleration + b.angular_acceleration * across - b.spin * b.spin * r;
+            continue;
+        }
         data.positions[i] = interface_.reference_positions[i] + motion_.displacement(t_);
         data.velocities[i] = motion_.velocity_at(t_);
         data.accelerations[i] = motion_.acceleration(t_);
@@ -171,10 +258,27 @@ void FakeSolid::read_interface(const InterfaceData& data, double t_begin, double
     apply_test_hooks(settings_, window_, "fake_solid");
     log_vectors(exchange_, "received", window_, t_begin, "force", data.forces);
     log_scalars(exchange_, "received", window_, t_begin, "pressure", data.pressures);
+    if (rigid_) {
+        // Total force and torque about the centre, the arms at the window start.
+        core::Vec force = core::Vec::Zero();
+        double torque = 0.0;
+        for (std::size_t i = 0; i < data.forces.size(); ++i) {
+            const core::Vec f = force_sign_ * data.forces[i];
+            const core::Vec r =
+                rigid_->position(interface_.reference_positions[i]) - rigid_->centre;
+            force += f;
+            torque += r[0] * f[1] - r[1] * f[0];
+        }
+        rigid_->acceleration = force / rigid_->mass;
+        rigid_->angular_acceleration = torque / rigid_->inertia;
+    }
 }
 
 void FakeSolid::advance(double t, double dt) {
     emulate_work(settings_.work_per_step);
+    if (rigid_) {
+        rigid_->advance(dt);
+    }
     t_ = t + dt;
 }
 

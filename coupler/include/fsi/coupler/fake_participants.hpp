@@ -6,6 +6,13 @@
 //     [solid] particles = 4, spacing = 0.01, origin = [0.0, 0.0],
 //             motion = "constant_velocity" (velocity = [vx, vy]) | "sinusoid"
 //             (amplitude = [ax, ay], frequency = f [Hz]): x = x0 + A sin(2 pi f t)
+//     or a free rigid body that integrates the forces it receives (conformance kit):
+//       [solid] motion = "free_rigid", spacing = 0.002 [m], [solid.material] density [kg/m^3],
+//       one [[solid.body]] box (lower, upper; sides multiples of spacing): its points are the
+//       cell centres of the box at `spacing`, volume spacing^2; translation and rotation about
+//       the centroid, exact for forces constant over a window (the torque from the arms at the
+//       window start). For the kit's own tests, broken = "force_sign" applies -f and
+//       broken = "missing_face" leaves out the points of the face x = lower.x.
 //   fake_fluid: a prescribed interface load, pressure p(t) = pressure + pressure_rate * t,
 //     force on particle i = p(t) sqrt(V_i) (1, 0, ...) [N per unit depth], window-averaged
 //     [fluid] pressure = 1000.0, pressure_rate = 0.0
@@ -29,6 +36,7 @@
 #include <filesystem>
 #include <fstream>
 #include <memory>
+#include <optional>
 
 namespace fsi::coupler {
 
@@ -56,6 +64,21 @@ struct PrescribedMotion {
     core::Vec acceleration(double t) const;
 };
 
+// The fake solid's free rigid body (motion = "free_rigid"): centre c, velocity, angle, spin.
+struct RigidBody {
+    double mass = 0.0;                                    // [kg/m]
+    double inertia = 0.0;                                 // [kg m] about the centroid
+    core::Vec centroid0 = core::Vec::Zero();              // reference centroid [m]
+    core::Vec centre = core::Vec::Zero();                 // [m]
+    core::Vec velocity = core::Vec::Zero();               // [m/s]
+    double angle = 0.0;                                   // [rad]
+    double spin = 0.0;                                    // [rad/s]
+    core::Vec acceleration = core::Vec::Zero();           // F / mass of this window [m/s^2]
+    double angular_acceleration = 0.0;                    // torque / inertia [rad/s^2]
+    core::Vec position(const core::Vec& reference) const; // of a material point
+    void advance(double dt);                              // exact for constant F, torque
+};
+
 class FakeSolid : public coupling::SolverAdapter {
   public:
     FakeSolid(const core::ConfigTable& section, std::filesystem::path output_dir);
@@ -75,6 +98,8 @@ class FakeSolid : public coupling::SolverAdapter {
     FakeSettings settings_;
     std::filesystem::path output_dir_;
     PrescribedMotion motion_;
+    std::optional<RigidBody> rigid_; // motion = "free_rigid"
+    double force_sign_ = 1.0;        // broken = "force_sign": -1
     coupling::InterfaceDescription interface_;
     std::ofstream exchange_;
     double t_ = 0.0;
