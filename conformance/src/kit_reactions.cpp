@@ -12,11 +12,12 @@ namespace {
 
 using core::Vec;
 
-// Total load [N/m], and the windows it is held for: long enough for the supported body's
-// damping (or its static mode) to settle (the solid's case chooses how).
-const Vec kLoad(2.0, -3.0);
+// Total load [N/m] (along y: a body standing on its support carries it axially, its stiffest
+// and fastest mode), and the windows it is held for: the support case's damping (or its static
+// mode) must settle within them.
+const Vec kLoad(0.0, -3.0);
 constexpr int kReactionWindows = 40;
-constexpr double kReactionWindow = 2.5e-3; // [s]
+constexpr double kReactionWindow = 1e-3; // [s]
 // The static limit is approached, not reached: 1 % of |F|.
 constexpr double kReactionTolerance = 1e-2;
 

@@ -1,0 +1,61 @@
+# The conformance kit (conformance/README.md) against every solid of the project (label
+# conformance;integration): fsi_conform must pass against solid_solver, the free rigid
+# fake_solid and, where it is built, fem_solid; and it must fail the deliberately broken fake
+# solids, naming the obligation. Driver: tests/conformance/conformance_runs.py (asserts the
+# kit's exit code and verdict lines). Each test starts the solid a few times, short runs.
+set(FSI_KIT ${PROJECT_BINARY_DIR}/conformance/fsi_conform)
+set(FSI_KIT_DRIVER ${CMAKE_CURRENT_SOURCE_DIR}/conformance/conformance_runs.py)
+set(FSI_KIT_CASES ${CMAKE_CURRENT_SOURCE_DIR}/conformance)
+set(FSI_KIT_WORK ${CMAKE_CURRENT_BINARY_DIR}/conformance_runs)
+set(FSI_FAKE_SOLID ${PROJECT_BINARY_DIR}/coupler/fake_solid)
+set(FSI_PD_SOLID ${PROJECT_BINARY_DIR}/solid_solver/solid_solver)
+
+# fsi_conform_test(NAME EXIT <code> [EXPECT regex...] [REJECT regex...] ARGS kit arguments...)
+function(fsi_conform_test name)
+  cmake_parse_arguments(T "" "EXIT" "EXPECT;REJECT;ARGS;REQUIRES" ${ARGN})
+  set(checks)
+  foreach(pattern ${T_EXPECT})
+    list(APPEND checks --expect ${pattern})
+  endforeach()
+  foreach(pattern ${T_REJECT})
+    list(APPEND checks --reject ${pattern})
+  endforeach()
+  add_test(NAME conformance_${name}
+    COMMAND /usr/bin/python3 ${FSI_KIT_DRIVER} --kit ${FSI_KIT} --exit ${T_EXIT} ${checks}
+      -- ${T_ARGS} --keep ${FSI_KIT_WORK}/${name})
+  set_tests_properties(conformance_${name} PROPERTIES
+    LABELS "conformance;integration" TIMEOUT 120
+    ENVIRONMENT "OMP_NUM_THREADS=1;OMP_WAIT_POLICY=passive"
+    REQUIRED_FILES "${FSI_KIT};${T_REQUIRES}")
+endfunction()
+
+# The reference solids pass every check they can run.
+fsi_conform_test(fake_solid EXIT 0
+  EXPECT "^PASS handshake: " "^PASS points.coverage: " "^PASS translation: " "^PASS rotation: "
+         "^PASS abort.vanished: " "15 passed, 0 failed"
+  REJECT "^FAIL "
+  REQUIRES ${FSI_FAKE_SOLID}
+  ARGS --solid ${FSI_FAKE_SOLID} --case ${FSI_KIT_CASES}/plate_fake.toml)
+fsi_conform_test(solid_solver EXIT 0
+  EXPECT "^PASS handshake: " "^PASS points.volume: " "^PASS translation: " "^PASS energy: "
+         "^PASS windows: " "^PASS rotation: " "^PASS reactions: " "16 passed, 0 failed"
+  REJECT "^FAIL " "^SKIP "
+  REQUIRES ${FSI_PD_SOLID}
+  ARGS --solid ${FSI_PD_SOLID} --case ${FSI_KIT_CASES}/plate_pd.toml
+       --support-case ${FSI_KIT_CASES}/plate_pd_clamped.toml)
+
+# The broken fake solids fail, with the obligation named.
+fsi_conform_test(broken_force_sign EXIT 1
+  EXPECT "^FAIL translation: .*largest error 2 relative.*\\(obligation 5\\)$"
+         "^FAIL energy: .*\\(obligation 6\\)$" "^FAIL rotation: .*\\(obligation 5\\)$"
+         "0 passed, 3 failed"
+  REQUIRES ${FSI_FAKE_SOLID}
+  ARGS --solid ${FSI_FAKE_SOLID} --case ${FSI_KIT_CASES}/plate_fake.toml
+       --set solid.broken=force_sign --only translation,energy,rotation)
+fsi_conform_test(broken_missing_face EXIT 1
+  EXPECT "^FAIL points.coverage: the lattice site \\(0.292, 0\\) of the band region .* has no point within .*\\(obligation 4\\)$"
+         "^FAIL points.volume: the volumes sum to 0.0008 m\\^2, the band's area is 0.00096 m\\^2 .*\\(obligation 4\\)$"
+         "^PASS points.ids: 200 points" "3 passed, 2 failed"
+  REQUIRES ${FSI_FAKE_SOLID}
+  ARGS --solid ${FSI_FAKE_SOLID} --case ${FSI_KIT_CASES}/plate_fake.toml
+       --set solid.broken=missing_face --only points)
