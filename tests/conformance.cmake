@@ -59,3 +59,36 @@ fsi_conform_test(broken_missing_face EXIT 1
   REQUIRES ${FSI_FAKE_SOLID}
   ARGS --solid ${FSI_FAKE_SOLID} --case ${FSI_KIT_CASES}/plate_fake.toml
        --set solid.broken=missing_face --only points)
+
+# Record and replay (check 10): the translation run of solid_solver recorded, replayed bit for
+# bit; replayed against a stiffer plate, the first difference is reported.
+set(FSI_KIT_RECORD ${FSI_KIT_WORK}/solid_solver_translation.rec)
+fsi_conform_test(record EXIT 0
+  EXPECT "^PASS translation: " "1 passed, 0 failed"
+  REQUIRES ${FSI_PD_SOLID}
+  ARGS --solid ${FSI_PD_SOLID} --case ${FSI_KIT_CASES}/plate_pd.toml --only translation
+       --record ${FSI_KIT_RECORD})
+fsi_conform_test(replay EXIT 0
+  EXPECT "^PASS replay: 25 recorded messages replayed: the 11 Advanced messages are bit-identical"
+  REQUIRES ${FSI_PD_SOLID}
+  ARGS --solid ${FSI_PD_SOLID} --case ${FSI_KIT_CASES}/plate_pd.toml --replay ${FSI_KIT_RECORD})
+fsi_conform_test(replay_differs EXIT 1
+  EXPECT "^FAIL replay: first difference from the recording: window 0, accelerations, point 0 \\(index 0\\), component 0: recorded .*, replayed .* \\(obligation 10\\)$"
+  REQUIRES ${FSI_PD_SOLID}
+  ARGS --solid ${FSI_PD_SOLID} --case ${FSI_KIT_CASES}/plate_pd.toml --replay ${FSI_KIT_RECORD}
+       --set solid.material.youngs_modulus=2e6)
+set_tests_properties(conformance_record PROPERTIES FIXTURES_SETUP fsi_kit_record)
+set_tests_properties(conformance_replay conformance_replay_differs PROPERTIES
+  FIXTURES_REQUIRED fsi_kit_record)
+
+# The finite-element solid, where it is built (FSI_BUILD_FEM and deal.II).
+if(TARGET fem_solid)
+  set(FSI_FEM_SOLID ${PROJECT_BINARY_DIR}/fem_solid/fem_solid)
+  fsi_conform_test(fem_solid EXIT 0
+    EXPECT "^PASS handshake: " "^PASS points.coverage: " "^PASS translation: " "^PASS rotation: "
+           "^PASS reactions: " "16 passed, 0 failed"
+    REJECT "^FAIL " "^SKIP "
+    REQUIRES ${FSI_FEM_SOLID}
+    ARGS --solid ${FSI_FEM_SOLID} --case ${FSI_KIT_CASES}/plate_fem.toml
+         --support-case ${FSI_KIT_CASES}/plate_fem_clamped.toml)
+endif()
