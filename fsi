@@ -5,12 +5,13 @@
 #   ./fsi test [--preset release|asan] [--slow] [-- extra ctest args]
 #   ./fsi build [--preset release|debug|asan]
 #   ./fsi plot OUTPUT_DIR            (PNG figures of a finished run)
+#   ./fsi conform --solid PATH --case CASE [...]   (conformance kit, conformance/README.md)
 #   ./fsi setup                      (install the Debian packages only)
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 cd "$ROOT"
 
-usage() { sed -n '2,10p' "$0" | sed 's/^# \{0,1\}//'; }
+usage() { sed -n '2,9p' "$0" | sed 's/^# \{0,1\}//'; }
 
 setup() { "$ROOT/scripts/install_deps.sh"; }
 
@@ -54,6 +55,10 @@ case "$cmd" in
     [ $# -ge 1 ] || { echo "fsi run: missing case file (e.g. ./fsi run cases/dam_break_tall.toml)" >&2; exit 2; }
     build release
     exec /usr/bin/python3 "$ROOT/scripts/run_case.py" --build-dir "$ROOT/build/release" "$@" ;;
+  conform)
+    [ $# -ge 1 ] || { echo "fsi conform: missing --solid PATH --case CASE (see conformance/README.md)" >&2; exit 2; }
+    build release
+    exec "$ROOT/build/release/conformance/fsi_conform" "$@" ;;
   plot)
     setup
     exec /usr/bin/python3 "$ROOT/scripts/plot_run.py" "$@" ;;
