@@ -166,7 +166,11 @@ void Kit::check_motion() {
             }
             ran = true;
         } catch (const CheckFailure& failure) {
-            add(Status::fail, "translation", failure.what());
+            for (const char* name : {"translation", "energy"}) {
+                if (wanted(name)) {
+                    add(Status::fail, name, std::string("the translation run: ") + failure.what());
+                }
+            }
         }
         if (options_.record) {
             write_record(*options_.record, recording);
