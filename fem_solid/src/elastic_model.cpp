@@ -240,12 +240,28 @@ void ElasticModel::initialize_dynamics() {
     }
     assemble(s.displacement, &s.internal_force, nullptr);
     external_force(s.time, s.external_force);
-    // M a0 = f_ext - f_int on the free dofs, a0 = 0 on the prescribed ones.
-    dealii::Vector<double> residual(s.internal_force);
-    residual -= s.external_force;
-    tangent_ = 0.0;
-    solve_linear(1.0, 0.0, residual, s.acceleration);
-    factorised_ = false; // that factorisation was of M alone
+    // M a0 = f_ext - f_int on the free dofs, a0 = 0 on the prescribed ones (M factorised once).
+    if (!mass_factorised_) {
+        dealii::SparseMatrix<double> mass(sparsity_);
+        mass.copy_from(mass_);
+        std::map<DofIndex, double> zero;
+        for (const Prescribed& p : prescribed_) {
+            zero[p.dof] = 0.0;
+        }
+        dealii::Vector<double> x(dof_count()), b(dof_count());
+        dealii::MatrixTools::apply_boundary_values(zero, mass, x, b, true);
+        mass_solver_.initialize(mass);
+        mass_factorised_ = true;
+    }
+    dealii::Vector<double> rhs(s.external_force);
+    rhs -= s.internal_force;
+    for (const Prescribed& p : prescribed_) {
+        rhs(p.dof) = 0.0;
+    }
+    mass_solver_.vmult(s.acceleration, rhs);
+    for (const Prescribed& p : prescribed_) {
+        s.acceleration(p.dof) = 0.0;
+    }
     mass_.vmult(s.balance, s.acceleration);
     s.balance += s.internal_force;
     s.balance -= s.external_force;

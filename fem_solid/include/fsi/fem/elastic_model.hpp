@@ -97,7 +97,9 @@ class ElasticModel {
     // --- time stepping ----------------------------------------------------------------
     // Nodal forces added to f_ext from now on (the coupling forces of a window) [N/m].
     void set_nodal_force(const dealii::Vector<double>& force);
-    // Dynamic: the initial acceleration from M a0 = f_ext(0) - f_int(u0) (call once, first).
+    // Dynamic: the acceleration at the current time from M a = f_ext(t) - f_int(u) (call once
+    // first, and again when the loads jump, e.g. at a coupling window's new forces: a load
+    // constant over a step then moves the body exactly as the trapezoidal rule integrates it).
     void initialize_dynamics();
     // Dynamic: one implicit step t -> t + dt.
     void step(double dt);
@@ -145,7 +147,8 @@ class ElasticModel {
     dealii::DoFHandler<dim> dof_handler_;
     dealii::SparsityPattern sparsity_;
     dealii::SparseMatrix<double> mass_, tangent_, system_;
-    dealii::SparseDirectUMFPACK solver_;
+    dealii::SparseDirectUMFPACK solver_, mass_solver_;
+    bool mass_factorised_ = false;
     bool factorised_ = false; // solver_ holds the factors of the current J
     double factor_mass_ = 0.0, factor_stiffness_ = 0.0;
     std::vector<Prescribed> prescribed_;
