@@ -75,6 +75,16 @@ r = run("--case", str(case), "--output", str(work / "newton"), "--quiet",
 check(r.returncode == 1 and "Newton did not converge" in r.stderr,
       f"non-convergence: {r.returncode} {r.stderr}")
 
+# The shipped FSI case reads (stand-alone: a few steps of the unloaded plate).
+r = run("--case", str(source / "cases" / "dam_break_elastic_plate_fem.toml"), "--output",
+        str(work / "plate"), "--quiet", "--set", "solid.fem.time_step=1e-3",
+        "--set", "case.t_end=2e-3")
+check(r.returncode == 0, f"dam_break_elastic_plate_fem.toml: {r.returncode} {r.stderr}")
+# ... and refuses a stand-alone dynamic run without a time step, naming the key.
+r = run("--case", str(source / "cases" / "dam_break_elastic_plate_fem.toml"), "--output",
+        str(work / "plate0"), "--quiet")
+check(r.returncode == 2 and "solid.fem.time_step" in r.stderr, f"time_step 0: {r.stderr}")
+
 # A missing case file: exit 2.
 r = run("--case", str(work / "none.toml"), "--output", str(work / "none"), "--quiet")
 check(r.returncode == 2, f"missing case: {r.returncode} {r.stderr}")
