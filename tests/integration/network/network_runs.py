@@ -282,6 +282,31 @@ def envelope_v1_hello():
     return field(1, 0, 1) + field(10, 2, hello)
 
 
+def read_exactly(sock, count, what):
+    data = bytearray()
+    while len(data) < count:
+        chunk = sock.recv(count - len(data))
+        if not chunk:
+            raise Failure(f"the coupler closed the connection during {what} ({len(data)} bytes)")
+        data += chunk
+    return bytes(data)
+
+
+def handshake(sock):
+    """ZMTP 3.0 as a DEALER, step by step as libzmq does it: greeting, the peer's greeting, READY,
+    the peer's READY (a ROUTER)."""
+    sock.settimeout(10)
+    sock.sendall(zmtp_greeting())
+    peer = read_exactly(sock, 64, "the greeting")
+    check(peer[0] == 0xFF and peer[10] == 3 and peer[12:16] == b"NULL",
+          f"unexpected ZMTP greeting {peer!r}")
+    sock.sendall(zmtp_ready())
+    flags, size = read_exactly(sock, 2, "the READY command")
+    check(flags & 0x04, f"expected a command frame, got flags {flags:#x}")
+    body = read_exactly(sock, size, "the READY command")
+    check(body.startswith(b"\x05READY") and b"ROUTER" in body, f"unexpected READY {body!r}")
+
+
 def read_until_closed(sock, timeout):
     """Everything the peer sends until it closes (or `timeout`); (bytes, closed?)."""
     sock.settimeout(0.2)
@@ -310,7 +335,7 @@ def raw_client(mode, host, port):
             sock.sendall(noise)
             sent = len(noise)
         else:
-            sock.sendall(zmtp_greeting() + zmtp_ready())
+            handshake(sock)
             if mode == "junk_frame":
                 payload = random.Random(7).randbytes(300)
                 sock.sendall(zmtp_frame(payload))
@@ -328,7 +353,7 @@ def raw_client(mode, host, port):
             elif mode == "version":
                 sock.sendall(zmtp_frame(envelope_v1_hello()))
                 sent = 1
-        data, closed = read_until_closed(sock, 8.0)
+        data, closed = read_until_closed(sock, 3.0)
         text = "".join(chr(c) if 32 <= c < 127 else "." for c in data)
         print(f"raw {mode}: sent {sent} bytes; peer {'closed' if closed else 'kept'} the "
               f"connection; received {len(data)} bytes: {text[-400:]}")
@@ -356,13 +381,17 @@ def scenario_bad_input(ctx):
         return proc.text()
 
     # 1. garbage, junk frame, huge frame: the coupler goes on, the real run finishes.
-    run = ctx.coupled("bad_input", FAKES, ["coupling.max_message_mb=1"], fakes=True,
-                      roles=("coupler",))
+    # The coupler waits coupling.timeout for the Hellos; the raw clients take ~10 s together.
+    run = ctx.coupled("bad_input", FAKES, ["coupling.max_message_mb=1", "coupling.timeout=30"],
+                      fakes=True, roles=("coupler",))
     try:
         wait_listening(ctx, run)
-        out = raw(run, "garbage")
-        check("peer closed" in out, "the coupler did not close a connection sending garbage")
+        # Noise is not a ZMTP greeting: libzmq keeps the connection until its handshake
+        # interval (ZMQ_HANDSHAKE_IVL, 30 s by default) runs out; nothing reaches the coupler.
+        raw(run, "garbage")
         raw(run, "junk_frame")
+        check("ignored: malformed message from a new peer" in run.text("coupler"),
+              f"the coupler did not report the junk frame:\n{tail(run.text('coupler'))}")
         out = raw(run, "huge")
         check("peer closed" in out, "the coupler kept a connection sending a 2 MiB frame")
         for role in ("fluid", "solid"):
@@ -370,8 +399,12 @@ def scenario_bad_input(ctx):
         run.expect_success(RUN_DEADLINE)
         check(run.windows_done() == FAKE_WINDOWS, "the run did not finish all windows")
         log = run.text("coupler")
-        print(f"coupler went on and finished; its warnings: "
-              f"{[l for l in log.splitlines() if 'ignor' in l or 'refus' in l]}")
+        warnings = [l for l in log.splitlines() if "warning" in l]
+        print(f"the coupler went on and finished; {len(warnings)} warnings, e.g. "
+              f"{warnings[:1]} ... {warnings[-1:]}")
+        # The 2 MiB frame is dropped by ZeroMQ (ZMQ_MAXMSGSIZE) before the coupler sees it: the
+        # connection is reset, and nothing is logged for it.
+        check(not any("2097152" in l for l in warnings), "unexpected: a 2 MiB message arrived")
     finally:
         run.close()
 
