@@ -57,6 +57,53 @@ void write_text_file(const std::filesystem::path& file, const std::string& conte
 
 ProbeWriter::ProbeWriter(const std::filesystem::path& file, std::vector<std::string> columns)
     : file_(file), columns_(std::move(columns)) {
+    check_columns();
+    out_.open(file_, std::ios::binary | std::ios::trunc);
+    if (!out_) {
+        throw Error("cannot open probe file '" + file_.string() + "' for writing");
+    }
+    const std::string text = header();
+    out_ << text;
+    out_.flush();
+    if (!out_) {
+        throw Error("cannot write probe file '" + file_.string() + "'");
+    }
+    size_ = text.size();
+}
+
+ProbeWriter::ProbeWriter(const std::filesystem::path& file, std::vector<std::string> columns,
+                         std::uintmax_t keep_bytes)
+    : file_(file), columns_(std::move(columns)) {
+    check_columns();
+    const std::string text = header();
+    {
+        std::ifstream in(file_, std::ios::binary);
+        std::string first(text.size(), '\0');
+        if (!in || !in.read(first.data(), static_cast<std::streamsize>(first.size())) ||
+            first != text) {
+            throw ConfigError("probe file '" + file_.string() +
+                              "' is missing or its header is not that of this run: cannot "
+                              "continue it from the checkpoint");
+        }
+    }
+    if (keep_bytes < text.size()) {
+        throw ConfigError("probe file '" + file_.string() + "': the checkpoint records " +
+                          std::to_string(keep_bytes) + " bytes, less than its header");
+    }
+    std::error_code ec;
+    const std::uintmax_t size = std::filesystem::file_size(file_, ec);
+    if (ec || size < keep_bytes) {
+        throw ConfigError("probe file '" + file_.string() +
+                          "' is shorter than at the checkpoint (" + std::to_string(keep_bytes) +
+                          " bytes): not the output of that run");
+    }
+    // Cut back at the first row written, so that a restart that fails before it (the other
+    // participant refuses its checkpoint) leaves the file as it was.
+    size_ = keep_bytes;
+    pending_truncate_ = true;
+}
+
+void ProbeWriter::check_columns() const {
     for (std::size_t i = 0; i < columns_.size(); ++i) {
         const std::string& name = columns_[i];
         if (name.empty() || name == "t" || name.find_first_of(",\"\n\r") != std::string::npos) {
@@ -70,20 +117,30 @@ ProbeWriter::ProbeWriter(const std::filesystem::path& file, std::vector<std::str
             }
         }
     }
-    out_.open(file_, std::ios::binary | std::ios::trunc);
-    if (!out_) {
-        throw Error("cannot open probe file '" + file_.string() + "' for writing");
-    }
-    std::string header = "t";
+}
+
+std::string ProbeWriter::header() const {
+    std::string text = "t";
     for (const auto& name : columns_) {
-        header += ',';
-        header += name;
+        text += ',';
+        text += name;
     }
-    header += '\n';
-    out_ << header;
-    out_.flush();
-    if (!out_) {
-        throw Error("cannot write probe file '" + file_.string() + "'");
+    text += '\n';
+    return text;
+}
+
+void truncate_output_file(const std::filesystem::path& file, std::uintmax_t keep_bytes) {
+    std::error_code ec;
+    const std::uintmax_t size = std::filesystem::file_size(file, ec);
+    if (ec || size < keep_bytes) {
+        throw ConfigError("output file '" + file.string() + "' " +
+                          (ec ? "is missing" : "has " + std::to_string(size) + " bytes") +
+                          ", the checkpoint records " + std::to_string(keep_bytes) +
+                          ": it is not the output of the checkpointed run");
+    }
+    std::filesystem::resize_file(file, keep_bytes, ec);
+    if (ec) {
+        throw Error("cannot truncate '" + file.string() + "': " + ec.message());
     }
 }
 
@@ -92,6 +149,14 @@ void ProbeWriter::write(double time, std::span<const double> values) {
         throw Error("probe file '" + file_.string() + "': row with " +
                     std::to_string(values.size()) + " values for " +
                     std::to_string(columns_.size()) + " columns (internal error)");
+    }
+    if (pending_truncate_) {
+        pending_truncate_ = false;
+        truncate_output_file(file_, size_);
+        out_.open(file_, std::ios::binary | std::ios::app);
+        if (!out_) {
+            throw Error("cannot open probe file '" + file_.string() + "' for appending");
+        }
     }
     std::string row;
     row.reserve(24 * (values.size() + 1));
@@ -103,6 +168,7 @@ void ProbeWriter::write(double time, std::span<const double> values) {
     row += '\n';
     out_ << row;
     out_.flush();
+    size_ += row.size();
     if (!out_) {
         throw Error("cannot write probe file '" + file_.string() + "' (disk full?)");
     }

@@ -109,6 +109,10 @@ struct SnapshotWriter::Impl {
     std::set<std::size_t> vertex_lists; // particle counts with a /topology/polyvertex_N
     std::vector<SnapshotRecord> records;
     std::vector<double> padded; // reused buffer for padded 2D vectors
+    // Restart: the records read back from the file list their fields by name; the next write
+    // puts them in the writer's order again (the XDMF then reads as before the restart).
+    bool reorder_restored = false;
+    std::vector<std::string> pending_deletes; // restart: snapshots after the checkpoint
 
     [[noreturn]] void fail(const std::string& what) const {
         throw Error("HDF5 output '" + h5_path.string() + "': " + what);
@@ -316,6 +320,116 @@ SnapshotWriter::SnapshotWriter(const std::filesystem::path& directory, const std
     impl_->write_xdmf();
 }
 
+namespace {
+
+// Names of the links of a group, in name order.
+std::vector<std::string> link_names(hid_t group) {
+    H5G_info_t info;
+    std::vector<std::string> names;
+    if (H5Gget_info(group, &info) < 0) {
+        return names;
+    }
+    for (hsize_t k = 0; k < info.nlinks; ++k) {
+        const ssize_t length =
+            H5Lget_name_by_idx(group, ".", H5_INDEX_NAME, H5_ITER_INC, k, nullptr, 0, H5P_DEFAULT);
+        if (length < 0) {
+            continue;
+        }
+        std::string name(static_cast<std::size_t>(length) + 1, '\0');
+        H5Lget_name_by_idx(group, ".", H5_INDEX_NAME, H5_ITER_INC, k, name.data(), name.size(),
+                           H5P_DEFAULT);
+        name.resize(static_cast<std::size_t>(length));
+        names.push_back(std::move(name));
+    }
+    return names;
+}
+
+} // namespace
+
+SnapshotWriter::SnapshotWriter(const std::filesystem::path& directory, const std::string& stem,
+                               std::size_t keep)
+    : impl_(std::make_unique<Impl>()) {
+    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+    Impl& impl = *impl_;
+    impl.stem = stem;
+    impl.h5_path = directory / (stem + ".h5");
+    impl.xdmf_path = directory / (stem + ".xmf");
+    const std::string name = impl.h5_path.string();
+    auto refuse = [&](const std::string& why) {
+        throw ConfigError("snapshot file '" + name + "' " + why +
+                          ": cannot continue it from the checkpoint");
+    };
+    H5Handle access(impl.check(H5Pcreate(H5P_FILE_ACCESS), "cannot create file access list"),
+                    H5Pclose);
+#if H5_VERSION_GE(1, 10, 7)
+    H5Pset_file_locking(access.get(), false, true);
+#endif
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(impl.h5_path, ec)) {
+        refuse("does not exist");
+    }
+    impl.file = H5Handle(H5Fopen(name.c_str(), H5F_ACC_RDWR, access.get()), H5Fclose);
+    if (impl.file.get() < 0) {
+        refuse("cannot be reopened (truncated or damaged?)");
+    }
+    impl.snapshots_group = H5Handle(H5Gopen2(impl.file.get(), "/snapshots", H5P_DEFAULT), H5Gclose);
+    impl.topology_group = H5Handle(H5Gopen2(impl.file.get(), "/topology", H5P_DEFAULT), H5Gclose);
+    if (impl.snapshots_group.get() < 0 || impl.topology_group.get() < 0) {
+        refuse("has no /snapshots or /topology group");
+    }
+    const std::vector<std::string> groups = link_names(impl.snapshots_group.get());
+    if (groups.size() < keep) {
+        refuse("holds " + std::to_string(groups.size()) + " snapshots, the checkpoint " +
+               std::to_string(keep));
+    }
+    for (std::size_t k = 0; k < groups.size(); ++k) {
+        if (groups[k] != snapshot_name(k)) {
+            refuse("has an unexpected snapshot group '" + groups[k] + "'");
+        }
+        if (k >= keep) {
+            impl.pending_deletes.push_back(groups[k]); // at the first write
+        }
+    }
+    for (std::size_t k = 0; k < keep; ++k) {
+        H5Handle group(H5Gopen2(impl.snapshots_group.get(), groups[k].c_str(), H5P_DEFAULT),
+                       H5Gclose);
+        H5Handle time(H5Aopen(group.get(), "time", H5P_DEFAULT), H5Aclose);
+        H5Handle ids(H5Dopen2(group.get(), "id", H5P_DEFAULT), H5Dclose);
+        SnapshotRecord record{groups[k], 0.0, 0, {}};
+        hsize_t dims[2] = {0, 0};
+        if (group.get() < 0 || time.get() < 0 || ids.get() < 0 ||
+            H5Aread(time.get(), H5T_NATIVE_DOUBLE, &record.time) < 0) {
+            refuse("has an unreadable snapshot " + groups[k]);
+        }
+        H5Handle id_space(H5Dget_space(ids.get()), H5Sclose);
+        H5Sget_simple_extent_dims(id_space.get(), dims, nullptr);
+        record.count = static_cast<std::size_t>(dims[0]);
+        for (const std::string& field : link_names(group.get())) {
+            if (field == "id" || field == "position") {
+                continue;
+            }
+            H5Handle dataset(H5Dopen2(group.get(), field.c_str(), H5P_DEFAULT), H5Dclose);
+            H5Handle components(H5Aopen(dataset.get(), "components", H5P_DEFAULT), H5Aclose);
+            H5Handle space(H5Dget_space(dataset.get()), H5Sclose);
+            int given = 0;
+            if (components.get() < 0 || H5Aread(components.get(), H5T_NATIVE_INT, &given) < 0) {
+                refuse("has an unreadable field " + groups[k] + "/" + field);
+            }
+            dims[1] = 0;
+            const int rank = H5Sget_simple_extent_dims(space.get(), dims, nullptr);
+            record.fields.push_back({field, given, rank == 2 ? static_cast<int>(dims[1]) : 1});
+        }
+        impl.records.push_back(std::move(record));
+    }
+    for (const std::string& list : link_names(impl.topology_group.get())) {
+        const std::string prefix = "polyvertex_";
+        if (list.rfind(prefix, 0) == 0) {
+            impl.vertex_lists.insert(std::stoul(list.substr(prefix.size())));
+        }
+    }
+    impl.reorder_restored = keep > 0;
+}
+
 SnapshotWriter::~SnapshotWriter() = default;
 SnapshotWriter::SnapshotWriter(SnapshotWriter&&) noexcept = default;
 SnapshotWriter& SnapshotWriter::operator=(SnapshotWriter&&) noexcept = default;
@@ -350,6 +464,27 @@ void SnapshotWriter::write(double time, std::int64_t step, std::span<const Parti
         }
     }
 
+    for (const std::string& later : impl.pending_deletes) {
+        impl.check_status(H5Ldelete(impl.snapshots_group.get(), later.c_str(), H5P_DEFAULT),
+                          "cannot remove snapshot " + later + " (after the checkpoint)");
+    }
+    impl.pending_deletes.clear();
+    if (impl.reorder_restored) {
+        impl.reorder_restored = false;
+        for (SnapshotRecord& restored : impl.records) {
+            std::vector<FieldRecord> ordered;
+            for (const auto& field : fields) {
+                for (const FieldRecord& have : restored.fields) {
+                    if (have.name == field.name) {
+                        ordered.push_back(have);
+                    }
+                }
+            }
+            if (ordered.size() == restored.fields.size()) {
+                restored.fields = std::move(ordered);
+            }
+        }
+    }
     impl.ensure_vertex_list(count);
     H5Handle group(impl.check(H5Gcreate2(impl.snapshots_group.get(), group_name.c_str(),
                                          H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),

@@ -256,47 +256,6 @@ void SolidModel::gather_volumes(std::span<const Index> particles, std::span<doub
     }
 }
 
-SolidModel::State SolidModel::checkpoint() const {
-    State s;
-    checkpoint(s);
-    return s;
-}
-
-void SolidModel::checkpoint(State& s) const {
-    s.time = time_;
-    s.step = step_;
-    s.displacement = displacement_;
-    s.velocity = velocity_;
-    s.acceleration = acceleration_;
-    s.internal_force = internal_force_;
-    s.intact = bonds_.intact;
-    s.released = released_;
-    s.plastic_strain = plastic_strain_;
-    s.energies = work_;
-    s.released_count = released_count_;
-}
-
-void SolidModel::restore(const State& s) {
-    FSI_ASSERT(s.displacement.size() == displacement_.size());
-    time_ = s.time;
-    step_ = s.step;
-    displacement_ = s.displacement;
-    velocity_ = s.velocity;
-    acceleration_ = s.acceleration;
-    bonds_.intact = s.intact;
-    released_ = s.released;
-    plastic_strain_ = s.plastic_strain;
-    work_ = s.energies;
-    released_count_ = s.released_count;
-    for (Index i = 0; i < size(); ++i) {
-        current_[i] = reference_[i] + displacement_[i];
-    }
-    update_shape_tensors();
-    compute_stress();
-    compute_forces();
-    internal_force_ = s.internal_force;
-}
-
 Vec SolidModel::prescribed_velocity(Index i, double t) const {
     const VelocityRegion& region = velocity_regions_[velocity_region_of_[i]];
     return region.velocity * ramp(t, region.ramp_time);

@@ -54,6 +54,12 @@ class SnapshotWriter {
   public:
     // Creates <directory>/<stem>.h5 (truncating) and <directory>/<stem>.xmf.
     SnapshotWriter(const std::filesystem::path& directory, const std::string& stem);
+    // Restart: reopens an existing <directory>/<stem>.h5 to keep its first `keep` snapshots;
+    // the first write() removes any later ones (written after the checkpoint; until then the
+    // file is left as it is) and continues the series, the XDMF rewritten. Throws ConfigError
+    // naming the file if it cannot be read or holds fewer than `keep` snapshots.
+    SnapshotWriter(const std::filesystem::path& directory, const std::string& stem,
+                   std::size_t keep);
     ~SnapshotWriter();
     SnapshotWriter(const SnapshotWriter&) = delete;
     SnapshotWriter& operator=(const SnapshotWriter&) = delete;
@@ -75,13 +81,29 @@ class ProbeWriter {
   public:
     // columns: "<probe>.<quantity>" names, without the leading "t".
     ProbeWriter(const std::filesystem::path& file, std::vector<std::string> columns);
+    // Restart: continue an existing file after its first `keep_bytes` bytes (its size at the
+    // checkpoint, size()): the first write() drops the later rows and appends (the file is
+    // untouched until then). Throws ConfigError naming the file if it is shorter or its header
+    // is not these columns.
+    ProbeWriter(const std::filesystem::path& file, std::vector<std::string> columns,
+                std::uintmax_t keep_bytes);
     void write(double time, std::span<const double> values); // values.size() == columns
     const std::vector<std::string>& columns() const { return columns_; }
+    // Bytes written to the file so far (header included): what a checkpoint records.
+    std::uintmax_t size() const { return size_; }
 
   private:
+    std::string header() const;
+    void check_columns() const;
     std::ofstream out_;
     std::filesystem::path file_;
     std::vector<std::string> columns_;
+    std::uintmax_t size_ = 0;
+    bool pending_truncate_ = false; // restart: cut back to size_ at the first write
 };
+
+// Restart of a text output (probes.csv, windows.csv): drop everything after its first
+// `keep_bytes` bytes. Throws ConfigError naming the file if it is missing or shorter.
+void truncate_output_file(const std::filesystem::path& file, std::uintmax_t keep_bytes);
 
 } // namespace fsi::core

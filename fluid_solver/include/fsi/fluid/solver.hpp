@@ -48,6 +48,11 @@
 #include <string>
 #include <vector>
 
+namespace fsi::core {
+class CheckpointWriter;
+class CheckpointReader;
+} // namespace fsi::core
+
 namespace fsi::fluid {
 
 using core::Box;
@@ -326,6 +331,15 @@ class FluidSolver {
     // Isotropic lattice value m0 of the shape tensor (used by the fallback).
     double isotropic_shape_value() const { return m0_; }
 
+    // Checkpoint and restart (solver_state.cpp): every member that carries state from one step
+    // to the next -- particles in storage order with their ids, ghosts, the Verlet candidate
+    // lists and the positions they were searched at, the last evaluation, the counters (step,
+    // density filter and sort cadence, searches, guard events) -- under the prefix "fluid.",
+    // so that a restored solver continues bit for bit. read_state throws core::ConfigError
+    // naming the file for a checkpoint of another set-up (particle or ghost counts).
+    void write_state(core::CheckpointWriter& file) const;
+    void read_state(core::CheckpointReader& file);
+
     // Test access: overwrite the fluid state (positions, velocities, densities).
     void set_fluid_state(std::span<const Vec> positions, std::span<const Vec> velocities,
                          std::span<const double> densities);
@@ -338,6 +352,7 @@ class FluidSolver {
                                    std::span<const Vec> f_ghost) const;
 
   private:
+    template <class Archive> void archive_state(Archive& archive);
     void evaluate_at(double t);
     void update_ghost_kinematics(double t);
     void find_neighbours();

@@ -56,6 +56,11 @@
 #include <string>
 #include <vector>
 
+namespace fsi::core {
+class CheckpointWriter;
+class CheckpointReader;
+} // namespace fsi::core
+
 namespace fsi::solid {
 
 enum class MaterialModel { linear_elastic, saint_venant_kirchhoff, drucker_prager };
@@ -154,6 +159,12 @@ class SolidModel {
     // The same into an existing State (no allocation once its arrays have the right size).
     void checkpoint(State& into) const;
     void restore(const State& state);
+    // The State plus what else outlives a step (the external forces of the coupling, the
+    // adaptive damping and its previous accelerations) to a checkpoint file under the prefix
+    // "solid." and back (solid_state.cpp): a restored model continues bit for bit.
+    // read_state throws core::ConfigError naming the file for another particle count.
+    void write_state(core::CheckpointWriter& file) const;
+    void read_state(core::CheckpointReader& file);
 
     // ---- Time stepping -------------------------------------------------------------------
     // Stability limit [s]: dt_crit = 1 / sqrt(c_p^2 / dx^2 + 4 G sum_J omega V_J / rho0),

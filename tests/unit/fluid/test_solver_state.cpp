@@ -1,0 +1,161 @@
+// FluidSolver checkpoint and restart (solver_state.cpp): a solver restored from a file equals
+// the one that wrote it bit for bit, and both continue identically (the Verlet candidates,
+// the step counter of the density filter and the spatial sort, the wall shape tensors).
+#include "fsi/core/checkpoint_file.hpp"
+#include "fsi/core/error.hpp"
+#include "fsi/fluid/solver.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <filesystem>
+#include <random>
+#include <span>
+#include <string>
+
+using namespace fsi::fluid;
+using fsi::core::Box;
+using fsi::core::Index;
+using fsi::core::Vec;
+
+namespace {
+
+constexpr double kDx = 0.01;
+
+FluidParameters parameters() {
+    FluidParameters p;
+    p.dx = kDx;
+    p.sound_speed = 20.0;
+    p.viscosity = 1e-2;
+    p.artificial_viscosity = 0.1;
+    p.gravity = Vec(0.0, -9.81);
+    p.density_filter_interval = 7; // filter and sort cadences cross the checkpoint
+    p.sort_interval = 5;
+    p.ghost_shape = GhostShape::own_kind; // wall shape tensors computed once, at the start
+    p.domain = Box{Vec(-1.0, -1.0), Vec(2.0, 2.0)};
+    return p;
+}
+
+std::vector<Vec> lattice(int nx, int ny, Vec origin, double jitter, unsigned seed) {
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<double> u(-jitter * kDx, jitter * kDx);
+    std::vector<Vec> x;
+    for (int j = 0; j < ny; ++j) {
+        for (int i = 0; i < nx; ++i) {
+            x.push_back(origin + Vec((i + 0.5) * kDx + u(rng), (j + 0.5) * kDx + u(rng)));
+        }
+    }
+    return x;
+}
+
+// A disordered block above a floor of wall ghosts, with one band of external ghosts.
+struct Scene {
+    FluidInit fluid;
+    WallInit walls;
+    std::vector<Vec> band;
+    std::vector<double> band_volumes;
+};
+
+Scene setup() {
+    Scene s;
+    s.fluid.position = lattice(20, 14, Vec::Zero(), 0.2, 3);
+    std::mt19937 rng(4);
+    std::uniform_real_distribution<double> u(-0.3, 0.3);
+    for (std::size_t k = 0; k < s.fluid.position.size(); ++k) {
+        s.fluid.velocity.push_back(Vec(u(rng), u(rng)));
+    }
+    s.walls.position = lattice(28, 4, Vec(-4 * kDx, -4 * kDx), 0.0, 1);
+    s.band = lattice(2, 6, Vec(0.25, 0.0), 0.0, 1);
+    s.band_volumes.assign(s.band.size(), kDx * kDx);
+    return s;
+}
+
+FluidSolver make_solver(const Scene& s) {
+    FluidSolver solver(parameters(), s.fluid, s.walls, WallMotion{});
+    solver.add_external_ghosts(s.band, s.band_volumes, true);
+    const std::vector<Vec> velocity(s.band.size(), Vec(0.05, 0.0));
+    const std::vector<Vec> acceleration(s.band.size(), Vec(0.0, 0.0));
+    solver.set_external_state(0.0, s.band, velocity, acceleration);
+    return solver;
+}
+
+template <class T>
+void expect_bitwise(std::span<const T> a, std::span<const T> b, const char* what) {
+    ASSERT_EQ(a.size(), b.size()) << what;
+    EXPECT_EQ(std::memcmp(a.data(), b.data(), a.size() * sizeof(T)), 0) << what;
+}
+
+void expect_same_state(const FluidSolver& a, const FluidSolver& b) {
+    EXPECT_EQ(a.time(), b.time());
+    EXPECT_EQ(a.step_count(), b.step_count());
+    EXPECT_EQ(a.neighbour_search_count(), b.neighbour_search_count());
+    EXPECT_EQ(a.sort_count(), b.sort_count());
+    expect_bitwise(a.fluid_ids(), b.fluid_ids(), "ids");
+    expect_bitwise(a.positions(), b.positions(), "positions");
+    expect_bitwise(a.velocities(), b.velocities(), "velocities");
+    expect_bitwise(a.densities(), b.densities(), "densities");
+    expect_bitwise(a.pressures(), b.pressures(), "pressures");
+    expect_bitwise(a.accelerations(), b.accelerations(), "accelerations");
+    expect_bitwise(a.ghost_pressures(), b.ghost_pressures(), "ghost pressures");
+    expect_bitwise(a.external_impulses(), b.external_impulses(), "impulses");
+    expect_bitwise(a.pair_weights(), b.pair_weights(), "pair weights");
+    expect_bitwise(std::span<const Index>(a.neighbour_list().indices),
+                   std::span<const Index>(b.neighbour_list().indices), "neighbour list");
+}
+
+std::filesystem::path scratch(const std::string& name) {
+    const auto dir = std::filesystem::temp_directory_path() / "fsi_test_solver_state";
+    std::filesystem::create_directories(dir);
+    return dir / name;
+}
+
+} // namespace
+
+TEST(FluidSolverState, RoundTripIsBitIdenticalAndContinuesIdentically) {
+    const Scene s = setup();
+    FluidSolver original = make_solver(s);
+    const double dt = 2e-4;
+    for (int k = 0; k < 23; ++k) {
+        original.step(dt);
+    }
+    const auto file = scratch("fluid.h5");
+    {
+        fsi::core::CheckpointWriter writer(file);
+        original.write_state(writer);
+        writer.commit();
+    }
+    FluidSolver restored = make_solver(s);
+    restored.step(dt); // a different state and history, all of it overwritten
+    {
+        fsi::core::CheckpointReader reader(file);
+        restored.read_state(reader);
+    }
+    expect_same_state(original, restored);
+    for (int k = 0; k < 17; ++k) { // across filter (every 7) and sort (every 5) steps
+        original.step(dt);
+        restored.step(dt);
+    }
+    expect_same_state(original, restored);
+}
+
+TEST(FluidSolverState, CheckpointOfAnotherSetUpIsRefusedNamingTheFile) {
+    Scene s = setup();
+    FluidSolver original = make_solver(s);
+    const auto file = scratch("other.h5");
+    {
+        fsi::core::CheckpointWriter writer(file);
+        original.write_state(writer);
+        writer.commit();
+    }
+    s.fluid.position.pop_back();
+    s.fluid.velocity.pop_back();
+    FluidSolver other = make_solver(s);
+    fsi::core::CheckpointReader reader(file);
+    try {
+        other.read_state(reader);
+        FAIL() << "accepted a checkpoint of another particle count";
+    } catch (const fsi::core::ConfigError& error) {
+        EXPECT_NE(std::string(error.what()).find(file.string()), std::string::npos) << error.what();
+        EXPECT_NE(std::string(error.what()).find("another case"), std::string::npos);
+    }
+}
