@@ -13,6 +13,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 namespace fsi::fem {
@@ -286,6 +287,7 @@ void ElasticModel::step(double dt) {
     dealii::Vector<double> inertia(dof_count()), residual(dof_count()), increment;
     bool converged = false;
     double norm = 0.0, scale = 0.0;
+    double increment_norm = std::numeric_limits<double>::infinity();
     for (int iteration = 0; iteration <= settings_.max_iterations; ++iteration) {
         // a_{n+1} from the Newmark relation, then the alpha-level balance.
         s.acceleration = s.displacement;
@@ -303,7 +305,10 @@ void ElasticModel::step(double dt) {
         norm = free_norm(residual);
         scale = std::max({f_ext_alpha.l2_norm(), s.internal_force.l2_norm(), inertia.l2_norm()});
         last_iterations_ = iteration;
-        if (norm <= settings_.tolerance * scale || scale == 0.0) {
+        dealii::Vector<double> change(s.displacement);
+        change -= old.displacement;
+        if (norm <= settings_.tolerance * scale || scale == 0.0 ||
+            increment_norm <= settings_.tolerance * change.l2_norm()) {
             converged = true;
             break;
         }
@@ -312,6 +317,7 @@ void ElasticModel::step(double dt) {
         }
         solve_linear(c_mass, 1.0 - alpha_f_, residual, increment);
         s.displacement += increment;
+        increment_norm = increment.l2_norm();
     }
     if (!converged) {
         s = old;
@@ -346,6 +352,7 @@ void ElasticModel::solve_static(double load_factor, double time) {
     }
     bool converged = false;
     double norm = 0.0, scale = 0.0;
+    double increment_norm = std::numeric_limits<double>::infinity();
     for (int iteration = 0; iteration <= settings_.max_iterations; ++iteration) {
         assemble(s.displacement, &s.internal_force, &tangent_);
         residual = s.internal_force;
@@ -353,7 +360,8 @@ void ElasticModel::solve_static(double load_factor, double time) {
         norm = free_norm(residual);
         scale = std::max(f_ext.l2_norm(), s.internal_force.l2_norm());
         last_iterations_ = iteration;
-        if (norm <= settings_.tolerance * scale || scale == 0.0) {
+        if (norm <= settings_.tolerance * scale || scale == 0.0 ||
+            increment_norm <= settings_.tolerance * s.displacement.l2_norm()) {
             converged = true;
             break;
         }
@@ -362,6 +370,7 @@ void ElasticModel::solve_static(double load_factor, double time) {
         }
         solve_linear(0.0, 1.0, residual, increment);
         s.displacement += increment;
+        increment_norm = increment.l2_norm();
     }
     if (!converged) {
         std::ostringstream what;

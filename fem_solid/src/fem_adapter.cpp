@@ -143,6 +143,7 @@ void run_coupled_fem(const core::RunOptions& options) {
     }
     coupling::CoupledRunOptions coupled;
     coupled.endpoint = options.coupler_endpoint;
+    coupled.keys_dir = options.keys_dir;
     coupled.role = coupling::Role::solid;
     coupled.solver_name = "fem_solid";
     coupled.quiet = options.quiet;

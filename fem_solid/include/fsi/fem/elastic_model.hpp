@@ -21,8 +21,10 @@
 // gamma = 1/2. Each step is solved by Newton's method with the consistent tangent
 //     J = (1 - am)/(beta dt^2) M + (1 - af) K(u),
 // a direct sparse solver (UMFPACK) for each linear system, and stops when the residual on the
-// free degrees of freedom is below tolerance * (the largest of |f_ext|, |f_int|, |M a|);
-// failing that in max_iterations it throws core::SimulationError.
+// free degrees of freedom is below tolerance * (the largest of |f_ext|, |f_int|, |M a|), or
+// when the last Newton correction is below tolerance * the step's displacement change (the
+// residual then sits at round-off, e.g. under the first tiny loads of a coupled run); failing
+// both in max_iterations it throws core::SimulationError.
 // Static analysis: f_int(u) = lambda f_ext with the load factor lambda in load_steps
 // increments (prescribed displacements scaled alike), Newton in each.
 
