@@ -5,7 +5,7 @@ add_library(fsi_coupler STATIC ${FSI_COUPLER_SOURCES})
 target_include_directories(fsi_coupler PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(fsi_coupler
   PUBLIC fsi_coupling fsi_core fsi_project_options
-  PRIVATE cppzmq CLI11::CLI11 Threads::Threads)
+  PRIVATE cppzmq CLI11::CLI11 Threads::Threads fsi_snapshots) # fsi_snapshots: checkpoint files
 
 add_executable(coupler main.cpp)
 target_link_libraries(coupler PRIVATE fsi_coupler fsi_project_options)

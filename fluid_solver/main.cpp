@@ -15,6 +15,10 @@ int main(int argc, char** argv) {
         if (!options.coupler_endpoint.empty()) {
             return fsi::adapters::run_coupled_fluid(options); // coupled run (docs/fsi.md)
         }
+        if (!options.restart.empty()) {
+            throw fsi::core::ConfigError("fluid_solver: --restart continues coupled runs only "
+                                         "(--coupler); a standalone run writes no checkpoints");
+        }
         const fsi::fluid::RunSummary summary = fsi::fluid::run_fluid_case(options);
         fsi::core::log_info("fluid", summary.line());
         return 0;

@@ -90,6 +90,9 @@ def parse_arguments(argv):
     parser.add_argument("--endpoint", metavar="ENDPOINT",
                         help="coupler endpoint for fsi runs (default: a private ipc:// socket)")
     parser.add_argument("--dry-run", action="store_true", help="print the commands, run nothing")
+    parser.add_argument("--restart", metavar="DIR",
+                        help="continue the fsi run whose output is in DIR from its last complete "
+                             "checkpoint (coupling.checkpoint_interval); the outputs continue there")
     return parser.parse_args(argv)
 
 
@@ -164,6 +167,24 @@ def check_output_directory(directory, force):
                              f"--force to overwrite it or choose another --output")
 
 
+def check_restart(args, kind):
+    """The output directory of a restart (--restart DIR), checked: an fsi run with a complete
+    checkpoint (DIR/coupler/checkpoint/complete.toml). The programs check the rest."""
+    output = Path(args.restart)
+    if args.output and Path(args.output).resolve() != output.resolve():
+        raise UsageError(f"--restart {output} continues the outputs in that directory; "
+                         f"--output {args.output} must be the same or omitted")
+    if kind != "fsi":
+        raise UsageError(f"--restart: only coupled (fsi) runs write checkpoints, this case is "
+                         f"kind = \"{kind}\"")
+    index = output / "coupler" / "checkpoint" / "complete.toml"
+    if not index.is_file():
+        raise UsageError(f"--restart {output}: no complete checkpoint ({index} does not exist; "
+                         f"the run wrote none: coupling.checkpoint_interval = 0, or it stopped "
+                         f"before its first checkpoint was complete)")
+    return output
+
+
 def find_executable(path, what):
     path = Path(path)
     if not path.is_file() or not os.access(path, os.X_OK):
@@ -191,7 +212,10 @@ def plan(args):
     kind = read_kind(case_file, document, args.overrides)
     solid_program = read_solid_program(case_file, document, args.overrides)
     output = Path(args.output) if args.output else Path("output") / case_file.stem
-    check_output_directory(output, args.force)
+    if args.restart:
+        output = check_restart(args, kind)
+    else:
+        check_output_directory(output, args.force)
     build = Path(args.build_dir)
     common = []
     for text in args.overrides:
@@ -226,12 +250,16 @@ def plan(args):
         else:
             endpoint, endpoint_dir = private_endpoint()
         connect = endpoint.replace("tcp://*:", "tcp://127.0.0.1:")
+        def restart(program):
+            return ["--restart", str(output / program)] if args.restart else []
+
         commands.append((coupler.name, [str(coupler), "--bind", endpoint, "--case", str(case_file),
-                                        "--output", str(output / "coupler"), "--force", *common]))
+                                        "--output", str(output / "coupler"), "--force",
+                                        *restart("coupler"), *common]))
         for role, exe in (("fluid", fluid), ("solid", solid)):
             commands.append((exe.name, [str(exe), "--case", str(case_file), "--output",
                                         str(output / role), "--force", "--coupler", connect,
-                                        *common]))
+                                        *restart(role), *common]))
     names = [name for name, _ in commands]
     if len(set(names)) != len(names):  # the same executable twice: keep the names apart
         commands = [(f"{name}#{i}", cmd) for i, (name, cmd) in enumerate(commands)]
@@ -322,9 +350,11 @@ def stop_all(children, signum, log):
 
 def root_cause(failed):
     """Of the children that failed, the one to blame: killed by a signal first (the others
-    usually fail because it vanished), else the first one seen to fail."""
+    usually fail because it vanished), then one that refused its input (exit code 2: a bad case
+    or checkpoint; the others fail because it gave up), else the first one seen to fail."""
     killed = [c for c in failed if c.returncode is not None and c.returncode < 0]
-    return (killed or failed)[0]
+    refused = [c for c in failed if c.returncode == 2]
+    return (killed or refused or failed)[0]
 
 
 def supervise(children, log):
@@ -352,7 +382,8 @@ def supervise(children, log):
             stopped = stop_all(children, signal.SIGTERM, log)
             if stopped:
                 say("stopped " + ", ".join(stopped), log)
-            return 1, root_cause(failed)
+            cause = root_cause(failed)
+            return (2 if cause.returncode == 2 else 1), cause
         if all(c.poll() == 0 for c in children):
             return 0, None
         time.sleep(POLL_SECONDS)

@@ -13,6 +13,11 @@ int main(int argc, char** argv) {
     } catch (const fsi::core::Error&) {
         return fsi::solid::solid_solver_main(argc, argv); // reports the command-line error
     }
+    if (options.coupler_endpoint.empty() && !options.restart.empty()) {
+        fsi::core::log_error("solid", "solid_solver: --restart continues coupled runs only "
+                                      "(--coupler); a standalone run writes no checkpoints");
+        return 2;
+    }
     if (options.coupler_endpoint.empty()) {
         return fsi::solid::solid_solver_main(argc, argv);
     }

@@ -1,5 +1,6 @@
 #include "fsi/adapters/fluid_adapter.hpp"
 
+#include "fsi/adapters/participant_checkpoint.hpp"
 #include "fsi/core/error.hpp"
 #include "fsi/core/neighbour_search.hpp"
 #include "fsi/coupling/coupled_run.hpp"
@@ -60,6 +61,7 @@ double FluidAdapter::available_energy() {
 }
 
 void FluidAdapter::initialize(const coupling::Welcome& welcome) {
+    check_restart_flags("fluid", restart_, welcome.restart_window);
     const coupling::InterfaceDescription& band = welcome.solid_interface;
     fluid::FluidParameters& parameters = scene_.parameters;
 
@@ -138,12 +140,15 @@ void FluidAdapter::initialize(const coupling::Welcome& welcome) {
     if (!output_dir_.empty()) {
         probes_ = std::make_unique<fluid::FluidProbes>(scene_.probes, scene_.tank_inner,
                                                        scene_.motion, scene_.closed_top);
-        snapshots_ = std::make_unique<core::SnapshotWriter>(output_dir_, "fluid");
-        std::vector<std::string> columns = probes_->columns();
-        columns.push_back("diagnostics.solid_guard_events");
-        probe_writer_ = std::make_unique<core::ProbeWriter>(output_dir_ / "probes.csv", columns);
+        probe_columns_ = probes_->columns();
+        probe_columns_.push_back("diagnostics.solid_guard_events");
+        if (!restart_) { // a restart continues the files in read_checkpoint
+            snapshots_ = std::make_unique<core::SnapshotWriter>(output_dir_, "fluid");
+            probe_writer_ =
+                std::make_unique<core::ProbeWriter>(output_dir_ / "probes.csv", probe_columns_);
+        }
         snapshot_ = std::make_unique<fluid::FluidSnapshot>(*solver_);
-        probe_values_.reserve(columns.size());
+        probe_values_.reserve(probe_columns_.size());
     }
     std::ostringstream s;
     s << "case " << scene_.name << ": " << solver_->fluid_count() << " fluid particles ("
@@ -237,16 +242,74 @@ void FluidAdapter::finish(double /*t*/) {
     core::log_info("fluid", s.str());
 }
 
+void FluidAdapter::enable_checkpoints(std::string resolved_config, bool restart) {
+    resolved_config_ = std::move(resolved_config);
+    restart_ = restart;
+}
+
+template <class Archive> void FluidAdapter::archive_window_state(Archive& a) {
+    a("adapter.window_duration", window_duration_);
+    a("adapter.last_dt", last_dt_);
+    a("adapter.acceleration", acceleration_);
+    a("adapter.last_velocity", last_velocity_);
+    a("adapter.last_window_start", last_window_start_);
+    a("adapter.have_last_velocity", have_last_velocity_);
+}
+
+std::string FluidAdapter::write_checkpoint(const coupling::LoopState& loop) {
+    const auto started = std::chrono::steady_clock::now();
+    const std::filesystem::path file = checkpoint_file(output_dir_, loop.window);
+    std::filesystem::create_directories(file.parent_path());
+    core::CheckpointWriter writer(file);
+    writer("config", resolved_config_);
+    coupling::LoopState state = loop;
+    archive_loop(writer, state);
+    solver_->write_state(writer);
+    archive_window_state(writer);
+    writer("output.snapshots", static_cast<std::uint64_t>(snapshots_->snapshot_count()));
+    writer("output.probe_bytes", static_cast<std::uint64_t>(probe_writer_->size()));
+    writer.commit();
+    log_checkpoint("fluid", file, started, solver_->fluid_count() + solver_->ghost_count());
+    return file.string();
+}
+
+void FluidAdapter::keep_checkpoint(std::int64_t window) {
+    keep_only_checkpoint(output_dir_, window);
+}
+
+coupling::LoopState FluidAdapter::read_checkpoint(std::int64_t window) {
+    const std::filesystem::path file = checkpoint_file(output_dir_, window);
+    core::CheckpointReader reader(file);
+    coupling::LoopState loop;
+    check_checkpoint(reader, resolved_config_, window, loop);
+    solver_->read_state(reader);
+    archive_window_state(reader);
+    std::uint64_t snapshots = 0;
+    std::uint64_t probe_bytes = 0;
+    reader("output.snapshots", snapshots);
+    reader("output.probe_bytes", probe_bytes);
+    // Everything read: only now are the outputs cut back to the checkpoint.
+    snapshots_ = std::make_unique<core::SnapshotWriter>(output_dir_, "fluid", snapshots);
+    probe_writer_ = std::make_unique<core::ProbeWriter>(output_dir_ / "probes.csv", probe_columns_,
+                                                        probe_bytes);
+    core::log_info("fluid",
+                   "restarted after window " + std::to_string(window) + " from " + file.string());
+    return loop;
+}
+
 int run_coupled_fluid(const core::RunOptions& options) {
     const core::CaseConfig config = core::CaseConfig::load(options.case_file, options.overrides);
     fluid::FluidScene scene = fluid::build_scene(config);
     const FluidCouplingSettings settings =
         read_fluid_coupling_settings(config.root().table("fluid"));
     config.check_all_keys_used({"solid", "coupling"});
-    core::prepare_output_directory(options.output_dir, options.force);
-    core::write_text_file(options.output_dir / "config.resolved.toml", config.resolved_toml());
+    if (options.restart.empty()) { // a restart continues the output directory as it is
+        core::prepare_output_directory(options.output_dir, options.force);
+        core::write_text_file(options.output_dir / "config.resolved.toml", config.resolved_toml());
+    }
 
     FluidAdapter adapter(std::move(scene), settings, options.output_dir);
+    adapter.enable_checkpoints(config.resolved_toml(), !options.restart.empty());
     coupling::CoupledRunOptions coupled;
     coupled.endpoint = options.coupler_endpoint;
     coupled.role = coupling::Role::fluid;

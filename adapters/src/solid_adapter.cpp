@@ -1,5 +1,6 @@
 #include "fsi/adapters/solid_adapter.hpp"
 
+#include "fsi/adapters/participant_checkpoint.hpp"
 #include "fsi/core/error.hpp"
 #include "fsi/core/neighbour_search.hpp"
 #include "fsi/coupling/coupled_run.hpp"
@@ -272,18 +273,22 @@ coupling::InterfaceDescription SolidAdapter::describe() {
 }
 
 void SolidAdapter::initialize(const coupling::Welcome& welcome) {
+    check_restart_flags("solid", restart_, welcome.restart_window);
     if (settings_) {
         select_band_for(welcome.ghost_requirements);
     }
     if (!output_dir_.empty()) {
-        snapshots_ = std::make_unique<core::SnapshotWriter>(output_dir_, "solid");
-        std::vector<std::string> columns = solid::probe_columns(scene_.probes);
+        probe_columns_ = solid::probe_columns(scene_.probes);
         for (int d = 0; d < core::kDim; ++d) {
-            columns.push_back(std::string("fluid_load.f") + "xyz"[d]);
+            probe_columns_.push_back(std::string("fluid_load.f") + "xyz"[d]);
         }
-        probe_writer_ = std::make_unique<core::ProbeWriter>(output_dir_ / "probes.csv", columns);
+        if (!restart_) { // a restart continues the files in read_checkpoint
+            snapshots_ = std::make_unique<core::SnapshotWriter>(output_dir_, "solid");
+            probe_writer_ =
+                std::make_unique<core::ProbeWriter>(output_dir_ / "probes.csv", probe_columns_);
+        }
         snapshot_ = std::make_unique<Snapshot>(*scene_.model, band_);
-        probe_values_.reserve(columns.size());
+        probe_values_.reserve(probe_columns_.size());
     }
 }
 
@@ -378,6 +383,71 @@ void SolidAdapter::restore() {
     scene_.model->restore(saved_);
 }
 
+void SolidAdapter::enable_checkpoints(std::string resolved_config, bool restart) {
+    resolved_config_ = std::move(resolved_config);
+    restart_ = restart;
+}
+
+std::string SolidAdapter::write_checkpoint(const coupling::LoopState& loop) {
+    const auto started = std::chrono::steady_clock::now();
+    const std::filesystem::path file = checkpoint_file(output_dir_, loop.window);
+    std::filesystem::create_directories(file.parent_path());
+    core::CheckpointWriter writer(file);
+    writer("config", resolved_config_);
+    coupling::LoopState state = loop;
+    archive_loop(writer, state);
+    writer("adapter.band", band_);
+    scene_.model->write_state(writer);
+    writer("adapter.forces", forces_);
+    writer("adapter.pressures", pressures_);
+    writer("adapter.contact_events", contact_events_);
+    writer("output.snapshots", static_cast<std::uint64_t>(snapshots_->snapshot_count()));
+    writer("output.probe_bytes", static_cast<std::uint64_t>(probe_writer_->size()));
+    writer.commit();
+    log_checkpoint("solid", file, started, scene_.model->size());
+    return file.string();
+}
+
+void SolidAdapter::keep_checkpoint(std::int64_t window) {
+    keep_only_checkpoint(output_dir_, window);
+}
+
+coupling::LoopState SolidAdapter::read_checkpoint(std::int64_t window) {
+    const std::filesystem::path file = checkpoint_file(output_dir_, window);
+    core::CheckpointReader reader(file);
+    coupling::LoopState loop;
+    check_checkpoint(reader, resolved_config_, window, loop);
+    std::vector<Index> band;
+    reader("adapter.band", band);
+    if (band != band_) {
+        throw core::ConfigError("checkpoint '" + file.string() +
+                                "': another interface band (a checkpoint of another case)");
+    }
+    scene_.model->read_state(reader);
+    std::vector<Vec> forces;
+    std::vector<double> pressures;
+    reader("adapter.forces", forces);
+    reader("adapter.pressures", pressures);
+    reader("adapter.contact_events", contact_events_);
+    if (forces.size() != band_.size() || pressures.size() != band_.size()) {
+        throw core::ConfigError("checkpoint '" + file.string() +
+                                "': interface arrays of another size (damaged file?)");
+    }
+    forces_ = std::move(forces);
+    pressures_ = std::move(pressures);
+    std::uint64_t snapshots = 0;
+    std::uint64_t probe_bytes = 0;
+    reader("output.snapshots", snapshots);
+    reader("output.probe_bytes", probe_bytes);
+    // Everything read: only now are the outputs cut back to the checkpoint.
+    snapshots_ = std::make_unique<core::SnapshotWriter>(output_dir_, "solid", snapshots);
+    probe_writer_ = std::make_unique<core::ProbeWriter>(output_dir_ / "probes.csv", probe_columns_,
+                                                        probe_bytes);
+    core::log_info("solid",
+                   "restarted after window " + std::to_string(window) + " from " + file.string());
+    return loop;
+}
+
 int run_coupled_solid(const core::RunOptions& options) {
     const core::CaseConfig config = core::CaseConfig::load(options.case_file, options.overrides);
     const core::ConfigTable root = config.root();
@@ -385,8 +455,10 @@ int run_coupled_solid(const core::RunOptions& options) {
     solid::SolidScene scene = solid::build_solid_scene(root.table("solid"));
     SolidCouplingSettings settings = read_solid_coupling_settings(root.table("solid"));
     config.check_all_keys_used({"fluid", "coupling"});
-    core::prepare_output_directory(options.output_dir, options.force);
-    core::write_text_file(options.output_dir / "config.resolved.toml", config.resolved_toml());
+    if (options.restart.empty()) { // a restart continues the output directory as it is
+        core::prepare_output_directory(options.output_dir, options.force);
+        core::write_text_file(options.output_dir / "config.resolved.toml", config.resolved_toml());
+    }
     {
         std::ostringstream s;
         s << "case " << name << ": " << scene.model->size()
@@ -397,6 +469,7 @@ int run_coupled_solid(const core::RunOptions& options) {
 
     // The band is selected in initialize(), by the band depth the fluid asks for (Welcome).
     SolidAdapter adapter(std::move(scene), settings, options.output_dir);
+    adapter.enable_checkpoints(config.resolved_toml(), !options.restart.empty());
     if (settings.contact_box) {
         adapter.set_contact_box(*settings.contact_box);
     }

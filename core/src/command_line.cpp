@@ -36,6 +36,11 @@ RunOptions parse_command_line(int argc, const char* const* argv, std::string_vie
     app.add_option("--coupler", options.coupler_endpoint,
                    "endpoint of the coupler, e.g. tcp://127.0.0.1:5555 (default: standalone run)")
         ->type_name("ENDPOINT");
+    std::string restart;
+    app.add_option("--restart", restart,
+                   "continue the run whose output is in DIR from its last complete checkpoint "
+                   "(the outputs continue there)")
+        ->type_name("DIR");
 
     try {
         app.parse(argc, argv);
@@ -48,6 +53,18 @@ RunOptions parse_command_line(int argc, const char* const* argv, std::string_vie
     }
 
     options.case_file = case_file;
+    options.restart = restart;
+    if (!restart.empty() && !output_dir.empty() &&
+        std::filesystem::weakly_canonical(output_dir) !=
+            std::filesystem::weakly_canonical(restart)) {
+        throw ConfigError(std::string(program) + ": --restart " + restart +
+                          " continues the outputs in "
+                          "that directory; --output " +
+                          output_dir + " must be the same or omitted");
+    }
+    if (output_dir.empty()) {
+        output_dir = restart;
+    }
     options.output_dir = output_dir.empty()
                              ? std::filesystem::path("output") / options.case_file.stem()
                              : std::filesystem::path(output_dir);

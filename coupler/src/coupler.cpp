@@ -1,5 +1,6 @@
 #include "fsi/coupler/coupler.hpp"
 
+#include "fsi/coupler/coupler_checkpoint.hpp"
 #include "fsi/coupler/interface_residual.hpp"
 
 #include "fsi/core/output.hpp"
@@ -73,6 +74,11 @@ struct Coupler::Impl {
     InterfaceResidualMonitor residual;
     double energy_bound = 0.0; // the fluid's available energy (Hello) [J; 2D: J/m]
     coupling::InterfaceDescription solid_interface; // the solid's InterfaceDefinition
+    // Restart (options.restart): the window restored (0: a fresh run), the summary up to it and
+    // the size of windows.csv then.
+    std::int64_t restart_window = 0;
+    CouplerSummary restored_summary;
+    std::uintmax_t restored_windows_csv_bytes = 0;
 
     Impl(CouplerSettings s, CouplerOptions o)
         : settings(std::move(s)), options(std::move(o)),
@@ -302,6 +308,7 @@ struct Coupler::Impl {
         welcome.timeout = settings.timeout;
         welcome.heartbeat_interval = settings.heartbeat_interval;
         welcome.case_name = settings.case_name;
+        welcome.restart_window = restart_window;
         return welcome;
     }
 
@@ -593,16 +600,22 @@ struct Coupler::Impl {
     }
 
     CouplerSummary run_windows() {
-        CouplerSummary summary;
-        // Initial data (window 0): solid state and fluid forces at t_begin.
-        Advanced fluid = receive_advanced(Role::fluid, 0);
-        Advanced solid = receive_advanced(Role::solid, 0);
-        energy.start(solid.data, fluid.data);
-        residual.start(solid.data);
+        CouplerSummary summary = restored_summary;
+        check_checkpoint_support();
+        // Initial data (window 0): solid state and fluid forces at t_begin; on a restart the
+        // data of the restored window, the monitors coming from the checkpoint.
+        Advanced fluid = receive_advanced(Role::fluid, restart_window);
+        Advanced solid = receive_advanced(Role::solid, restart_window);
+        if (restart_window == 0) {
+            energy.start(solid.data, fluid.data);
+            residual.start(solid.data);
+        } else {
+            continue_windows_csv();
+        }
         core::Progress progress("coupler", settings.t_end, options.quiet);
         const Clock::time_point started = Clock::now();
         const bool serial = settings.scheme == coupling::Scheme::serial_explicit;
-        for (std::int64_t n = 1; n <= schedule.count(); ++n) {
+        for (std::int64_t n = restart_window + 1; n <= schedule.count(); ++n) {
             window = n;
             const Clock::time_point window_started = Clock::now();
             const double t_begin = schedule.begin(n);
@@ -635,13 +648,113 @@ struct Coupler::Impl {
                 serial ? fluid.wall_seconds + solid.wall_seconds
                        : std::max(fluid.wall_seconds, solid.wall_seconds);
             progress.update(schedule.end(n), n);
+            if (settings.checkpoint_interval > 0 && n % settings.checkpoint_interval == 0 &&
+                n < schedule.count()) {
+                summary.wall_seconds = restored_summary.wall_seconds + seconds_since(started);
+                write_checkpoint(n, summary);
+            }
         }
         for (Role role : {Role::fluid, Role::solid}) {
             send(role, schedule.count(), coupling::Finish{settings.t_end});
         }
-        summary.wall_seconds = seconds_since(started);
+        summary.wall_seconds = restored_summary.wall_seconds + seconds_since(started);
         progress.finish(settings.t_end, schedule.count());
         return summary;
+    }
+
+    // ---- checkpoint and restart (docs/coupling.md "Checkpoint and restart") -----------
+
+    CouplerState checkpoint_state(CouplerSummary& summary, std::uintmax_t& windows_csv_bytes) {
+        return CouplerState{window, summary, energy, residual, windows_csv_bytes};
+    }
+
+    void check_checkpoint_support() const {
+        if (settings.checkpoint_interval == 0 && restart_window == 0) {
+            return;
+        }
+        for (Role role : {Role::fluid, Role::solid}) {
+            const Peer& p = peers[slot(role)];
+            if (!p.hello.can_write_checkpoint) {
+                throw CouplingError(
+                    "coupler: " + p.name + " cannot write checkpoints or restart from them, but " +
+                    (restart_window > 0 ? std::string("this run restarts")
+                                        : "coupling.checkpoint_interval = " +
+                                              std::to_string(settings.checkpoint_interval)) +
+                    " (set coupling.checkpoint_interval = 0 for this participant)");
+            }
+        }
+    }
+
+    // After window n: both participants write their state, then the coupler its own; only
+    // then is the checkpoint marked complete and are the older ones deleted.
+    void write_checkpoint(std::int64_t n, CouplerSummary& summary) {
+        const Clock::time_point started = Clock::now();
+        for (Role role : {Role::fluid, Role::solid}) {
+            send(role, n, coupling::Checkpoint{coupling::Checkpoint::Action::write, {}});
+        }
+        std::array<std::string, 2> files;
+        for (Role role : {Role::fluid, Role::solid}) {
+            Envelope envelope =
+                receive_from(role, n, "its checkpoint of window " + std::to_string(n));
+            const auto* answer = std::get_if<coupling::Checkpoint>(&envelope.body);
+            if (answer == nullptr || answer->action != coupling::Checkpoint::Action::written ||
+                envelope.window != n) {
+                throw CouplingError("coupler: protocol error: expected Checkpoint WRITTEN of "
+                                    "window " +
+                                    std::to_string(n) + " from " + peer(role).name + ", got " +
+                                    std::string(coupling::body_name(envelope.body)) +
+                                    " of window " + std::to_string(envelope.window));
+            }
+            files[slot(role)] = answer->path;
+        }
+        std::uintmax_t windows_csv_bytes = 0;
+        if (windows_csv.is_open()) {
+            windows_csv.flush();
+            windows_csv_bytes = std::filesystem::file_size(options.output_dir / "windows.csv");
+        }
+        write_coupler_checkpoint(options.output_dir, checkpoint_state(summary, windows_csv_bytes),
+                                 options.resolved_config,
+                                 CheckpointIndex{n, schedule.end(n), {}, files[0], files[1]});
+        for (Role role : {Role::fluid, Role::solid}) {
+            send(role, n, coupling::Checkpoint{coupling::Checkpoint::Action::commit, {}});
+        }
+        if (!options.quiet) {
+            std::ostringstream line;
+            line << std::setprecision(4) << "checkpoint of window " << n
+                 << " (t = " << schedule.end(n) << " s) complete in " << seconds_since(started)
+                 << " s";
+            log_info(line.str());
+        }
+    }
+
+    // Restart: the coupler's state of the last complete checkpoint in options.restart.
+    // Throws core::ConfigError naming the file (none, another case, unreadable).
+    void load_restart() {
+        const CheckpointIndex index = read_coupler_checkpoint(
+            options.restart, checkpoint_state(restored_summary, restored_windows_csv_bytes),
+            options.resolved_config, schedule.count());
+        const std::filesystem::path file = checkpoint_directory(options.restart) / index.coupler;
+        restart_window = window;
+        if (!options.quiet) {
+            std::ostringstream line;
+            line << std::setprecision(6) << "restarting after window " << window
+                 << " (t = " << schedule.end(window) << " s) from " << file.string();
+            log_info(line.str());
+        }
+    }
+
+    // Restart: windows.csv continues after the rows of the restored windows.
+    void continue_windows_csv() {
+        if (options.output_dir.empty()) {
+            return;
+        }
+        const auto file = options.output_dir / "windows.csv";
+        core::truncate_output_file(file, restored_windows_csv_bytes);
+        windows_csv.open(file, std::ios::binary | std::ios::app);
+        if (!windows_csv) {
+            throw core::Error("coupler: cannot append to " + file.string());
+        }
+        windows_csv << std::setprecision(17);
     }
 
     void abort_all(const std::string& reason, std::optional<Role> skip) noexcept {
@@ -669,8 +782,17 @@ Coupler::~Coupler() = default;
 
 CouplerSummary Coupler::run() {
     try {
+        if (impl_->settings.checkpoint_interval > 0 && impl_->options.output_dir.empty()) {
+            throw core::ConfigError("coupler: coupling.checkpoint_interval needs an output "
+                                    "directory for the checkpoints");
+        }
+        if (!impl_->options.restart.empty()) {
+            impl_->load_restart(); // before anything is bound or written
+        }
         impl_->bind();
-        impl_->open_windows_csv();
+        if (impl_->options.restart.empty()) {
+            impl_->open_windows_csv();
+        }
         if (!impl_->options.quiet) {
             impl_->log_info("listening on " + impl_->options.bind_endpoint + ": " +
                             std::to_string(impl_->schedule.count()) + " windows of " +

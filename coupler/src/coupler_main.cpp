@@ -27,6 +27,7 @@ struct CouplerCommandLine {
     std::vector<std::string> overrides;
     bool force = false;
     bool quiet = false;
+    std::filesystem::path restart; // --restart DIR: continue from its last complete checkpoint
 };
 
 CouplerCommandLine parse(int argc, const char* const* argv) {
@@ -54,6 +55,11 @@ CouplerCommandLine parse(int argc, const char* const* argv) {
         ->allow_extra_args(false);
     app.add_flag("--force", line.force, "write into an existing, non-empty output directory");
     app.add_flag("--quiet", line.quiet, "no progress lines");
+    std::string restart;
+    app.add_option("--restart", restart,
+                   "continue the run whose coupler output is in DIR from its last complete "
+                   "checkpoint (the outputs continue there; --output is DIR or omitted)")
+        ->type_name("DIR");
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp&) {
@@ -63,6 +69,17 @@ CouplerCommandLine parse(int argc, const char* const* argv) {
         throw core::ConfigError(std::string("coupler: ") + error.what() + " (see coupler --help)");
     }
     line.case_file = case_file;
+    line.restart = restart;
+    if (!restart.empty() && !output_dir.empty() &&
+        std::filesystem::weakly_canonical(output_dir) !=
+            std::filesystem::weakly_canonical(restart)) {
+        throw core::ConfigError("coupler: --restart " + restart +
+                                " continues the outputs in that directory; --output " + output_dir +
+                                " must be the same or omitted");
+    }
+    if (output_dir.empty()) {
+        output_dir = restart;
+    }
     line.output_dir = output_dir.empty() ? std::filesystem::path("output") / line.case_file.stem()
                                          : std::filesystem::path(output_dir);
     return line;
@@ -102,8 +119,10 @@ int run_coupler_program(int argc, const char* const* argv) {
         CouplerSettings settings = read_coupler_settings(config);
         const std::string settings_scheme(coupling::to_string(settings.scheme));
         config.check_all_keys_used({"fluid", "solid"});
-        core::prepare_output_directory(line.output_dir, line.force);
-        core::write_text_file(line.output_dir / "config.resolved.toml", config.resolved_toml());
+        if (line.restart.empty()) {
+            core::prepare_output_directory(line.output_dir, line.force);
+            core::write_text_file(line.output_dir / "config.resolved.toml", config.resolved_toml());
+        }
 
         std::signal(SIGINT, request_stop);
         std::signal(SIGTERM, request_stop);
@@ -112,6 +131,8 @@ int run_coupler_program(int argc, const char* const* argv) {
         options.output_dir = line.output_dir;
         options.quiet = line.quiet;
         options.stop_requested = &g_stop_requested;
+        options.restart = line.restart;
+        options.resolved_config = config.resolved_toml();
         Coupler coupler(std::move(settings), std::move(options));
         const CouplerSummary summary = coupler.run();
         std::ostringstream report;
@@ -126,6 +147,9 @@ int run_coupler_program(int argc, const char* const* argv) {
         core::log_info("coupler", report.str());
         write_timing(line.output_dir / "timing.toml", summary, settings_scheme);
         return 0;
+    } catch (const core::ConfigError& error) {
+        core::log_error("coupler", error.what()); // a bad case, command line or checkpoint
+        return 2;
     } catch (const std::exception& error) {
         core::log_error("coupler", error.what());
         return 1;

@@ -46,6 +46,8 @@ CouplerSettings read_coupler_settings(const core::CaseConfig& config) {
     settings.residual_growth = coupling.number_or(
         "residual_growth", kDefaultResidualGrowth,
         core::NumberRule{1.0, std::numeric_limits<double>::infinity(), true, false, "-"});
+    settings.checkpoint_interval =
+        coupling.integer_or("checkpoint_interval", 0, 0, std::numeric_limits<std::int32_t>::max());
     return settings;
 }
 

@@ -49,16 +49,30 @@ CoupledRunSummary run_loop(SolverAdapter& adapter, Participant& participant,
     double t = welcome.t_begin;
     Cadence snapshots(welcome.t_begin, welcome.output_interval);
     Cadence probes(welcome.t_begin, welcome.probe_interval);
-    adapter.write_output(t);
-    snapshots.mark_done(t);
-    adapter.write_probes(t);
-    probes.mark_done(t);
     double last_output_t = t;
     double last_probe_t = t;
+    if (welcome.restart_window > 0) {
+        // Restart: the state at the end of that window; its outputs are already written.
+        const LoopState loop = adapter.read_checkpoint(welcome.restart_window);
+        t = loop.t;
+        summary.windows = loop.window;
+        summary.substeps = loop.substeps;
+        snapshots.set_next_index(loop.next_snapshot);
+        probes.set_next_index(loop.next_probe);
+        last_output_t = loop.last_output_t;
+        last_probe_t = loop.last_probe_t;
+    } else {
+        adapter.write_output(t);
+        snapshots.mark_done(t);
+        adapter.write_probes(t);
+        probes.mark_done(t);
+    }
 
+    // The data of the window just finished: the initial data (window 0) or, on a restart,
+    // that of the restored window, which the coupler sends on.
     InterfaceData data;
     adapter.write_interface(data);
-    participant.send(0, 0, Advanced{t, data, 0, 0.0});
+    participant.send(welcome.restart_window, 0, Advanced{t, data, 0, 0.0});
 
     core::Progress progress(component, welcome.t_end, options.quiet);
     double checkpoint_time = t;
@@ -85,14 +99,36 @@ CoupledRunSummary run_loop(SolverAdapter& adapter, Participant& participant,
             return summary;
         }
         if (const auto* checkpoint = std::get_if<Checkpoint>(&envelope.body)) {
-            if (checkpoint->action == Checkpoint::Action::save) {
+            switch (checkpoint->action) {
+            case Checkpoint::Action::save:
                 adapter.checkpoint();
                 checkpoint_time = t;
                 checkpoint_substeps = summary.substeps;
-            } else {
+                break;
+            case Checkpoint::Action::restore:
                 adapter.restore();
                 t = checkpoint_time;
                 summary.substeps = checkpoint_substeps;
+                break;
+            case Checkpoint::Action::write: {
+                if (!adapter.can_write_checkpoint()) {
+                    throw CouplingError(participant.name() +
+                                        ": asked to write a checkpoint, which it cannot");
+                }
+                const LoopState loop{envelope.window,     t,
+                                     summary.substeps,    snapshots.next_index(),
+                                     probes.next_index(), last_output_t,
+                                     last_probe_t};
+                const std::string path = adapter.write_checkpoint(loop);
+                participant.send(envelope.window, 0, Checkpoint{Checkpoint::Action::written, path});
+                break;
+            }
+            case Checkpoint::Action::commit:
+                adapter.keep_checkpoint(envelope.window);
+                break;
+            case Checkpoint::Action::written:
+                throw CouplingError(participant.name() +
+                                    ": protocol error: the coupler sent Checkpoint WRITTEN");
             }
             continue;
         }
@@ -146,6 +182,7 @@ CoupledRunSummary run_coupled(SolverAdapter& adapter, const CoupledRunOptions& o
     participant_options.connect_timeout = options.connect_timeout;
     participant_options.protocol_version = options.protocol_version;
     participant_options.dim = options.dim;
+    participant_options.can_write_checkpoint = adapter.can_write_checkpoint();
     Participant participant(participant_options);
     try {
         return run_loop(adapter, participant, options);

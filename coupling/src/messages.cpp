@@ -175,6 +175,40 @@ v2::Scheme to_proto(Scheme scheme) {
                                              : v2::SCHEME_PARALLEL_EXPLICIT;
 }
 
+v2::Checkpoint::Action to_proto(Checkpoint::Action action) {
+    switch (action) {
+    case Checkpoint::Action::save:
+        return v2::Checkpoint::ACTION_SAVE;
+    case Checkpoint::Action::restore:
+        return v2::Checkpoint::ACTION_RESTORE;
+    case Checkpoint::Action::write:
+        return v2::Checkpoint::ACTION_WRITE;
+    case Checkpoint::Action::written:
+        return v2::Checkpoint::ACTION_WRITTEN;
+    case Checkpoint::Action::commit:
+        return v2::Checkpoint::ACTION_COMMIT;
+    }
+    return v2::Checkpoint::ACTION_UNSPECIFIED;
+}
+
+Checkpoint::Action from_proto(v2::Checkpoint::Action action, std::string_view sender) {
+    switch (action) {
+    case v2::Checkpoint::ACTION_SAVE:
+        return Checkpoint::Action::save;
+    case v2::Checkpoint::ACTION_RESTORE:
+        return Checkpoint::Action::restore;
+    case v2::Checkpoint::ACTION_WRITE:
+        return Checkpoint::Action::write;
+    case v2::Checkpoint::ACTION_WRITTEN:
+        return Checkpoint::Action::written;
+    case v2::Checkpoint::ACTION_COMMIT:
+        return Checkpoint::Action::commit;
+    default:
+        throw CouplingError(describe(sender, "Checkpoint without a known action (" +
+                                                 std::to_string(static_cast<int>(action)) + ")"));
+    }
+}
+
 } // namespace
 
 std::string protocol_name(std::uint32_t version) {
@@ -212,6 +246,7 @@ std::string encode(const Envelope& envelope) {
                 m->set_protocol_version(body.protocol_version);
                 m->set_dim(body.dim);
                 m->set_can_checkpoint(body.can_checkpoint);
+                m->set_can_write_checkpoint(body.can_write_checkpoint);
                 m->set_available_energy(body.available_energy);
                 if (body.ghost_requirements.stated()) {
                     to_proto(body.ghost_requirements, m->mutable_ghost_requirements());
@@ -229,6 +264,7 @@ std::string encode(const Envelope& envelope) {
                 m->set_heartbeat_interval(body.heartbeat_interval);
                 to_proto(body.solid_interface, m->mutable_solid_interface());
                 m->set_case_name(body.case_name);
+                m->set_restart_window(body.restart_window);
                 if (body.ghost_requirements.stated()) {
                     to_proto(body.ghost_requirements, m->mutable_ghost_requirements());
                 }
@@ -248,9 +284,8 @@ std::string encode(const Envelope& envelope) {
                 m->set_substeps(body.substeps);
                 m->set_wall_seconds(body.wall_seconds);
             } else if constexpr (std::is_same_v<T, Checkpoint>) {
-                out.mutable_checkpoint()->set_action(body.action == Checkpoint::Action::save
-                                                         ? v2::Checkpoint::ACTION_SAVE
-                                                         : v2::Checkpoint::ACTION_RESTORE);
+                out.mutable_checkpoint()->set_action(to_proto(body.action));
+                out.mutable_checkpoint()->set_path(body.path);
             } else if constexpr (std::is_same_v<T, Abort>) {
                 out.mutable_abort()->set_reason(body.reason);
                 out.mutable_abort()->set_origin(body.origin);
@@ -292,6 +327,7 @@ Envelope decode(std::string_view bytes, std::string_view sender, int dim) {
         hello.protocol_version = m.protocol_version();
         hello.dim = m.dim();
         hello.can_checkpoint = m.can_checkpoint();
+        hello.can_write_checkpoint = m.can_write_checkpoint();
         hello.available_energy = m.available_energy();
         // A peer of another dimension is rejected by the receiver; its arrays cannot be laid
         // out in our Vec type, so they are left empty.
@@ -322,6 +358,7 @@ Envelope decode(std::string_view bytes, std::string_view sender, int dim) {
         welcome.heartbeat_interval = m.heartbeat_interval();
         welcome.solid_interface = from_proto(m.solid_interface(), sender);
         welcome.case_name = m.case_name();
+        welcome.restart_window = m.restart_window();
         if (m.has_ghost_requirements()) {
             welcome.ghost_requirements = from_proto(m.ghost_requirements(), sender);
         }
@@ -345,13 +382,7 @@ Envelope decode(std::string_view bytes, std::string_view sender, int dim) {
         break;
     }
     case v2::Envelope::kCheckpoint:
-        if (in.checkpoint().action() == v2::Checkpoint::ACTION_SAVE) {
-            out.body = Checkpoint{Checkpoint::Action::save};
-        } else if (in.checkpoint().action() == v2::Checkpoint::ACTION_RESTORE) {
-            out.body = Checkpoint{Checkpoint::Action::restore};
-        } else {
-            throw CouplingError(describe(sender, "Checkpoint without an action"));
-        }
+        out.body = Checkpoint{from_proto(in.checkpoint().action(), sender), in.checkpoint().path()};
         break;
     case v2::Envelope::kAbort:
         out.body = Abort{in.abort().reason(), in.abort().origin()};

@@ -167,6 +167,7 @@ const Welcome& Participant::connect(const GhostRequirements& ghost_requirements,
     hello.protocol_version = impl_->options.protocol_version;
     hello.dim = impl_->options.dim;
     hello.can_checkpoint = can_checkpoint;
+    hello.can_write_checkpoint = impl_->options.can_write_checkpoint;
     hello.ghost_requirements = ghost_requirements;
     hello.available_energy = available_energy;
     impl_->send_bytes(Envelope{impl_->options.protocol_version, 0, 0, std::move(hello)}, false);

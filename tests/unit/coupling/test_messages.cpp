@@ -75,6 +75,7 @@ TEST(CouplingMessages, HelloRoundTripKeepsEveryField) {
     hello.solver_name = "fluid_solver";
     hello.dim = fsi::core::kDim;
     hello.can_checkpoint = true;
+    hello.can_write_checkpoint = true;
     hello.ghost_requirements = requirements();
     hello.available_energy = 2.0 / 3.0;
     const Envelope out = round_trip(Envelope{kProtocolVersion, 0, 0, hello});
@@ -84,6 +85,7 @@ TEST(CouplingMessages, HelloRoundTripKeepsEveryField) {
     EXPECT_EQ(back.protocol_version, kProtocolVersion);
     EXPECT_EQ(back.dim, fsi::core::kDim);
     EXPECT_TRUE(back.can_checkpoint);
+    EXPECT_TRUE(back.can_write_checkpoint);
     EXPECT_EQ(back.available_energy, hello.available_energy);
     expect_same_requirements(back.ghost_requirements, hello.ghost_requirements);
 }
@@ -110,6 +112,7 @@ TEST(CouplingMessages, WelcomeRoundTripKeepsSettingsAndSolidInterface) {
     welcome.timeout = 12.5;
     welcome.heartbeat_interval = 0.75;
     welcome.case_name = "dam_break_plate";
+    welcome.restart_window = 40;
     welcome.solid_interface = description(3);
     welcome.ghost_requirements = requirements();
     const Envelope out = round_trip(Envelope{kProtocolVersion, 0, 0, welcome});
@@ -123,6 +126,7 @@ TEST(CouplingMessages, WelcomeRoundTripKeepsSettingsAndSolidInterface) {
     EXPECT_EQ(back.timeout, 12.5);
     EXPECT_EQ(back.heartbeat_interval, 0.75);
     EXPECT_EQ(back.case_name, "dam_break_plate");
+    EXPECT_EQ(back.restart_window, 40);
     EXPECT_EQ(back.solid_interface.ids, welcome.solid_interface.ids);
     expect_bitwise_equal(back.solid_interface.reference_positions,
                          welcome.solid_interface.reference_positions);
@@ -181,6 +185,19 @@ TEST(CouplingMessages, SmallMessagesRoundTrip) {
               Checkpoint::Action::restore);
     EXPECT_EQ(std::get<Finish>(round_trip(Envelope{kProtocolVersion, 1, 0, Finish{2.0}}).body).t,
               2.0);
+    const auto written = std::get<Checkpoint>(
+        round_trip(Envelope{kProtocolVersion, 30, 0,
+                            Checkpoint{Checkpoint::Action::written, "fluid/checkpoint/w.h5"}})
+            .body);
+    EXPECT_EQ(written.action, Checkpoint::Action::written);
+    EXPECT_EQ(written.path, "fluid/checkpoint/w.h5");
+    for (const auto action :
+         {Checkpoint::Action::save, Checkpoint::Action::write, Checkpoint::Action::commit}) {
+        EXPECT_EQ(std::get<Checkpoint>(
+                      round_trip(Envelope{kProtocolVersion, 3, 0, Checkpoint{action}}).body)
+                      .action,
+                  action);
+    }
     EXPECT_TRUE(std::holds_alternative<Heartbeat>(
         round_trip(Envelope{kProtocolVersion, 1, 0, Heartbeat{}}).body));
     EXPECT_EQ(body_name(Body{AdvanceRequest{}}), "AdvanceRequest");

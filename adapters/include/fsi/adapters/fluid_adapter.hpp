@@ -84,6 +84,16 @@ class FluidAdapter : public coupling::SolverAdapter {
     void write_probes(double t) override;
     void finish(double t) override;
 
+    // Coordinated checkpoints (docs/coupling.md "Checkpoint and restart"): with an output
+    // directory, into <output>/checkpoint/window_<n>.h5 -- the solver's state, this adapter's
+    // window bookkeeping, the sizes of probes.csv and fluid.h5 -- with `resolved_config`,
+    // which a restart compares. restart: continue from the checkpoint the Welcome names.
+    void enable_checkpoints(std::string resolved_config, bool restart);
+    bool can_write_checkpoint() const override { return !output_dir_.empty(); }
+    std::string write_checkpoint(const coupling::LoopState& loop) override;
+    void keep_checkpoint(std::int64_t window) override;
+    coupling::LoopState read_checkpoint(std::int64_t window) override;
+
     // The solver (valid after initialize).
     const fluid::FluidSolver& solver() const { return *solver_; }
     // Fluid particles removed because they overlapped the solid band.
@@ -109,6 +119,10 @@ class FluidAdapter : public coupling::SolverAdapter {
     std::vector<core::Vec> last_velocity_; // solid velocities of the previous window start
     double last_window_start_ = 0.0;
     bool have_last_velocity_ = false;
+    std::vector<std::string> probe_columns_;
+    std::string resolved_config_; // stored in checkpoints, compared on a restart
+    bool restart_ = false;
+    template <class Archive> void archive_window_state(Archive& a);
 };
 
 // fluid_solver --coupler ENDPOINT: build the scene from the case file exactly as the

@@ -101,6 +101,15 @@ class SolidAdapter : public coupling::SolverAdapter {
     void checkpoint() override;
     void restore() override;
 
+    // Coordinated checkpoints (docs/coupling.md "Checkpoint and restart"), as FluidAdapter:
+    // <output>/checkpoint/window_<n>.h5 with the model's state, the fluid forces of the window,
+    // the contact count and the sizes of probes.csv and solid.h5.
+    void enable_checkpoints(std::string resolved_config, bool restart);
+    bool can_write_checkpoint() const override { return !output_dir_.empty(); }
+    std::string write_checkpoint(const coupling::LoopState& loop) override;
+    void keep_checkpoint(std::int64_t window) override;
+    coupling::LoopState read_checkpoint(std::int64_t window) override;
+
     const solid::SolidModel& model() const { return *scene_.model; }
     const std::vector<Index>& band() const { return band_; }
 
@@ -121,6 +130,9 @@ class SolidAdapter : public coupling::SolverAdapter {
     solid::SolidModel::State contact_state_;
     std::int64_t contact_events_ = 0;
     std::optional<SolidCouplingSettings> settings_; // band chosen in initialize()
+    std::vector<std::string> probe_columns_;
+    std::string resolved_config_; // stored in checkpoints, compared on a restart
+    bool restart_ = false;
 
   public:
     // Kinematic contact with a rigid box (SolidCouplingSettings::contact_box), after each step.

@@ -151,6 +151,10 @@ struct RunOptions {
     bool force = false;           // allow writing into an existing output directory
     bool quiet = false;           // no progress lines (CI, scripts)
     std::string coupler_endpoint; // empty: standalone run
+    // Restart from the last complete checkpoint in this output directory (docs/coupling.md,
+    // "Checkpoint and restart"); empty: a fresh run. The outputs continue in it: --output is
+    // this directory (given or not).
+    std::filesystem::path restart;
 };
 
 // Parse argv. Prints help and exits 0 for --help; throws ConfigError on bad arguments.

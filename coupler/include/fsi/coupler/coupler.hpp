@@ -28,6 +28,12 @@ struct CouplerOptions {
     bool quiet = false;
     // Set asynchronously (signal handler) to stop the run: peers get an Abort.
     const volatile std::sig_atomic_t* stop_requested = nullptr;
+    // Restart from the last complete checkpoint of the run whose coupler output is in this
+    // directory (= output_dir); empty: a fresh run. docs/coupling.md "Checkpoint and restart".
+    std::filesystem::path restart;
+    // The resolved configuration of this run, stored in every checkpoint and compared on a
+    // restart (a checkpoint of another case is refused naming the first differing key).
+    std::string resolved_config;
 };
 
 struct CouplerSummary {
@@ -53,6 +59,18 @@ struct CouplerSummary {
     }
     [[nodiscard]] double overhead_fraction() const {
         return wall_seconds > 0.0 ? overhead_seconds() / wall_seconds : 0.0;
+    }
+    // Checkpoint and restart: archive(name, member) for every member (core checkpoint file).
+    template <class Archive> void archive(Archive& a) {
+        a("summary.windows", windows);
+        a("summary.fluid_substeps", fluid_substeps);
+        a("summary.solid_substeps", solid_substeps);
+        a("summary.fluid_wall_seconds", fluid_wall_seconds);
+        a("summary.solid_wall_seconds", solid_wall_seconds);
+        a("summary.wall_seconds", wall_seconds);
+        a("summary.critical_compute_seconds", critical_compute_seconds);
+        a("summary.max_energy_ratio", max_energy_ratio);
+        a("summary.max_amplification", max_amplification);
     }
 };
 

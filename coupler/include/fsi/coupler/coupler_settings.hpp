@@ -12,6 +12,8 @@
 //   residual_check = false    # stop a run whose interface residual grows while alternating
 //   residual_windows = 8      # [-] ... sustained over this many consecutive windows
 //   residual_growth = 1.5     # [-] ... by more than this factor per window (geometric mean)
+//   checkpoint_interval = 0   # [windows] coordinated checkpoint every N windows (0 = none;
+//                             # docs/coupling.md "Checkpoint and restart")
 
 #include "fsi/core/config.hpp"
 #include "fsi/coupling/messages.hpp"
@@ -44,6 +46,7 @@ struct CouplerSettings {
     bool residual_check = kDefaultResidualCheck;
     std::int64_t residual_windows = kDefaultResidualWindows;
     double residual_growth = kDefaultResidualGrowth;
+    std::int64_t checkpoint_interval = 0; // [windows] 0 = no checkpoints
 };
 
 // Reads [case] and [coupling]; throws ConfigError naming file, key and value. The case kind

@@ -58,6 +58,14 @@ class AmplificationEstimate {
     [[nodiscard]] std::int64_t streak() const { return streak_; } // consecutive alternating
     [[nodiscard]] std::int64_t windows() const { return static_cast<std::int64_t>(log_.size()); }
 
+    // Checkpoint and restart: archive(name, member) for every member (core checkpoint file).
+    template <class Archive> void archive(Archive& a) {
+        a("residual.estimate.log", log_);
+        a("residual.estimate.streak", streak_);
+        a("residual.estimate.pushed", pushed_);
+        a("residual.estimate.previous", previous_);
+    }
+
   private:
     std::vector<double> log_; // ring of log(|r_k| / |r_{k-1}|)
     std::int64_t streak_ = 0;
@@ -81,6 +89,19 @@ class InterfaceResidualMonitor {
     [[nodiscard]] double cosine() const { return cosine_; }                   // cos(r_n, r_{n-1})
     [[nodiscard]] double amplification() const { return estimate_.factor(); } // NaN: none
     [[nodiscard]] const AmplificationEstimate& estimate() const { return estimate_; }
+
+    // Checkpoint and restart: archive(name, member) for every member (core checkpoint file).
+    template <class Archive> void archive(Archive& a) {
+        estimate_.archive(a);
+        a("residual.norm", norm_);
+        a("residual.step", step_);
+        a("residual.cosine", cosine_);
+        a("residual.x", x_);
+        a("residual.v", v_);
+        a("residual.a", a_);
+        a("residual.r", r_);
+        a("residual.r_prev", r_prev_);
+    }
 
   private:
     AmplificationEstimate estimate_;

@@ -67,6 +67,17 @@ class InterfaceEnergyMonitor {
     double created() const { return solid_work_ - fluid_work_; } // E_c
     double measure() const;                                      // max(W_s, E_c)
 
+    // Checkpoint and restart: archive(name, member) for every member (a core checkpoint file
+    // writes or reads them; core/include/fsi/core/checkpoint_file.hpp).
+    template <class Archive> void archive(Archive& a) {
+        a("energy.solid_work", solid_work_);
+        a("energy.fluid_work", fluid_work_);
+        a("energy.x", x_);
+        a("energy.v", v_);
+        a("energy.a", a_);
+        a("energy.force", force_);
+    }
+
   private:
     Scheme scheme_;
     double solid_work_ = 0.0;

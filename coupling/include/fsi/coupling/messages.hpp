@@ -76,6 +76,9 @@ struct Hello {
     std::uint32_t protocol_version = kProtocolVersion;
     int dim = core::kDim;
     bool can_checkpoint = false;
+    // Writes coordinated checkpoints and restarts from them (SolverAdapter::
+    // can_write_checkpoint; docs/coupling.md "Checkpoint and restart").
+    bool can_write_checkpoint = false;
     GhostRequirements ghost_requirements; // fluid: what it needs; solid: unused
     // Fluid: energy it can give the solid at t_begin [J; 2D: J/m] (SolverAdapter::
     // available_energy); 0 = unknown (the coupler's energy check is then off).
@@ -95,6 +98,8 @@ struct Welcome {
     InterfaceDescription solid_interface; // to the fluid: the solid's sample points
     std::string case_name;
     GhostRequirements ghost_requirements; // to the solid: what the fluid needs
+    // Restart: > 0 = restore the checkpoint of this window and continue with the next one.
+    std::int64_t restart_window = 0;
 };
 
 // The solid's interface sample points, sent right after its Welcome (window 0).
@@ -119,9 +124,14 @@ struct Advanced {
     double wall_seconds = 0.0;
 };
 
+// save / restore: implicit schemes (in memory). write / written / commit: coordinated
+// checkpoint files at the end of the envelope's window (docs/coupling.md "Checkpoint and
+// restart"): the coupler asks (write), each participant answers when its file is complete
+// (written, with its path), the coupler marks the checkpoint complete and says so (commit).
 struct Checkpoint {
-    enum class Action { save, restore };
+    enum class Action { save, restore, write, written, commit };
     Action action = Action::save;
+    std::string path = {}; // written: the participant's checkpoint file
 };
 
 struct Abort {

@@ -23,6 +23,7 @@ struct ParticipantOptions {
     double connect_timeout = 60.0; // [s] coupler silence tolerated before the Welcome
     std::uint32_t protocol_version = kProtocolVersion; // announced in Hello (tests only)
     int dim = core::kDim;                              // announced in Hello (tests only)
+    bool can_write_checkpoint = false; // announced in Hello (SolverAdapter::can_write_checkpoint)
 };
 
 class Participant {

@@ -7,6 +7,18 @@
 
 namespace fsi::coupling {
 
+// The coupled loop's own state at a window end (run_coupled): stored in a participant's
+// checkpoint beside the solver's state, so that a restarted loop continues exactly.
+struct LoopState {
+    std::int64_t window = 0;        // the window just finished
+    double t = 0.0;                 // [s] its end
+    std::int64_t substeps = 0;      // substeps since the start of the run
+    std::int64_t next_snapshot = 0; // Cadence::next_index of the snapshots
+    std::int64_t next_probe = 0;    // ... and of the probe rows
+    double last_output_t = 0.0;     // [s] time of the last snapshot
+    double last_probe_t = 0.0;      // [s] time of the last probe row
+};
+
 class SolverAdapter {
   public:
     virtual ~SolverAdapter() = default;
@@ -63,6 +75,19 @@ class SolverAdapter {
     virtual bool can_checkpoint() const { return false; }
     virtual void checkpoint() {}
     virtual void restore() {}
+
+    // Coordinated checkpoints (docs/coupling.md "Checkpoint and restart"), announced in Hello.
+    // write_checkpoint: write the whole state at the end of window loop.window (solver,
+    // adapter, output positions, `loop`) to one file, complete (renamed) when it returns; the
+    // file's path is returned. keep_checkpoint: the checkpoint of `window` is complete, delete
+    // the older ones. read_checkpoint (restart; called after initialize(), whose Welcome has
+    // restart_window = window, instead of the initial output): restore the state of that file,
+    // continue the outputs after it, and return the loop's state. Errors in it are
+    // core::ConfigError naming the file.
+    virtual bool can_write_checkpoint() const { return false; }
+    virtual std::string write_checkpoint(const LoopState& /*loop*/) { return {}; }
+    virtual void keep_checkpoint(std::int64_t /*window*/) {}
+    virtual LoopState read_checkpoint(std::int64_t /*window*/) { return {}; }
 };
 
 } // namespace fsi::coupling

@@ -41,6 +41,9 @@ class Cadence {
     Cadence(double t_begin, double interval);
     bool due(double t) const;
     void mark_done(double t);
+    // Index of the next event time (checkpoint and restart of a run).
+    std::int64_t next_index() const { return next_index_; }
+    void set_next_index(std::int64_t index) { next_index_ = index; }
 
   private:
     double t_begin_, interval_;
