@@ -675,12 +675,12 @@ struct Coupler::Impl {
         for (Role role : {Role::fluid, Role::solid}) {
             const Peer& p = peers[slot(role)];
             if (!p.hello.can_write_checkpoint) {
-                throw CouplingError(
+                throw core::ConfigError(
                     "coupler: " + p.name + " cannot write checkpoints or restart from them, but " +
                     (restart_window > 0 ? std::string("this run restarts")
                                         : "coupling.checkpoint_interval = " +
                                               std::to_string(settings.checkpoint_interval)) +
-                    " (set coupling.checkpoint_interval = 0 for this participant)");
+                    " (run it with coupling.checkpoint_interval = 0)");
             }
         }
     }

@@ -138,6 +138,16 @@ def snapshot(directory):
 
 
 def scenario_restart_errors(ctx):
+    # A participant that cannot checkpoint (the fakes) stops a run that asks for checkpoints.
+    fakes = [sys.executable, str(ctx.source / "scripts/run_case.py"), "--build-dir",
+             str(ctx.build), str(ctx.source / "tests/integration/coupling/fake_fsi.toml"),
+             "--fluid-solver", str(ctx.build / "coupler/fake_fluid"), "--solid-solver",
+             str(ctx.build / "coupler/fake_solid"), "--set", "coupling.checkpoint_interval=5",
+             "--output", str(ctx.work / "fakes"), "--force", "--quiet"]
+    done = subprocess.run(fakes, capture_output=True, text=True, timeout=DEADLINE, env=ctx.env)
+    check(done.returncode == 2 and "cannot write checkpoints" in done.stdout + done.stderr,
+          f"fakes with checkpoint_interval: rc {done.returncode}:\n{done.stdout}{done.stderr}")
+
     empty = ctx.work / "never_checkpointed"
     shutil.rmtree(empty, ignore_errors=True)
     (empty / "coupler").mkdir(parents=True)
