@@ -34,13 +34,20 @@ coupling::InterfaceDescription FemSolidAdapter::describe() {
     for (const BodySettings& body : settings_.bodies) {
         boxes.push_back(body.box);
     }
-    const BandPoints band = band_points(boxes, settings_.coupling.wetted, requirements_.spacing,
-                                        requirements_.band_depth, requirements_.lattice_origin);
+    BandPoints band =
+        band_points(boxes, settings_.coupling.wetted, requirements_.spacing,
+                    requirements_.band_depth, requirements_.lattice_origin, settings_.element_size);
     if (band.positions.empty()) {
         throw core::ConfigError("fem_solid: no interface point: the body (inside [solid.coupling] "
                                 "wetted_lower/upper, if given) has no part within the band depth");
     }
-    sampler_ = std::make_unique<PointSampler>(model_, band.positions);
+    if (settings_.coupling.cell_transfer) {
+        // Each point stands for its cell ∩ band: at its centroid, with cell averages.
+        band.positions = band.centroids;
+        sampler_ = std::make_unique<PointSampler>(model_, band.quadrature);
+    } else {
+        sampler_ = std::make_unique<PointSampler>(model_, band.positions);
+    }
     coupling::InterfaceDescription description;
     for (std::size_t s = 0; s < band.positions.size(); ++s) {
         description.ids.push_back(static_cast<core::ParticleId>(s));

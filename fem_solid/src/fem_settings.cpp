@@ -191,6 +191,8 @@ FemSettings read_fem_settings(const core::ConfigTable& solid) {
             s.coupling.wetted =
                 BoxSettings{coupling->vector("wetted_lower"), coupling->vector("wetted_upper")};
         }
+        s.coupling.cell_transfer =
+            coupling->choice_or("transfer", "cell", {"cell", "point"}) == "cell";
     }
     return s;
 }

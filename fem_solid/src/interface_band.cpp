@@ -54,7 +54,8 @@ std::vector<BoxSettings> outside_cells(const std::vector<BoxSettings>& boxes) {
 
 struct Accumulator {
     double area = 0.0;
-    Vec moment = Vec::Zero(); // int X dA
+    Vec moment = Vec::Zero();        // int X dA
+    std::vector<BoxSettings> leaves; // the parts of the band, for quadratures
 };
 
 // Area and first moment of rect ∩ {depth <= band_depth}, rect inside the body.
@@ -70,6 +71,7 @@ void integrate_band(const std::vector<BoxSettings>& outside, const BoxSettings& 
     if (depth + radius <= band_depth || (level == 0 && depth <= band_depth)) {
         sum.area += area;
         sum.moment += area * centre;
+        sum.leaves.push_back(rect);
         return;
     }
     if (depth - radius > band_depth || level == 0) {
@@ -94,9 +96,43 @@ double depth_in_body(const std::vector<BoxSettings>& boxes, const Vec& X) {
     return depth;
 }
 
+namespace {
+
+// 2 x 2 Gauss points of `leaf` split at the element lines of `box` (element_size > 0).
+void add_quadrature(const BoxSettings& box, const BoxSettings& leaf, double element_size,
+                    std::vector<std::pair<Vec, double>>& points) {
+    std::vector<double> cuts[2];
+    for (int d = 0; d < 2; ++d) {
+        cuts[d].push_back(leaf.lower[d]);
+        const double size = box.upper[d] - box.lower[d];
+        const double cells = std::max(1.0, std::round(size / element_size));
+        const double h = size / cells;
+        for (int k = 1; k < static_cast<int>(cells); ++k) {
+            const double line = box.lower[d] + k * h;
+            if (line > leaf.lower[d] && line < leaf.upper[d]) {
+                cuts[d].push_back(line);
+            }
+        }
+        cuts[d].push_back(leaf.upper[d]);
+    }
+    const double g = 0.5 / std::sqrt(3.0);
+    for (std::size_t i = 0; i + 1 < cuts[0].size(); ++i) {
+        for (std::size_t j = 0; j + 1 < cuts[1].size(); ++j) {
+            const Vec lo(cuts[0][i], cuts[1][j]), hi(cuts[0][i + 1], cuts[1][j + 1]);
+            const Vec centre = 0.5 * (lo + hi), size = hi - lo;
+            for (int q = 0; q < 4; ++q) {
+                const Vec offset((q & 1 ? g : -g) * size[0], (q & 2 ? g : -g) * size[1]);
+                points.emplace_back(centre + offset, 0.25 * size.prod());
+            }
+        }
+    }
+}
+
+} // namespace
+
 BandPoints band_points(const std::vector<BoxSettings>& boxes,
                        const std::optional<BoxSettings>& wetted, double spacing, double band_depth,
-                       const Vec& lattice_origin) {
+                       const Vec& lattice_origin, double element_size) {
     const std::vector<BoxSettings> outside = outside_cells(boxes);
     BoxSettings bounds{Vec::Constant(kInfinity), Vec::Constant(-kInfinity)};
     for (const BoxSettings& b : boxes) {
@@ -124,7 +160,9 @@ BandPoints band_points(const std::vector<BoxSettings>& boxes,
             const BoxSettings cell{site - Vec::Constant(0.5 * spacing),
                                    site + Vec::Constant(0.5 * spacing)};
             Accumulator sum;
+            std::vector<std::pair<Vec, double>> quadrature;
             for (const BoxSettings& box : boxes) {
+                sum.leaves.clear();
                 BoxSettings part{cell.lower.cwiseMax(box.lower), cell.upper.cwiseMin(box.upper)};
                 if (wetted) {
                     part.lower = part.lower.cwiseMax(wetted->lower);
@@ -132,6 +170,11 @@ BandPoints band_points(const std::vector<BoxSettings>& boxes,
                 }
                 if (((part.upper - part.lower).array() > 0.0).all()) {
                     integrate_band(outside, part, band_depth, 8, sum);
+                }
+                if (element_size > 0.0) {
+                    for (const BoxSettings& leaf : sum.leaves) {
+                        add_quadrature(box, leaf, element_size, quadrature);
+                    }
                 }
             }
             if (sum.area <= tiny) {
@@ -143,6 +186,8 @@ BandPoints band_points(const std::vector<BoxSettings>& boxes,
                                       depth_in_body(boxes, site) <= band_depth;
             points.positions.push_back(site_in_band ? site : Vec(sum.moment / sum.area));
             points.volumes.push_back(sum.area);
+            points.centroids.push_back(sum.moment / sum.area);
+            points.quadrature.push_back(std::move(quadrature));
         }
     }
     return points;

@@ -111,6 +111,43 @@ TEST_P(FemPointSamplerTest, InterpolationReproducesALinearField) {
     }
 }
 
+TEST_P(FemPointSamplerTest, CellTransferOfAUniformDensityIsTheConsistentNodalLoad) {
+    // Lattice 0.1 m (coarser than the 0.125 / 2 node spacing of Q2) offset from the mesh: each
+    // point's force rho V_s g spread with int N_i over its cell gives exactly int rho g N_i dX,
+    // M 1 g: the load of a rigid acceleration g, whatever the mesh.
+    const ElasticModel model(settings_from(box_case("linear_elastic", GetParam())));
+    const std::vector<BoxSettings> boxes{{Vec(0.0, 0.0), Vec(1.0, 0.5)}};
+    const BandPoints band = band_points(boxes, std::nullopt, 0.1, 1.0, Vec(0.013, 0.037), 0.125);
+    const PointSampler sampler(model, band.quadrature);
+    const Vec g(0.3, -0.2);
+    std::vector<Vec> forces;
+    for (double volume : band.volumes) {
+        forces.push_back(1000.0 * volume * g);
+    }
+    dealii::Vector<double> nodal(model.dof_count()), ones(model.dof_count()),
+        consistent(model.dof_count());
+    sampler.distribute(forces, nodal);
+    for (DofIndex i = 0; i < model.dof_count(); ++i) {
+        ones(i) = g[model.dof_component(i)];
+    }
+    model.mass_matrix().vmult(consistent, ones);
+    nodal -= consistent;
+    // Exact quadrature (2 x 2 Gauss per part, parts cut at element lines): round-off only.
+    EXPECT_LT(nodal.linfty_norm(), 1e-12 * consistent.linfty_norm());
+    // The averaged kinematics of a linear field: its value at the cell's centroid.
+    dealii::Vector<double> u(model.dof_count());
+    for (DofIndex i = 0; i < model.dof_count(); ++i) {
+        const dealii::Point<dim>& X = model.support_point(i);
+        u(i) = model.dof_component(i) == 0 ? 2.0 * X[0] - X[1] : X[0] + 0.5 * X[1];
+    }
+    for (std::size_t s = 0; s < band.centroids.size(); ++s) {
+        const Vec c = band.centroids[s];
+        const Vec value = sampler.evaluate(u, s);
+        EXPECT_NEAR(value[0], 2.0 * c[0] - c[1], 1e-13);
+        EXPECT_NEAR(value[1], c[0] + 0.5 * c[1], 1e-13);
+    }
+}
+
 INSTANTIATE_TEST_SUITE_P(BothDegrees, FemPointSamplerTest, ::testing::Values(1, 2));
 
 TEST(FemMesh, BoxesThatTouchWithoutSharedNodesAreRefused) {

@@ -19,7 +19,8 @@
 //                      force = total [N/m], distribution = "uniform" | "parabolic",
 //                      ramp_time; type = "point": position, force, ramp_time
 //   [[solid.probe]]    name, type = "point" (position) | "reaction" (lower, upper) | "energy"
-//   [solid.coupling]   wetted_lower, wetted_upper (coupled runs: the wetted part of the band)
+//   [solid.coupling]   wetted_lower, wetted_upper (coupled runs: the wetted part of the band),
+//                      transfer = "cell" | "point"
 
 #include "fsi/core/config.hpp"
 #include "fsi/core/types.hpp"
@@ -95,6 +96,9 @@ struct ProbeSettings {
 
 struct CouplingSettings {
     std::optional<BoxSettings> wetted; // only points inside belong to the interface band
+    // "cell": each point stands for its lattice cell ∩ band (point at the centroid, forces
+    // spread and kinematics averaged with int N_i over it); "point": N_i(X_s) at the point.
+    bool cell_transfer = true;
 };
 
 struct FemSettings {

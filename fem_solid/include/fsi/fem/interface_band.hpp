@@ -16,6 +16,7 @@
 #include "fsi/fem/fem_settings.hpp"
 
 #include <optional>
+#include <utility>
 #include <vector>
 
 namespace fsi::fem {
@@ -23,6 +24,11 @@ namespace fsi::fem {
 struct BandPoints {
     std::vector<Vec> positions;  // [m] reference configuration
     std::vector<double> volumes; // [m^2]
+    std::vector<Vec> centroids;  // [m] of each point's cell ∩ band
+    // Per point, a quadrature of its cell ∩ band: (position, weight [m^2]); the band's parts
+    // split at the element lines of a mesh of `element_size` (as build_mesh makes it), 2 x 2
+    // Gauss points in each part: exact for the integral of any Q1/Q2 shape function.
+    std::vector<std::vector<std::pair<Vec, double>>> quadrature;
 };
 
 // Distance from X to the complement of the union of (non-overlapping) boxes (0 outside).
@@ -30,6 +36,6 @@ double depth_in_body(const std::vector<BoxSettings>& boxes, const Vec& X);
 
 BandPoints band_points(const std::vector<BoxSettings>& boxes,
                        const std::optional<BoxSettings>& wetted, double spacing, double band_depth,
-                       const Vec& lattice_origin);
+                       const Vec& lattice_origin, double element_size = 0.0);
 
 } // namespace fsi::fem

@@ -20,6 +20,12 @@ class PointSampler {
   public:
     // Throws core::Error naming the point if one lies outside the mesh.
     PointSampler(const ElasticModel& model, const std::vector<Vec>& points);
+    // Cell averages instead of point values: sample s stands for the region its quadrature
+    // (position, weight) covers, N_i(X_s) replaced by (1/V_s) int N_i dX over it (V_s the sum
+    // of its weights). The same identities hold; a uniform load density becomes exactly the
+    // consistent nodal load.
+    PointSampler(const ElasticModel& model,
+                 const std::vector<std::vector<std::pair<Vec, double>>>& quadratures);
 
     std::size_t size() const { return points_.size(); }
     // values[s] = sum_i N_i(X_s) field_i (a displacement-like nodal vector).
