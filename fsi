@@ -6,12 +6,13 @@
 #   ./fsi build [--preset release|debug|asan]
 #   ./fsi plot OUTPUT_DIR            (PNG figures of a finished run)
 #   ./fsi conform --solid PATH --case CASE [...]   (conformance kit, conformance/README.md)
+#   ./fsi keys DIR [--force]         (CURVE keys for runs over tcp://, docs/coupling.md §5)
 #   ./fsi setup                      (install the Debian packages only)
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 cd "$ROOT"
 
-usage() { sed -n '2,9p' "$0" | sed 's/^# \{0,1\}//'; }
+usage() { sed -n '2,10p' "$0" | sed 's/^# \{0,1\}//'; }
 
 setup() { "$ROOT/scripts/install_deps.sh"; }
 
@@ -59,6 +60,10 @@ case "$cmd" in
     [ $# -ge 1 ] || { echo "fsi conform: missing --solid PATH --case CASE (see conformance/README.md)" >&2; exit 2; }
     build release
     exec "$ROOT/build/release/conformance/fsi_conform" "$@" ;;
+  keys)
+    [ $# -ge 1 ] || { echo "fsi keys: missing the key directory (e.g. ./fsi keys keys/)" >&2; exit 2; }
+    build release
+    exec "$ROOT/build/release/coupler/fsi_keys" "$@" ;;
   plot)
     setup
     exec /usr/bin/python3 "$ROOT/scripts/plot_run.py" "$@" ;;

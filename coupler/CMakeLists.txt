@@ -14,3 +14,7 @@ foreach(fake fake_fluid fake_solid)
   add_executable(${fake} ${fake}.cpp)
   target_link_libraries(${fake} PRIVATE fsi_coupler fsi_project_options)
 endforeach()
+
+# fsi_keys: the CURVE key pairs of a secured run over tcp:// (./fsi keys DIR).
+add_executable(fsi_keys keys_main.cpp)
+target_link_libraries(fsi_keys PRIVATE fsi_coupling fsi_project_options)

@@ -89,6 +89,16 @@ def parse_arguments(argv):
     parser.add_argument("--coupler", metavar="PATH", help="use this coupler executable instead")
     parser.add_argument("--endpoint", metavar="ENDPOINT",
                         help="coupler endpoint for fsi runs (default: a private ipc:// socket)")
+    parser.add_argument("--only", choices=("coupler", "fluid", "solid"),
+                        help="fsi runs over several hosts: start only this program (with "
+                             "--endpoint: the coupler binds it, a participant connects to it); "
+                             "it writes into DIR/<program>")
+    parser.add_argument("--keys", metavar="DIR",
+                        help="CURVE keys (./fsi keys DIR) for a tcp:// endpoint: encrypted, and "
+                             "only the listed keys are accepted, each for its own role")
+    parser.add_argument("--record", metavar="FILE",
+                        help="fsi runs: the coupler writes every message to and from the solid "
+                             "to FILE (replay it against a solid alone: fsi_conform --replay FILE)")
     parser.add_argument("--dry-run", action="store_true", help="print the commands, run nothing")
     parser.add_argument("--restart", metavar="DIR",
                         help="continue the fsi run whose output is in DIR from its last complete "
@@ -212,8 +222,19 @@ def plan(args):
     kind = read_kind(case_file, document, args.overrides)
     solid_program = read_solid_program(case_file, document, args.overrides)
     output = Path(args.output) if args.output else Path("output") / case_file.stem
+    if args.only and kind != "fsi":
+        raise UsageError(f"--only {args.only}: only fsi runs have several programs; this case "
+                         f"is case.kind = \"{kind}\"")
+    if args.only and args.only != "coupler" and not args.endpoint:
+        raise UsageError(f"--only {args.only} needs --endpoint tcp://COUPLER_HOST:PORT (where "
+                         f"the coupler listens)")
+    if args.keys and not (args.endpoint or "").startswith("tcp://"):
+        raise UsageError("--keys applies to a tcp:// --endpoint only (ipc:// runs stay on one "
+                         "machine and are not encrypted)")
     if args.restart:
         output = check_restart(args, kind)
+    elif args.only:
+        check_output_directory(output / args.only, args.force)
     else:
         check_output_directory(output, args.force)
     build = Path(args.build_dir)
@@ -243,8 +264,11 @@ def plan(args):
         commands.append((exe.name, [str(exe), "--case", str(case_file), "--output", str(output),
                                     "--force", *common]))
     else:
-        coupler = find_executable(args.coupler or build / "coupler" / "coupler", "coupler")
-        fluid, solid = solver("fluid"), solver("solid")
+        wanted = (args.only,) if args.only else ("coupler", "fluid", "solid")
+        coupler = (find_executable(args.coupler or build / "coupler" / "coupler", "coupler")
+                   if "coupler" in wanted else Path("coupler"))
+        fluid = solver("fluid") if "fluid" in wanted else Path("fluid_solver")
+        solid = solver("solid") if "solid" in wanted else Path(solid_program)
         if args.endpoint:
             endpoint = args.endpoint
         else:
@@ -253,13 +277,20 @@ def plan(args):
         def restart(program):
             return ["--restart", str(output / program)] if args.restart else []
 
+        keys = ["--keys", args.keys] if args.keys else []
+
         commands.append((coupler.name, [str(coupler), "--bind", endpoint, "--case", str(case_file),
                                         "--output", str(output / "coupler"), "--force",
-                                        *restart("coupler"), *common]))
+                                        *restart("coupler"), *keys,
+                                        *(["--record", args.record] if args.record else []),
+                                        *common]))
         for role, exe in (("fluid", fluid), ("solid", solid)):
             commands.append((exe.name, [str(exe), "--case", str(case_file), "--output",
                                         str(output / role), "--force", "--coupler", connect,
-                                        *restart(role), *common]))
+                                        *restart(role), *keys, *common]))
+        if args.only:
+            index = {"coupler": 0, "fluid": 1, "solid": 2}[args.only]
+            commands = [commands[index]]
     names = [name for name, _ in commands]
     if len(set(names)) != len(names):  # the same executable twice: keep the names apart
         commands = [(f"{name}#{i}", cmd) for i, (name, cmd) in enumerate(commands)]

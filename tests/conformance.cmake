@@ -81,7 +81,12 @@ set_tests_properties(conformance_record PROPERTIES FIXTURES_SETUP fsi_kit_record
 set_tests_properties(conformance_replay conformance_replay_differs PROPERTIES
   FIXTURES_REQUIRED fsi_kit_record)
 
-# The finite-element solid, where it is built (FSI_BUILD_FEM and deal.II).
+# The finite-element solid, where it is built (FSI_BUILD_FEM and deal.II). Against a fluid
+# lattice of 2 mm (the paper's plate resolution): the rotation check then measures 0.42 % of
+# the displacement. At the kit's default 4 mm it measures 1.32 % (over its 1 %): the kit's
+# force is constant over each 4 mm lattice cell while a rigid rotation's load varies across it,
+# and the plate is three cells wide; the error does not change with the element size (2 mm or
+# 1 mm), so it is the sampling's, not the solid's (docs/fem_solid.md §5).
 if(TARGET fem_solid)
   set(FSI_FEM_SOLID ${PROJECT_BINARY_DIR}/fem_solid/fem_solid)
   fsi_conform_test(fem_solid EXIT 0
@@ -90,5 +95,6 @@ if(TARGET fem_solid)
     REJECT "^FAIL " "^SKIP "
     REQUIRES ${FSI_FEM_SOLID}
     ARGS --solid ${FSI_FEM_SOLID} --case ${FSI_KIT_CASES}/plate_fem.toml
-         --support-case ${FSI_KIT_CASES}/plate_fem_clamped.toml)
+         --support-case ${FSI_KIT_CASES}/plate_fem_clamped.toml
+         --spacing 0.002 --band-depth 0.0072)
 endif()

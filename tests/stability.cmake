@@ -103,12 +103,12 @@ if(TARGET fluid_solver AND TARGET solid_solver AND TARGET coupler)
     COMMAND sh -c "${_run_case} ${_plate} --output ${FSI_STAB_OUT}/fsi_bad_fluid_dt --force --quiet --set fluid.time_step=0.01 2>&1; echo exit=$?")
   set_tests_properties(stability_fsi_rejects_fluid_time_step PROPERTIES LABELS "stability;verification"
     TIMEOUT 120 REQUIRED_FILES "${_coupled_bins}"
-    PASS_REGULAR_EXPRESSION "fluid_solver .*exited with code 2.*fluid.time_step = 0.01 s exceeds the stable limit [0-9.e-]+ s.*exit=1")
+    PASS_REGULAR_EXPRESSION "fluid_solver .*exited with code 2.*fluid.time_step = 0.01 s exceeds the stable limit [0-9.e-]+ s.*exit=2")
   add_test(NAME stability_fsi_rejects_solid_time_step
     COMMAND sh -c "${_run_case} ${_plate} --output ${FSI_STAB_OUT}/fsi_bad_solid_dt --force --quiet --set solid.time_step=0.01 2>&1; echo exit=$?")
   set_tests_properties(stability_fsi_rejects_solid_time_step PROPERTIES LABELS "stability;verification"
     TIMEOUT 120 REQUIRED_FILES "${_coupled_bins}"
-    PASS_REGULAR_EXPRESSION "solid_solver .*exited with code 2.*exceeds the stability limit dt_crit = [0-9.e-]+ s.*exit=1")
+    PASS_REGULAR_EXPRESSION "solid_solver .*exited with code 2.*exceeds the stability limit dt_crit = [0-9.e-]+ s.*exit=2")
 
   # 5. Coupled blow-up of the solid: solid substeps at dt_crit (time_step_safety = 1.0, the
   # largest admitted) with windows of one fluid step; the fluid load makes the plate unstable

@@ -312,6 +312,7 @@ int run_coupled_fluid(const core::RunOptions& options) {
     adapter.enable_checkpoints(config.resolved_toml(), !options.restart.empty());
     coupling::CoupledRunOptions coupled;
     coupled.endpoint = options.coupler_endpoint;
+    coupled.keys_dir = options.keys_dir;
     coupled.role = coupling::Role::fluid;
     coupled.solver_name = "fluid_solver";
     coupled.quiet = options.quiet;

@@ -475,6 +475,7 @@ int run_coupled_solid(const core::RunOptions& options) {
     }
     coupling::CoupledRunOptions coupled;
     coupled.endpoint = options.coupler_endpoint;
+    coupled.keys_dir = options.keys_dir;
     coupled.role = coupling::Role::solid;
     coupled.solver_name = "solid_solver";
     coupled.quiet = options.quiet;

@@ -36,6 +36,12 @@ RunOptions parse_command_line(int argc, const char* const* argv, std::string_vie
     app.add_option("--coupler", options.coupler_endpoint,
                    "endpoint of the coupler, e.g. tcp://127.0.0.1:5555 (default: standalone run)")
         ->type_name("ENDPOINT");
+    std::string keys;
+    app.add_option("--keys", keys,
+                   "with a tcp:// --coupler: CURVE keys (<role>.secret, <role>.public, "
+                   "coupler.public; made by ./fsi keys DIR): encrypt, and accept only that "
+                   "coupler")
+        ->type_name("DIR");
     std::string restart;
     app.add_option("--restart", restart,
                    "continue the run whose output is in DIR from its last complete checkpoint "
@@ -53,6 +59,7 @@ RunOptions parse_command_line(int argc, const char* const* argv, std::string_vie
     }
 
     options.case_file = case_file;
+    options.keys_dir = keys;
     options.restart = restart;
     if (!restart.empty() && !output_dir.empty() &&
         std::filesystem::weakly_canonical(output_dir) !=

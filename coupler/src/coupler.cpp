@@ -4,7 +4,10 @@
 #include "fsi/coupler/interface_residual.hpp"
 
 #include "fsi/core/output.hpp"
+#include "fsi/coupler/zap_handler.hpp"
+#include "fsi/coupling/curve_keys.hpp"
 #include "fsi/coupling/interface_energy.hpp"
+#include "fsi/coupling/link_session.hpp"
 #include "fsi/coupling/time_windows.hpp"
 
 #include <zmq.hpp>
@@ -51,6 +54,11 @@ struct Peer {
     Clock::time_point last_heard;
     Clock::time_point last_sent;
     std::optional<Envelope> pending; // arrived while waiting for the other peer
+    // Delivery across a re-made tcp:// connection (link_session.hpp): what it has not
+    // acknowledged is sent again when its connection is back.
+    coupling::LinkSession session;
+    bool link_down = false;
+    Clock::time_point down_since;
 };
 
 // A failure that has already been reported by a peer: do not send it an Abort back.
@@ -67,6 +75,11 @@ struct Coupler::Impl {
     coupling::WindowSchedule schedule;
     zmq::context_t context{1};
     zmq::socket_t socket{context, zmq::socket_type::router};
+    std::unique_ptr<ZapHandler> zap; // CURVE: accepts the listed keys only
+    bool network = false;            // tcp://: lost connections are waited for
+    bool secure = false;             // CURVE on
+    std::string last_user_id;        // User-Id (the key's role) of the last message polled
+    std::ofstream recording;         // --record: the solid's side of the exchange
     std::array<Peer, 2> peers;
     std::int64_t window = 0;
     std::ofstream windows_csv;
@@ -149,6 +162,33 @@ struct Coupler::Impl {
     void bind() {
         socket.set(zmq::sockopt::linger, kLingerMilliseconds);
         socket.set(zmq::sockopt::router_mandatory, 1);
+        // A participant whose connection was re-made keeps its routing id: the new connection
+        // takes it over from the old one, which may not have been seen to close yet.
+        socket.set(zmq::sockopt::router_handover, 1);
+        network = coupling::is_network_endpoint(options.bind_endpoint);
+        if (options.max_message_bytes > 0) {
+            socket.set(zmq::sockopt::maxmsgsize, options.max_message_bytes);
+        }
+        if (network && !options.keys_dir.empty()) {
+            std::map<std::string, std::string> keys;
+            for (const char* role : {"fluid", "solid"}) {
+                keys[coupling::read_curve_key(options.keys_dir, role, false)] = role;
+            }
+            if (keys.size() != 2) {
+                throw CouplingError(
+                    "coupler: the fluid and the solid have the same public key in " +
+                    options.keys_dir.string() + ": make keys with ./fsi keys DIR");
+            }
+            const std::string secret = coupling::read_curve_key(options.keys_dir, "coupler", true);
+            zap = std::make_unique<ZapHandler>(context, std::move(keys));
+            socket.set(zmq::sockopt::zap_domain, "fsi");
+            socket.set(zmq::sockopt::curve_server, 1);
+            socket.set(zmq::sockopt::curve_secretkey, secret);
+            secure = true;
+        } else if (!options.keys_dir.empty() && !options.quiet) {
+            log_info("not encrypting " + options.bind_endpoint +
+                     ": CURVE keys apply to tcp:// endpoints only");
+        }
         try {
             socket.bind(options.bind_endpoint);
         } catch (const zmq::error_t& error) {
@@ -160,18 +200,135 @@ struct Coupler::Impl {
     }
 
     void send_to(Peer& target, const Envelope& envelope) {
-        const std::string bytes = coupling::encode(envelope);
+        const std::string bytes = target.session.seal(envelope);
+        record_message(target, 'S', envelope, bytes);
+        send_bytes(target, bytes, envelope.window);
+    }
+
+    // --record FILE: every message to and from the solid but Heartbeats, as the conformance
+    // kit replays them (conformance/README.md, "Record format": "FSIREC1\n", then per message
+    // direction 'S' (to the solid) / 'R' (from it), int64 window, uint32 length, the bytes).
+    void record_message(const Peer& peer_of, char direction, const Envelope& envelope,
+                        const std::string& bytes) {
+        if (!recording.is_open() || &peer_of != &peer(Role::solid) ||
+            std::holds_alternative<coupling::Heartbeat>(envelope.body)) {
+            return;
+        }
+        const std::int64_t window_index = envelope.window;
+        const auto length = static_cast<std::uint32_t>(bytes.size());
+        recording.put(direction);
+        recording.write(reinterpret_cast<const char*>(&window_index), sizeof(window_index));
+        recording.write(reinterpret_cast<const char*>(&length), sizeof(length));
+        recording.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+        recording.flush();
+        if (!recording) {
+            throw core::Error("coupler: cannot write the recording " +
+                              options.record_file.string() + " (disk full?)");
+        }
+    }
+
+    void open_recording() {
+        if (options.record_file.empty()) {
+            return;
+        }
+        recording.open(options.record_file, std::ios::binary | std::ios::trunc);
+        recording << "FSIREC1\n";
+        if (!recording) {
+            throw core::Error("coupler: cannot write the recording " +
+                              options.record_file.string());
+        }
+    }
+
+    // Send bytes to a peer. Over tcp:// a peer without a connection is waited for (what it
+    // has not acknowledged is sent again when it is back, see admit()); over ipc:// a closed
+    // connection is final.
+    void send_bytes(Peer& target, const std::string& bytes, std::int64_t window_index) {
+        if (target.link_down) {
+            check_link(target);
+            return; // kept in its session, sent again when its connection is back
+        }
         try {
             socket.send(zmq::buffer(target.identity), zmq::send_flags::sndmore);
             socket.send(zmq::buffer(bytes), zmq::send_flags::none);
         } catch (const zmq::error_t& error) {
-            const std::string reason = error.num() == EHOSTUNREACH
-                                           ? "it has disconnected (process gone?)"
-                                           : std::string(error.what());
+            if (error.num() == EHOSTUNREACH && network && target.connected) {
+                target.link_down = true;
+                target.down_since = Clock::now();
+                log_warning("lost the connection to " + target.name + " in window " +
+                            std::to_string(window_index) + "; waiting up to " +
+                            coupling::seconds(settings.timeout) + " for it to be re-made");
+                return;
+            }
+            const std::string reason =
+                error.num() == EHOSTUNREACH
+                    ? "its connection is closed (a local ipc:// connection closes only when the "
+                      "participant closes its socket or its process ends)"
+                    : std::string(error.what());
             throw CouplingError("coupler: cannot reach " + target.name + " (window " +
-                                std::to_string(envelope.window) + "): " + reason);
+                                std::to_string(window_index) + "): " + reason);
         }
         target.last_sent = Clock::now();
+    }
+
+    // Largest message a peer may send once the solid's interface is known: every array of
+    // InterfaceData full (4 vectors and a scalar per point, 8 bytes each, twice for the
+    // encoding's tags and lengths) plus the fixed fields. Before that: no limit but ZeroMQ's.
+    std::size_t message_limit() const {
+        if (solid_interface.size() == 0) {
+            return std::numeric_limits<std::size_t>::max();
+        }
+        return 4096 + 2 * solid_interface.size() * (4 * core::kDim + 1) * sizeof(double);
+    }
+
+    // A peer whose tcp:// connection stays down for longer than the timeout ends the run.
+    void check_link(const Peer& target) const {
+        if (target.link_down && seconds_since(target.down_since) > settings.timeout) {
+            std::ostringstream what;
+            what << "coupler: lost the connection to " << target.name << " in window " << window
+                 << " and it was not re-made within " << settings.timeout << " s";
+            throw CouplingError(what.str());
+        }
+    }
+
+    // Decode a message of a known peer and keep its session: its ack, a duplicate or a gap
+    // (sent again after a re-made connection), a request to send again. Returns the envelope
+    // to act on, or nothing (a Heartbeat, a duplicate).
+    std::optional<Envelope> admit(Peer& from, const std::string& bytes) {
+        if (const std::size_t limit = message_limit(); bytes.size() > limit) {
+            std::ostringstream what;
+            what << "coupler: refused a message of " << bytes.size() << " bytes from " << from.name
+                 << " in window " << window << ": an interface of " << solid_interface.size()
+                 << " points needs at most " << limit << " bytes per message";
+            throw CouplingError(what.str());
+        }
+        Envelope envelope = coupling::decode(bytes, from.name);
+        coupling::check_protocol_version(envelope, from.name);
+        from.last_heard = Clock::now();
+        const coupling::LinkSession::Arrival arrival = from.session.accept(envelope);
+        if (arrival == coupling::LinkSession::Arrival::deliver) {
+            record_message(from, 'R', envelope, bytes);
+        }
+        if (from.link_down || envelope.resync) {
+            if (from.link_down && !options.quiet) {
+                log_info("the connection to " + from.name + " was re-made after " +
+                         coupling::seconds(seconds_since(from.down_since)));
+            }
+            from.link_down = false;
+            for (const std::string& again : from.session.unacknowledged()) {
+                send_bytes(from, again, envelope.window);
+            }
+        }
+        if (arrival == coupling::LinkSession::Arrival::gap) {
+            Envelope resync{coupling::kProtocolVersion, window, 0, coupling::Heartbeat{}};
+            resync.resync = true;
+            send_to(from, resync);
+            return std::nullopt;
+        }
+        if (arrival == coupling::LinkSession::Arrival::duplicate ||
+            std::holds_alternative<coupling::Heartbeat>(envelope.body)) {
+            return std::nullopt;
+        }
+        return envelope;
     }
 
     void send(Role role, std::int64_t window_index, Body body) {
@@ -189,7 +346,9 @@ struct Coupler::Impl {
         for (Peer& p : peers) {
             // A peer whose connection is gone (process killed) fails here, within one
             // heartbeat interval, instead of at its deadline.
-            if (p.connected && seconds_since(p.last_sent) >= settings.heartbeat_interval) {
+            check_link(p);
+            if (p.connected && !p.link_down &&
+                seconds_since(p.last_sent) >= settings.heartbeat_interval) {
                 send_to(p, Envelope{coupling::kProtocolVersion, window, 0, coupling::Heartbeat{}});
             }
         }
@@ -221,6 +380,12 @@ struct Coupler::Impl {
             if (!payload.more()) {
                 break;
             }
+        }
+        last_user_id.clear();
+        if (secure) {
+            // The role of the key this connection authenticated with (ZapHandler).
+            const char* user = zmq_msg_gets(payload.handle(), "User-Id");
+            last_user_id = user != nullptr ? user : "";
         }
         return std::make_pair(identity.to_string(), payload.to_string());
     }
@@ -359,8 +524,11 @@ struct Coupler::Impl {
             }
             const auto& [identity, bytes] = *message;
             if (Peer* known = find_peer(identity)) {
-                Envelope envelope = coupling::decode(bytes, known->name);
-                known->last_heard = Clock::now();
+                std::optional<Envelope> admitted = admit(*known, bytes);
+                if (!admitted) {
+                    continue;
+                }
+                Envelope& envelope = *admitted;
                 if (auto* abort = std::get_if<coupling::Abort>(&envelope.body)) {
                     throw PeerAborted("coupler: " + known->name +
                                           " gave up during the handshake: " + abort->reason,
@@ -384,20 +552,44 @@ struct Coupler::Impl {
             }
             const std::string name =
                 std::string(coupling::to_string(hello->role)) + " '" + hello->solver_name + "'";
-            const std::string reason = check_hello(envelope, *hello, name);
+            // A connection may claim only the role of the key it authenticated with, and a role
+            // only once: a refusal is logged and changes nothing in the run.
+            std::string refusal;
+            if (secure && last_user_id != coupling::to_string(hello->role)) {
+                refusal = name + " connected with the " + last_user_id + "'s key: a key is " +
+                          "accepted only for its own role";
+            } else if (peer(hello->role).connected) {
+                refusal = "a " + std::string(coupling::to_string(hello->role)) + " participant (" +
+                          peer(hello->role).name + ") is already connected";
+            }
+            const std::string reason =
+                refusal.empty() ? check_hello(envelope, *hello, name) : refusal;
             if (!reason.empty()) {
                 Peer rejected;
                 rejected.identity = identity;
                 rejected.name = name;
-                send_to(rejected,
-                        Envelope{coupling::kProtocolVersion, 0, 0, coupling::Reject{reason}});
-                throw CouplingError("coupler: rejected " + name + ": " + reason);
+                rejected.connected = false;
+                try {
+                    send_to(rejected,
+                            Envelope{coupling::kProtocolVersion, 0, 0, coupling::Reject{reason}});
+                } catch (const CouplingError&) {
+                    // It left already.
+                }
+                // Whoever can reach the endpoint must not be able to end the run: a refused
+                // Hello is logged and the coupler waits on for the real participant (within
+                // coupling.timeout); a misconfigured participant stops by its Reject.
+                log_warning("rejected " + name + ": " + reason + "; waiting on for a " +
+                            std::string(coupling::to_string(hello->role)) + " participant");
+                continue;
             }
             Peer& p = peer(hello->role);
             p.connected = true;
             p.identity = identity;
             p.name = name;
             p.hello = std::move(*hello);
+            p.session = coupling::LinkSession{};
+            (void)p.session.accept(envelope); // the Hello opens its sequence
+            record_message(p, 'R', envelope, bytes);
             p.last_heard = Clock::now();
             p.last_sent = Clock::now() - std::chrono::hours(1);
             if (!options.quiet) {
@@ -481,12 +673,11 @@ struct Coupler::Impl {
                 }
                 continue;
             }
-            Envelope envelope = coupling::decode(bytes, from->name);
-            coupling::check_protocol_version(envelope, from->name);
-            from->last_heard = Clock::now();
-            if (std::holds_alternative<coupling::Heartbeat>(envelope.body)) {
+            std::optional<Envelope> admitted = admit(*from, bytes);
+            if (!admitted) {
                 continue;
             }
+            Envelope envelope = std::move(*admitted);
             if (auto* abort = std::get_if<coupling::Abort>(&envelope.body)) {
                 throw PeerAborted("coupler: " + from->name + " failed in window " +
                                       std::to_string(envelope.window) + ": " + abort->reason,
@@ -792,6 +983,7 @@ CouplerSummary Coupler::run() {
         impl_->bind();
         if (impl_->options.restart.empty()) {
             impl_->open_windows_csv();
+            impl_->open_recording();
         }
         if (!impl_->options.quiet) {
             impl_->log_info("listening on " + impl_->options.bind_endpoint + ": " +

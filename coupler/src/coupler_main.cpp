@@ -27,7 +27,9 @@ struct CouplerCommandLine {
     std::vector<std::string> overrides;
     bool force = false;
     bool quiet = false;
-    std::filesystem::path restart; // --restart DIR: continue from its last complete checkpoint
+    std::filesystem::path restart;     // --restart DIR: continue from its last complete checkpoint
+    std::filesystem::path keys_dir;    // --keys DIR: CURVE on tcp://
+    std::filesystem::path record_file; // --record FILE
 };
 
 CouplerCommandLine parse(int argc, const char* const* argv) {
@@ -55,6 +57,16 @@ CouplerCommandLine parse(int argc, const char* const* argv) {
         ->allow_extra_args(false);
     app.add_flag("--force", line.force, "write into an existing, non-empty output directory");
     app.add_flag("--quiet", line.quiet, "no progress lines");
+    std::string keys;
+    app.add_option("--keys", keys,
+                   "tcp:// only: CURVE keys (coupler.secret, fluid.public, solid.public; made by "
+                   "./fsi keys DIR): encrypt, and accept only the fluid's and the solid's keys")
+        ->type_name("DIR");
+    std::string record;
+    app.add_option("--record", record,
+                   "write every message to and from the solid to FILE, for the conformance kit's "
+                   "replay of the fluid's side against a solid alone (fsi_conform --replay FILE)")
+        ->type_name("FILE");
     std::string restart;
     app.add_option("--restart", restart,
                    "continue the run whose coupler output is in DIR from its last complete "
@@ -69,6 +81,8 @@ CouplerCommandLine parse(int argc, const char* const* argv) {
         throw core::ConfigError(std::string("coupler: ") + error.what() + " (see coupler --help)");
     }
     line.case_file = case_file;
+    line.keys_dir = keys;
+    line.record_file = record;
     line.restart = restart;
     if (!restart.empty() && !output_dir.empty() &&
         std::filesystem::weakly_canonical(output_dir) !=
@@ -132,6 +146,9 @@ int run_coupler_program(int argc, const char* const* argv) {
         options.quiet = line.quiet;
         options.stop_requested = &g_stop_requested;
         options.restart = line.restart;
+        options.keys_dir = line.keys_dir;
+        options.record_file = line.record_file;
+        options.max_message_bytes = static_cast<std::int64_t>(settings.max_message_mb * 1048576.0);
         options.resolved_config = config.resolved_toml();
         Coupler coupler(std::move(settings), std::move(options));
         const CouplerSummary summary = coupler.run();

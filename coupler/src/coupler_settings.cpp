@@ -37,6 +37,8 @@ CouplerSettings read_coupler_settings(const core::CaseConfig& config) {
              << " s (a busy peer would look lost)";
         coupling.fail("heartbeat_interval", what.str());
     }
+    settings.max_message_mb =
+        coupling.number_or("max_message_mb", settings.max_message_mb, core::positive("MiB"));
     settings.energy_check = coupling.boolean_or("energy_check", true);
     settings.energy_factor =
         coupling.number_or("energy_factor", kDefaultEnergyFactor, core::positive("-"));

@@ -402,6 +402,7 @@ int run_fake_participant(coupling::Role role, int argc, const char* const* argv)
 
         coupling::CoupledRunOptions options;
         options.endpoint = run.coupler_endpoint;
+        options.keys_dir = run.keys_dir;
         options.role = role;
         options.solver_name = program;
         options.quiet = run.quiet;

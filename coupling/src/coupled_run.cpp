@@ -182,6 +182,7 @@ CoupledRunSummary run_coupled(SolverAdapter& adapter, const CoupledRunOptions& o
     participant_options.connect_timeout = options.connect_timeout;
     participant_options.protocol_version = options.protocol_version;
     participant_options.dim = options.dim;
+    participant_options.keys_dir = options.keys_dir;
     participant_options.can_write_checkpoint = adapter.can_write_checkpoint();
     Participant participant(participant_options);
     try {

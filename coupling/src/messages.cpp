@@ -236,6 +236,9 @@ std::string encode(const Envelope& envelope) {
     out.set_protocol_version(envelope.protocol_version);
     out.set_window(envelope.window);
     out.set_iteration(envelope.iteration);
+    out.set_sequence(envelope.sequence);
+    out.set_ack(envelope.ack);
+    out.set_resync(envelope.resync);
     std::visit(
         [&out](const auto& body) {
             using T = std::decay_t<decltype(body)>;
@@ -312,6 +315,9 @@ Envelope decode(std::string_view bytes, std::string_view sender, int dim) {
     out.protocol_version = in.protocol_version();
     out.window = in.window();
     out.iteration = in.iteration();
+    out.sequence = in.sequence();
+    out.ack = in.ack();
+    out.resync = in.resync();
     switch (in.body_case()) {
     case v2::Envelope::kHello: {
         const auto& m = in.hello();

@@ -1,11 +1,19 @@
 #include "fsi/coupling/participant.hpp"
 
+#include "fsi/core/log.hpp"
+#include "fsi/coupling/curve_keys.hpp"
+#include "fsi/coupling/link_session.hpp"
+
 #include <zmq.hpp>
 
 #include <chrono>
 #include <cstdint>
+#include <cstdio>
+#include <cstdlib>
 #include <cstring>
+#include <random>
 #include <sstream>
+#include <unistd.h>
 
 namespace fsi::coupling {
 namespace {
@@ -21,6 +29,22 @@ constexpr int kLingerMilliseconds = 1000;
 // Heartbeat cadence before the Welcome told us the run's own.
 constexpr double kHandshakeHeartbeatSeconds = 1.0;
 
+// Connection events the participant follows (a lost and a re-made connection, the CURVE
+// handshake).
+constexpr int kMonitoredEvents =
+    ZMQ_EVENT_CONNECTED | ZMQ_EVENT_DISCONNECTED | ZMQ_EVENT_HANDSHAKE_SUCCEEDED |
+    ZMQ_EVENT_HANDSHAKE_FAILED_NO_DETAIL | ZMQ_EVENT_HANDSHAKE_FAILED_PROTOCOL |
+    ZMQ_EVENT_HANDSHAKE_FAILED_AUTH;
+
+// A routing id that stays this process's across reconnections, so that the coupler knows a
+// re-made connection as the same peer: role, process id and a random tag.
+std::string routing_id(Role role) {
+    std::random_device random;
+    std::ostringstream id;
+    id << to_string(role) << '-' << ::getpid() << '-' << std::hex << random();
+    return id.str();
+}
+
 } // namespace
 
 struct Participant::Impl {
@@ -32,6 +56,14 @@ struct Participant::Impl {
     // (exited or killed), which is reported at once instead of at the deadline.
     zmq::socket_t monitor{context, zmq::socket_type::pair};
     bool coupler_gone = false;
+    // tcp:// only: a connection that breaks is waited for (up to the timeout) and the messages
+    // the coupler has not acknowledged are sent again when it is re-made (link_session.hpp).
+    bool network = false;
+    bool secure = false; // CURVE (tcp:// with a key directory)
+    bool link_down = false;
+    Clock::time_point down_since;
+    std::string handshake_failure; // the last failed CURVE handshake, for the deadline message
+    LinkSession session;
     Welcome welcome;
     bool welcomed = false;
     double timeout = 0.0;
@@ -40,13 +72,74 @@ struct Participant::Impl {
     std::int64_t window = 0; // last window seen, for messages
 
     void send_bytes(const Envelope& envelope, bool may_drop) {
-        const std::string bytes = encode(envelope);
+        const std::string bytes = session.seal(envelope);
         const auto flags = may_drop ? zmq::send_flags::dontwait : zmq::send_flags::none;
         const auto sent = socket.send(zmq::buffer(bytes), flags);
         if (!sent && !may_drop) {
             throw CouplingError(name + ": could not send to the coupler at " + options.endpoint);
         }
         last_sent = Clock::now();
+    }
+
+    void send_raw(const std::string& bytes) {
+        (void)socket.send(zmq::buffer(bytes), zmq::send_flags::dontwait);
+        last_sent = Clock::now();
+    }
+
+    // Follow one connection event: a lost connection (ipc://: final; tcp://: waited for), a
+    // re-made one (send again what the coupler has not acknowledged), a refused handshake.
+    void handle_monitor_event() {
+        const int event = read_monitor_event();
+        if (event == ZMQ_EVENT_DISCONNECTED) {
+            if (!network) {
+                coupler_gone = true;
+            } else if (!link_down) {
+                link_down = true;
+                down_since = Clock::now();
+                core::log_warning(std::string(to_string(options.role)),
+                                  "lost the connection to the coupler at " + options.endpoint +
+                                      " in window " + std::to_string(window) + "; waiting up to " +
+                                      seconds(timeout) + " for it to be re-made");
+            }
+        } else if (event == ZMQ_EVENT_HANDSHAKE_FAILED_AUTH) {
+            throw CouplingError(
+                name + ": the coupler at " + options.endpoint +
+                " refused this participant's CURVE key (" + options.keys_dir.string() + "/" +
+                std::string(to_string(options.role)) + ".public is not listed for the " +
+                std::string(to_string(options.role)) + " role there)");
+        } else if (event == ZMQ_EVENT_HANDSHAKE_FAILED_NO_DETAIL ||
+                   event == ZMQ_EVENT_HANDSHAKE_FAILED_PROTOCOL) {
+            handshake_failure =
+                "; the CURVE handshake with it failed (is " + options.keys_dir.string() +
+                "/coupler.public the key of the coupler at " + options.endpoint + "?)";
+        } else if ((event == ZMQ_EVENT_HANDSHAKE_SUCCEEDED ||
+                    (event == ZMQ_EVENT_CONNECTED && !secure)) &&
+                   link_down) {
+            const double down = seconds_since(down_since);
+            link_down = false;
+            const std::vector<std::string> again = session.unacknowledged();
+            for (const std::string& bytes : again) {
+                send_raw(bytes);
+            }
+            Envelope resync{kProtocolVersion, window, 0, Heartbeat{}};
+            resync.resync = true;
+            send_raw(session.seal(resync));
+            std::ostringstream what;
+            what << "the connection to the coupler was re-made after " << down << " s; sent "
+                 << again.size() << " unacknowledged message(s) again";
+            core::log_info(std::string(to_string(options.role)), what.str());
+        }
+    }
+
+    // A tcp:// connection down for longer than the timeout ends the run.
+    void check_link(std::string_view expecting) const {
+        if (link_down && seconds_since(down_since) > timeout) {
+            std::ostringstream what;
+            what << name << ": lost the connection to the coupler at " << options.endpoint
+                 << " in window " << window << " and it was not re-made within " << timeout
+                 << " s (while waiting for " << expecting << ")";
+            throw CouplingError(what.str());
+        }
     }
 
     // One event of the monitor socket (two frames: event id + value, endpoint).
@@ -77,12 +170,13 @@ struct Participant::Impl {
         Clock::time_point last_heard = Clock::now();
         for (;;) {
             const double silent = seconds_since(last_heard);
+            check_link(expecting);
             if (silent > timeout) {
                 std::ostringstream what;
                 what << name << ": no message from the coupler at " << options.endpoint << " for "
                      << timeout << " s while waiting for " << expecting << " (window " << window
-                     << "); is the coupler running and reachable? (deadline: "
-                     << (welcomed ? "[coupling] timeout" : "connect timeout") << ")";
+                     << "; deadline: " << (welcomed ? "[coupling] timeout" : "connect timeout")
+                     << ")" << handshake_failure;
                 throw CouplingError(what.str());
             }
             const double slice = std::min(heartbeat_interval, timeout - silent);
@@ -100,9 +194,9 @@ struct Participant::Impl {
                 throw;
             }
             if ((items[1].revents & ZMQ_POLLIN) != 0) {
-                coupler_gone = coupler_gone || read_monitor_event() == ZMQ_EVENT_DISCONNECTED;
+                handle_monitor_event();
             }
-            if (!coupler_gone) {
+            if (!coupler_gone && !link_down) {
                 send_heartbeat_if_due();
             }
             zmq::message_t message;
@@ -110,9 +204,10 @@ struct Participant::Impl {
                 !socket.recv(message, zmq::recv_flags::dontwait)) {
                 if (coupler_gone && (items[0].revents & ZMQ_POLLIN) == 0) {
                     std::ostringstream what;
-                    what << name << ": lost the connection to the coupler at " << options.endpoint
-                         << " while waiting for " << expecting << " (window " << window
-                         << "): the coupler exited or was killed";
+                    what << name << ": the connection to the coupler at " << options.endpoint
+                         << " closed while waiting for " << expecting << " (window " << window
+                         << "; a local ipc:// connection closes only when the coupler closes "
+                            "its socket or its process ends)";
                     throw CouplingError(what.str());
                 }
                 continue;
@@ -120,7 +215,21 @@ struct Participant::Impl {
             last_heard = Clock::now();
             Envelope envelope = decode(message.to_string_view(), "the coupler");
             check_protocol_version(envelope, "the coupler");
-            if (std::holds_alternative<Heartbeat>(envelope.body)) {
+            const LinkSession::Arrival arrival = session.accept(envelope);
+            if (envelope.resync) {
+                for (const std::string& bytes : session.unacknowledged()) {
+                    send_raw(bytes);
+                }
+            }
+            if (arrival == LinkSession::Arrival::gap) {
+                // Something the coupler sent was lost: ask for everything not acknowledged.
+                Envelope resync{kProtocolVersion, window, 0, Heartbeat{}};
+                resync.resync = true;
+                send_raw(session.seal(resync));
+                continue;
+            }
+            if (arrival == LinkSession::Arrival::duplicate ||
+                std::holds_alternative<Heartbeat>(envelope.body)) {
                 continue;
             }
             if (const auto* abort = std::get_if<Abort>(&envelope.body)) {
@@ -142,8 +251,23 @@ Participant::Participant(ParticipantOptions options) : impl_(std::make_unique<Im
     impl_->monitor.set(zmq::sockopt::linger, 0);
     const std::string monitor_endpoint = "inproc://fsi-participant-monitor-" +
                                          std::to_string(reinterpret_cast<std::uintptr_t>(this));
-    if (zmq_socket_monitor(impl_->socket.handle(), monitor_endpoint.c_str(),
-                           ZMQ_EVENT_DISCONNECTED) != 0) {
+    impl_->network = is_network_endpoint(impl_->options.endpoint);
+    impl_->socket.set(zmq::sockopt::routing_id, routing_id(impl_->options.role));
+    if (impl_->network && !impl_->options.keys_dir.empty()) {
+        const std::string role(to_string(impl_->options.role));
+        impl_->socket.set(zmq::sockopt::curve_serverkey,
+                          read_curve_key(impl_->options.keys_dir, "coupler", false));
+        impl_->socket.set(zmq::sockopt::curve_publickey,
+                          read_curve_key(impl_->options.keys_dir, role, false));
+        impl_->socket.set(zmq::sockopt::curve_secretkey,
+                          read_curve_key(impl_->options.keys_dir, role, true));
+        impl_->secure = true;
+    }
+    if (impl_->options.max_message_bytes > 0) {
+        impl_->socket.set(zmq::sockopt::maxmsgsize, impl_->options.max_message_bytes);
+    }
+    if (zmq_socket_monitor(impl_->socket.handle(), monitor_endpoint.c_str(), kMonitoredEvents) !=
+        0) {
         throw CouplingError(
             impl_->name + ": cannot monitor the coupler connection: " + zmq_strerror(zmq_errno()));
     }
@@ -204,10 +328,12 @@ void Participant::send(std::int64_t window, std::int32_t iteration, Body body) {
 }
 
 void Participant::keep_alive() {
-    // A coupler that vanished mid-window is noticed between substeps, not at the window end.
-    if (!impl_->coupler_gone && impl_->read_monitor_event() == ZMQ_EVENT_DISCONNECTED) {
-        impl_->coupler_gone = true;
+    // A connection lost mid-window is noticed between substeps, not at the window end.
+    zmq::pollitem_t items[] = {{static_cast<void*>(impl_->monitor), 0, ZMQ_POLLIN, 0}};
+    while (!impl_->coupler_gone && zmq::poll(items, 1, std::chrono::milliseconds(0)) > 0) {
+        impl_->handle_monitor_event();
     }
+    impl_->check_link("the end of the window");
     if (impl_->coupler_gone) {
         // Whatever the coupler said last (an Abort with its reason) comes before the loss.
         zmq::message_t message;
@@ -218,11 +344,15 @@ void Participant::keep_alive() {
                                     abort->reason);
             }
         }
-        throw CouplingError(impl_->name + ": lost the connection to the coupler at " +
-                            impl_->options.endpoint + " in window " +
-                            std::to_string(impl_->window) + ": the coupler exited or was killed");
+        throw CouplingError(impl_->name + ": the connection to the coupler at " +
+                            impl_->options.endpoint + " closed in window " +
+                            std::to_string(impl_->window) +
+                            " (a local ipc:// connection closes only when the coupler closes its "
+                            "socket or its process ends)");
     }
-    impl_->send_heartbeat_if_due();
+    if (!impl_->link_down) {
+        impl_->send_heartbeat_if_due();
+    }
 }
 
 void Participant::abort(std::string_view reason) noexcept {

@@ -359,7 +359,8 @@ def scenario_coupler_lost_by_hand(ctx):
             except subprocess.TimeoutExpired:
                 raise Failure(f"fake_{role} still runs {KILL_DEADLINE} s after the coupler was killed")
             check(process.returncode == 1, f"fake_{role} exited with {process.returncode}:\n{output}")
-            check("lost the connection to the coupler" in output,
+            # What was observed (the local connection closed), not a guess about the process.
+            check("the connection to the coupler at ipc://" in output and " closed " in output,
                   f"fake_{role} did not report the lost coupler:\n{output}")
         elapsed = time.monotonic() - killed_at
         check(elapsed < KILL_DEADLINE, f"the participants took {elapsed:.1f} s to notice the lost coupler")

@@ -365,7 +365,7 @@ def raw_client(mode, host, port):
 def scenario_bad_input(ctx):
     """Bad input on a plain (non-CURVE) tcp:// coupler: raw garbage, an undecodable frame and a
     2 MiB frame over coupling.max_message_mb = 1 leave the run alone; a Hello of protocol
-    version 1 is refused by name and ends the run (exit 1, no crash, no hang)."""
+    version 1 is refused by name and the run goes on with the real participants."""
     env = dict(os.environ, OMP_NUM_THREADS="1")
     me = str(Path(__file__).resolve())
     target = [ADDRESS["coupler"], str(PORT)]
@@ -408,7 +408,8 @@ def scenario_bad_input(ctx):
     finally:
         run.close()
 
-    # 2. a Hello of another protocol version: refused by name; the coupler ends the run.
+    # 2. a Hello of another protocol version: refused by name; the run goes on with the real
+    # participants (whoever reaches the port cannot end a run).
     run = ctx.coupled("bad_version", FAKES, fakes=True, roles=("coupler",))
     try:
         wait_listening(ctx, run)
@@ -418,11 +419,14 @@ def scenario_bad_input(ctx):
         out = proc.text()
         print(out.strip())
         check("protocol version 1" in out, f"the Reject does not name version 1:\n{out}")
-        rc = run.procs["coupler"].wait(15)
+        check(run.procs["coupler"].poll() is None,
+              f"the coupler stopped after a foreign Hello:\n{run.text('coupler')}")
         log = run.text("coupler")
-        print(f"coupler: exit {rc}: {tail(log, 3)}")
-        check(rc == 1, f"expected the coupler to exit 1 (rc {rc}):\n{log}")
         check("protocol version 1" in log, f"the coupler's message does not name version 1:\n{log}")
+        for role in ("fluid", "solid"):
+            run.procs[role] = participant(ctx, run, role, FAKES, env)
+        run.expect_success(RUN_DEADLINE)
+        check(run.windows_done() == FAKE_WINDOWS, "the run did not finish all windows")
     finally:
         run.close()
 

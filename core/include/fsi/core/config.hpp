@@ -148,9 +148,10 @@ struct RunOptions {
     std::filesystem::path case_file;
     std::filesystem::path output_dir; // default: output/<case file stem>
     std::vector<std::string> overrides;
-    bool force = false;           // allow writing into an existing output directory
-    bool quiet = false;           // no progress lines (CI, scripts)
-    std::string coupler_endpoint; // empty: standalone run
+    bool force = false;             // allow writing into an existing output directory
+    bool quiet = false;             // no progress lines (CI, scripts)
+    std::string coupler_endpoint;   // empty: standalone run
+    std::filesystem::path keys_dir; // --keys: CURVE keys for a tcp:// coupler (empty: none)
     // Restart from the last complete checkpoint in this output directory (docs/coupling.md,
     // "Checkpoint and restart"); empty: a fresh run. The outputs continue in it: --output is
     // this directory (given or not).

@@ -26,6 +26,14 @@ struct CouplerOptions {
     std::string bind_endpoint;        // tcp://*:5555, ipc:///tmp/x/coupler.ipc
     std::filesystem::path output_dir; // windows.csv goes here (empty: no file)
     bool quiet = false;
+    // tcp:// only: CURVE with the keys of this directory (coupling/curve_keys.hpp); empty =
+    // not encrypted.
+    std::filesystem::path keys_dir;
+    // --record FILE: the exchange with the solid, replayable by the conformance kit
+    // (fsi_conform --replay FILE); empty: none.
+    std::filesystem::path record_file;
+    // Messages larger than this are refused by ZeroMQ before they are allocated (0: any).
+    std::int64_t max_message_bytes = 0;
     // Set asynchronously (signal handler) to stop the run: peers get an Abort.
     const volatile std::sig_atomic_t* stop_requested = nullptr;
     // Restart from the last complete checkpoint of the run whose coupler output is in this

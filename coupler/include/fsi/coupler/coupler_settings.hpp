@@ -41,6 +41,10 @@ struct CouplerSettings {
     coupling::Scheme scheme = coupling::Scheme::serial_explicit;
     double timeout = 30.0;
     double heartbeat_interval = 1.0;
+    // [MiB] ZeroMQ refuses a larger message before allocating it (a hostile or broken peer);
+    // once the solid's interface is known, a message larger than that interface needs is
+    // refused by name (docs/coupling.md §5).
+    double max_message_mb = 512.0;
     bool energy_check = true;
     double energy_factor = kDefaultEnergyFactor;
     bool residual_check = kDefaultResidualCheck;

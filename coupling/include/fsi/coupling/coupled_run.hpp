@@ -15,6 +15,7 @@
 #include "fsi/coupling/solver_adapter.hpp"
 
 #include <cstdint>
+#include <filesystem>
 #include <string>
 
 namespace fsi::coupling {
@@ -27,6 +28,7 @@ struct CoupledRunOptions {
     double connect_timeout = 60.0; // [s] to wait for the Welcome
     std::uint32_t protocol_version = kProtocolVersion; // announced (tests of the check)
     int dim = core::kDim;                              // announced (tests of the check)
+    std::filesystem::path keys_dir = {}; // tcp://: CURVE keys (curve_keys.hpp); empty: none
 };
 
 struct CoupledRunSummary {

@@ -156,6 +156,12 @@ struct Envelope {
     std::int64_t window = 0;    // n >= 1 covers [t_{n-1}, t_n]; 0 = initial data
     std::int32_t iteration = 0; // coupling iteration inside the window
     Body body;
+    // Delivery across a re-made connection (link_session.hpp): the sender's sequence number
+    // (0 = unsequenced, a Heartbeat), the highest one it received, and "send again" on a
+    // re-made connection.
+    std::uint64_t sequence = 0;
+    std::uint64_t ack = 0;
+    bool resync = false;
 };
 
 // Serialise to the wire format. Throws CouplingError if an array length does not match the

@@ -10,6 +10,8 @@
 
 #include "fsi/coupling/messages.hpp"
 
+#include <cstdint>
+#include <filesystem>
 #include <memory>
 #include <string>
 #include <string_view>
@@ -23,7 +25,10 @@ struct ParticipantOptions {
     double connect_timeout = 60.0; // [s] coupler silence tolerated before the Welcome
     std::uint32_t protocol_version = kProtocolVersion; // announced in Hello (tests only)
     int dim = core::kDim;                              // announced in Hello (tests only)
-    bool can_write_checkpoint = false; // announced in Hello (SolverAdapter::can_write_checkpoint)
+    // tcp:// only: the CURVE key directory (curve_keys.hpp); empty = not encrypted.
+    std::filesystem::path keys_dir = {};
+    std::int64_t max_message_bytes = 0; // larger messages from the coupler are refused (0: any)
+    bool can_write_checkpoint = false;  // announced in Hello (SolverAdapter::can_write_checkpoint)
 };
 
 class Participant {
