@@ -98,3 +98,25 @@ if(TARGET fem_solid)
          --support-case ${FSI_KIT_CASES}/plate_fem_clamped.toml
          --spacing 0.002 --band-depth 0.0072)
 endif()
+
+# The traffic of a real coupled run (fluid_solver + solid_solver, the plate scene's first 10
+# windows) recorded by the coupler (run_case.py --record) and the fluid's side of it replayed
+# against solid_solver alone: every Advanced bit-identical (obligation 10).
+if(TARGET fluid_solver AND TARGET coupler)
+  set(FSI_KIT_COUPLED ${FSI_KIT_WORK}/coupled_run)
+  add_test(NAME conformance_record_coupled_run
+    COMMAND ${CMAKE_COMMAND} -E env OMP_NUM_THREADS=1
+      /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/run_case.py --build-dir ${PROJECT_BINARY_DIR}
+      ${PROJECT_SOURCE_DIR}/cases/dam_break_elastic_plate.toml --output ${FSI_KIT_COUPLED}/run
+      --force --quiet --set case.t_end=0.004 --record ${FSI_KIT_COUPLED}/plate.rec)
+  set_tests_properties(conformance_record_coupled_run PROPERTIES
+    LABELS "conformance;integration" TIMEOUT 120 FIXTURES_SETUP fsi_kit_coupled_record)
+  fsi_conform_test(replay_coupled_run EXIT 0
+    EXPECT "^PASS replay: .* the 11 Advanced messages are bit-identical" "1 passed, 0 failed"
+    REJECT "^FAIL "
+    REQUIRES ${FSI_PD_SOLID}
+    ARGS --solid ${FSI_PD_SOLID} --case ${PROJECT_SOURCE_DIR}/cases/dam_break_elastic_plate.toml
+         --replay ${FSI_KIT_COUPLED}/plate.rec)
+  set_tests_properties(conformance_replay_coupled_run PROPERTIES
+    FIXTURES_REQUIRED fsi_kit_coupled_record)
+endif()
