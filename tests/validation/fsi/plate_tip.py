@@ -72,7 +72,7 @@ def main():
         print(f"{label}: peak u_x(A) = {peak:.4f} m at t = {t_peak:.3f} s, onset {onset:.3f} s, "
               f"end t = {t[-1]:.3f} s{wall}")
         ax.plot(t, u, styles[k % len(styles)], lw=2 if k == 0 else 1.5,
-                label=f"ULPH-NOSBPD ({label})")
+                label=f"ULPH-NOSBPD ({label})" if args.labels is None else f"ULPH + {label}")
     for ref in sorted(REFDATA.glob("walhorn_plate_tip_xdisp_*.csv")):
         rt, ru = read_columns(ref)
         p, tp, o = summary(rt, ru)
