@@ -638,7 +638,9 @@ struct Coupler::Impl {
                          << " s (" << (&p == &expected ? "waiting for " + awaited : "idle")
                          << " in window " << window_index
                          << ", t = " << schedule.begin(std::max<std::int64_t>(window_index, 1))
-                         << " s): the participant is hung or gone";
+                         << " s): "
+                         << (p.link_down ? "its connection was lost and not re-made"
+                                         : "its connection is open, but nothing arrives on it");
                     throw CouplingError(what.str());
                 }
             }
