@@ -8,6 +8,7 @@ PACKAGES=(
   libeigen3-dev libzmq3-dev cppzmq-dev libprotobuf-dev protobuf-compiler libhdf5-dev
   libgtest-dev libgmock-dev libbenchmark-dev libtoml11-dev libcli11-dev
   libdeal.ii-dev
+  iproute2
   python3 python3-numpy python3-matplotlib python3-h5py
 )
 
