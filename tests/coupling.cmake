@@ -2,7 +2,7 @@
 # by scripts/run_case.py, exactly as a user's run. Each scenario takes a few seconds.
 set(FSI_COUPLING_DRIVER ${CMAKE_CURRENT_SOURCE_DIR}/integration/coupling/coupling_runs.py)
 set(FSI_COUPLING_SCENARIOS
-  serial parallel version_mismatch version_one dimension_mismatch participant_failure energy_check
+  serial parallel version_mismatch version_one dimension_mismatch participant_failure oversized_message energy_check
   silent_fluid silent_solid silent_coupler kill_coupler kill_fluid kill_solid sigint
   coupler_lost_by_hand
   run_script_errors)

@@ -76,6 +76,7 @@ FakeSettings read_fake_settings(const core::ConfigTable& section) {
         section.number_or("work_per_step", 0.0, core::in_range(0.0, 10.0, "s"));
     settings.stall_at_window = section.integer_or("stall_at_window", 0, 0, 1'000'000'000);
     settings.fail_at_window = section.integer_or("fail_at_window", 0, 0, 1'000'000'000);
+    settings.oversize_at_window = section.integer_or("oversize_at_window", 0, 0, 1'000'000'000);
     settings.protocol_version = static_cast<std::uint32_t>(
         section.integer_or("protocol_version", coupling::kProtocolVersion, 0, 1'000'000));
     settings.dim = static_cast<int>(section.integer_or("dim", core::kDim, 1, 3));
@@ -329,6 +330,10 @@ void FakeFluid::write_interface(InterfaceData& data) {
     }
     const double p = duration_ > 0.0 ? pressure_sum_ / duration_ : pressure(0.0);
     std::fill(data.pressures.begin(), data.pressures.end(), p);
+    if (settings_.oversize_at_window > 0 && window_ >= settings_.oversize_at_window) {
+        data.forces.resize(100 * n, core::Vec::Zero()); // a broken peer (test hook)
+        data.pressures.resize(100 * n, p);
+    }
     log_vectors(exchange_, "sent", window_, 0.0, "force", data.forces);
     log_scalars(exchange_, "sent", window_, 0.0, "pressure", data.pressures);
     exchange_.flush();

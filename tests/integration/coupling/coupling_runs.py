@@ -215,6 +215,19 @@ def scenario_rejected(ctx, override, needle):
     check("rejected by the coupler" in text, f"the participant did not report its Reject:\n{text}")
 
 
+def scenario_oversized_message(ctx):
+    """A fluid that sends 100 times the data of the interface in window 3 (a broken peer): the
+    coupler refuses the message by name before decoding it, and the run stops."""
+    run = Run(ctx, "oversized", ["fluid.oversize_at_window=3"])
+    rc = run.wait(30)
+    text = run.text()
+    check(rc != 0, f"an oversized message was accepted:\n{text}")
+    needle = "refused a message of "
+    check(needle in text and "from fluid 'fake_fluid' in window 3" in text
+          and "an interface of 5 points needs at most" in text,
+          f"no '{needle}... from fluid ... in window 3' message:\n{text}")
+
+
 def scenario_participant_failure(ctx):
     run = Run(ctx, "failure", ["solid.fail_at_window=2"])
     rc = run.wait(30)
@@ -441,6 +454,7 @@ SCENARIOS = {
     "dimension_mismatch": lambda ctx: scenario_rejected(
         ctx, "solid.dim=3", "dimension mismatch: solid 'fake_solid' was built for 3D"),
     "participant_failure": scenario_participant_failure,
+    "oversized_message": scenario_oversized_message,
     "energy_check": scenario_energy_check,
     "silent_fluid": lambda ctx: scenario_silent(ctx, "fluid"),
     "silent_solid": lambda ctx: scenario_silent(ctx, "solid"),

@@ -23,7 +23,8 @@
 //
 // Both: time_step [s] (their "stable" substep), work_per_step [s] (wall time spent per
 // substep, to emulate a real solver), and, for tests of the failure paths, stall_at_window
-// (stop answering, forever), fail_at_window (throw, which sends Abort), protocol_version and
+// (stop answering, forever), fail_at_window (throw, which sends Abort), oversize_at_window (send
+// 100 times the data the interface has: a broken peer), protocol_version and
 // dim (announce another value in Hello). Each writes every value it sends and receives to
 // <output>/exchange.csv at full precision, so tests can compare both sides bit for bit, and
 // the times at which the coupled loop asked for a snapshot or a probe row.
@@ -45,6 +46,9 @@ struct FakeSettings {
     double work_per_step = 0.0;       // [s] wall time per substep
     std::int64_t stall_at_window = 0; // 0: never
     std::int64_t fail_at_window = 0;  // 0: never
+    // A broken peer: from this window on, send 100 times the interface's size of data
+    // (oversize_at_window; 0: never). The coupler must refuse it by name.
+    std::int64_t oversize_at_window = 0;
     std::uint32_t protocol_version = coupling::kProtocolVersion;
     int dim = core::kDim;
 };
