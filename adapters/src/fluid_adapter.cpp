@@ -266,8 +266,7 @@ std::string FluidAdapter::write_checkpoint(const coupling::LoopState& loop) {
     archive_loop(writer, state);
     solver_->write_state(writer);
     archive_window_state(writer);
-    writer("output.snapshots", static_cast<std::uint64_t>(snapshots_->snapshot_count()));
-    writer("output.probe_bytes", static_cast<std::uint64_t>(probe_writer_->size()));
+    write_output_sizes(writer, *snapshots_, *probe_writer_);
     writer.commit();
     log_checkpoint("fluid", file, started, solver_->fluid_count() + solver_->ghost_count());
     return file.string();
@@ -284,16 +283,9 @@ coupling::LoopState FluidAdapter::read_checkpoint(std::int64_t window) {
     check_checkpoint(reader, resolved_config_, window, loop);
     solver_->read_state(reader);
     archive_window_state(reader);
-    std::uint64_t snapshots = 0;
-    std::uint64_t probe_bytes = 0;
-    reader("output.snapshots", snapshots);
-    reader("output.probe_bytes", probe_bytes);
     // Everything read: only now are the outputs cut back to the checkpoint.
-    snapshots_ = std::make_unique<core::SnapshotWriter>(output_dir_, "fluid", snapshots);
-    probe_writer_ = std::make_unique<core::ProbeWriter>(output_dir_ / "probes.csv", probe_columns_,
-                                                        probe_bytes);
-    core::log_info("fluid",
-                   "restarted after window " + std::to_string(window) + " from " + file.string());
+    reopen_outputs(reader, output_dir_, "fluid", probe_columns_, window, file, snapshots_,
+                   probe_writer_);
     return loop;
 }
 

@@ -401,8 +401,7 @@ std::string SolidAdapter::write_checkpoint(const coupling::LoopState& loop) {
     writer("adapter.forces", forces_);
     writer("adapter.pressures", pressures_);
     writer("adapter.contact_events", contact_events_);
-    writer("output.snapshots", static_cast<std::uint64_t>(snapshots_->snapshot_count()));
-    writer("output.probe_bytes", static_cast<std::uint64_t>(probe_writer_->size()));
+    write_output_sizes(writer, *snapshots_, *probe_writer_);
     writer.commit();
     log_checkpoint("solid", file, started, scene_.model->size());
     return file.string();
@@ -435,16 +434,9 @@ coupling::LoopState SolidAdapter::read_checkpoint(std::int64_t window) {
     }
     forces_ = std::move(forces);
     pressures_ = std::move(pressures);
-    std::uint64_t snapshots = 0;
-    std::uint64_t probe_bytes = 0;
-    reader("output.snapshots", snapshots);
-    reader("output.probe_bytes", probe_bytes);
     // Everything read: only now are the outputs cut back to the checkpoint.
-    snapshots_ = std::make_unique<core::SnapshotWriter>(output_dir_, "solid", snapshots);
-    probe_writer_ = std::make_unique<core::ProbeWriter>(output_dir_ / "probes.csv", probe_columns_,
-                                                        probe_bytes);
-    core::log_info("solid",
-                   "restarted after window " + std::to_string(window) + " from " + file.string());
+    reopen_outputs(reader, output_dir_, "solid", probe_columns_, window, file, snapshots_,
+                   probe_writer_);
     return loop;
 }
 

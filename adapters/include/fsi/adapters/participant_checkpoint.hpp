@@ -8,12 +8,15 @@
 #include "fsi/core/checkpoint_file.hpp"
 #include "fsi/core/error.hpp"
 #include "fsi/core/log.hpp"
+#include "fsi/core/output.hpp"
 #include "fsi/coupling/solver_adapter.hpp"
 
 #include <algorithm>
 #include <chrono>
+#include <cstdint>
 #include <filesystem>
 #include <iomanip>
+#include <memory>
 #include <sstream>
 #include <string>
 #include <system_error>
@@ -36,6 +39,33 @@ inline void keep_only_checkpoint(const std::filesystem::path& output_dir, std::i
             std::filesystem::remove(entry.path(), ec);
         }
     }
+}
+
+// How far a participant's outputs had come at the checkpoint: snapshots written, probes.csv
+// bytes.
+inline void write_output_sizes(core::CheckpointWriter& writer,
+                               const core::SnapshotWriter& snapshots,
+                               const core::ProbeWriter& probes) {
+    writer("output.snapshots", static_cast<std::uint64_t>(snapshots.snapshot_count()));
+    writer("output.probe_bytes", static_cast<std::uint64_t>(probes.size()));
+}
+
+// After everything else of the checkpoint was read: reopen the outputs cut back to where they
+// were at the checkpoint (`stem`.h5 / .xmf and probes.csv in `output_dir`) and log the restart.
+inline void reopen_outputs(core::CheckpointReader& reader, const std::filesystem::path& output_dir,
+                           const std::string& stem, const std::vector<std::string>& probe_columns,
+                           std::int64_t window, const std::filesystem::path& file,
+                           std::unique_ptr<core::SnapshotWriter>& snapshots,
+                           std::unique_ptr<core::ProbeWriter>& probes) {
+    std::uint64_t snapshot_count = 0;
+    std::uint64_t probe_bytes = 0;
+    reader("output.snapshots", snapshot_count);
+    reader("output.probe_bytes", probe_bytes);
+    snapshots = std::make_unique<core::SnapshotWriter>(output_dir, stem, snapshot_count);
+    probes =
+        std::make_unique<core::ProbeWriter>(output_dir / "probes.csv", probe_columns, probe_bytes);
+    core::log_info(stem,
+                   "restarted after window " + std::to_string(window) + " from " + file.string());
 }
 
 // The coupled loop's state (coupling::LoopState) in a checkpoint.
