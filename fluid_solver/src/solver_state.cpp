@@ -24,71 +24,71 @@ template <class Archive> void FluidSolver::archive_state(Archive& a) {
     a("fluid.step", step_);
     a("fluid.fallbacks", fallbacks_);
     a("fluid.total_fallbacks", total_fallbacks_);
-    a("fluid.wall_shape_ready", wall_shape_ready_);
-    a("fluid.candidates_valid", candidates_valid_);
-    a("fluid.neighbour_searches", neighbour_searches_);
-    a("fluid.guard_events", guard_events_);
-    a("fluid.guard_depth", guard_depth_);
-    a("fluid.solid_guard_events", solid_guard_events_);
-    a("fluid.solid_guard_max_depth", solid_guard_max_depth_);
-    a("fluid.sorts", sorts_);
-    a("fluid.external_time", external_time_);
-    a("fluid.blocked_pairs", blocked_pairs_);
+    a("fluid.wall_shape_ready", scheme_.wall_shape_ready);
+    a("fluid.candidates_valid", points_.candidates_valid);
+    a("fluid.neighbour_searches", points_.searches);
+    a("fluid.guard_events", wall_guard_.events);
+    a("fluid.guard_depth", wall_guard_.depth);
+    a("fluid.solid_guard_events", solid_guard_.events);
+    a("fluid.solid_guard_max_depth", solid_guard_.max_depth);
+    a("fluid.sorts", sort_.sorts);
+    a("fluid.external_time", ghosts_.external_time);
+    a("fluid.blocked_pairs", thin_.blocked_pairs);
     // Fluid particles, in storage order.
-    a("fluid.x", x_);
-    a("fluid.v", v_);
-    a("fluid.dvdt", dvdt_);
-    a("fluid.rho", rho_);
-    a("fluid.p", p_);
-    a("fluid.m", m_);
-    a("fluid.drhodt", drhodt_);
-    a("fluid.tau", tau_);
-    a("fluid.id", id_);
+    a("fluid.x", particles_.x);
+    a("fluid.v", particles_.v);
+    a("fluid.dvdt", particles_.dvdt);
+    a("fluid.rho", particles_.rho);
+    a("fluid.p", particles_.p);
+    a("fluid.m", particles_.m);
+    a("fluid.drhodt", particles_.drhodt);
+    a("fluid.tau", particles_.tau);
+    a("fluid.id", particles_.id);
     // Ghosts: prescribed state, the fields of the last evaluation, the impulse of the window.
-    a("fluid.ghost.x", gx_);
-    a("fluid.ghost.v", gv_);
-    a("fluid.ghost.a", ga_);
-    a("fluid.ghost.x_ref", gx_ref_);
-    a("fluid.ghost.v_ref", gv_ref_);
-    a("fluid.ghost.a_ref", ga_ref_);
-    a("fluid.ghost.visc", gvisc_);
-    a("fluid.ghost.reaction", greaction_);
-    a("fluid.ghost.impulse", gimpulse_);
-    a("fluid.ghost.p", gp_);
-    a("fluid.ghost.rho", grho_);
-    a("fluid.ghost.m", gm_);
-    a("fluid.ghost.axis", gaxis_);
-    a("fluid.ghost.p_plus", gp_plus_);
-    a("fluid.ghost.p_minus", gp_minus_);
-    a("fluid.ghost.sigma_plus", gsigma_plus_);
-    a("fluid.ghost.sigma_minus", gsigma_minus_);
-    a("fluid.ghost.p_over_rho2_plus", gp_over_rho2_plus_);
-    a("fluid.ghost.p_over_rho2_minus", gp_over_rho2_minus_);
-    a("fluid.pair_blocked", pair_blocked_);
+    a("fluid.ghost.x", ghosts_.x);
+    a("fluid.ghost.v", ghosts_.v);
+    a("fluid.ghost.a", ghosts_.a);
+    a("fluid.ghost.x_ref", ghosts_.x_ref);
+    a("fluid.ghost.v_ref", ghosts_.v_ref);
+    a("fluid.ghost.a_ref", ghosts_.a_ref);
+    a("fluid.ghost.visc", ghosts_.visc);
+    a("fluid.ghost.reaction", ghosts_.reaction);
+    a("fluid.ghost.impulse", ghosts_.impulse);
+    a("fluid.ghost.p", ghosts_.p);
+    a("fluid.ghost.rho", ghosts_.rho);
+    a("fluid.ghost.m", ghosts_.m);
+    a("fluid.ghost.axis", ghosts_.axis);
+    a("fluid.ghost.p_plus", ghosts_.p_plus);
+    a("fluid.ghost.p_minus", ghosts_.p_minus);
+    a("fluid.ghost.sigma_plus", ghosts_.sigma_plus);
+    a("fluid.ghost.sigma_minus", ghosts_.sigma_minus);
+    a("fluid.ghost.p_over_rho2_plus", ghosts_.p_over_rho2_plus);
+    a("fluid.ghost.p_over_rho2_minus", ghosts_.p_over_rho2_minus);
+    a("fluid.pair_blocked", thin_.pair_blocked);
     // All points of the last evaluation.
-    a("fluid.all.x", all_x_);
-    a("fluid.all.origin", origin_);
-    a("fluid.all.visc_v", visc_v_);
-    a("fluid.all.cont_v", cont_v_);
-    a("fluid.all.volume", vol_);
-    a("fluid.all.mass", mass_all_);
-    a("fluid.all.p_over_rho2", p_over_rho2_);
-    a("fluid.all.minv", minv_);
-    a("fluid.all.sigma_minv", sigma_minv_);
-    a("fluid.all.artificial_stress", artificial_stress_);
+    a("fluid.all.x", points_.x);
+    a("fluid.all.origin", points_.origin);
+    a("fluid.all.visc_v", fields_.visc_v);
+    a("fluid.all.cont_v", fields_.cont_v);
+    a("fluid.all.volume", fields_.volume);
+    a("fluid.all.mass", fields_.mass);
+    a("fluid.all.p_over_rho2", fields_.p_over_rho2);
+    a("fluid.all.minv", fields_.minv);
+    a("fluid.all.sigma_minv", fields_.sigma_minv);
+    a("fluid.all.artificial_stress", fields_.artificial_stress);
     // Verlet candidates and the neighbour list of the last evaluation.
-    a("fluid.candidates.offsets", candidates_.offsets);
-    a("fluid.candidates.indices", candidates_.indices);
-    a("fluid.candidates.x", candidate_x_);
-    a("fluid.neighbours.offsets", neighbours_.offsets);
-    a("fluid.neighbours.indices", neighbours_.indices);
-    a("fluid.neighbours.weights", pair_w_);
+    a("fluid.candidates.offsets", points_.candidates.offsets);
+    a("fluid.candidates.indices", points_.candidates.indices);
+    a("fluid.candidates.x", points_.candidate_x);
+    a("fluid.neighbours.offsets", points_.list.offsets);
+    a("fluid.neighbours.indices", points_.list.indices);
+    a("fluid.neighbours.weights", points_.weight);
 }
 
 void FluidSolver::write_state(core::CheckpointWriter& file) const {
-    file("fluid.fluid_count", nf_);
-    file("fluid.ghost_count", ng_);
-    file("fluid.wall_count", n_wall_);
+    file("fluid.fluid_count", particles_.count());
+    file("fluid.ghost_count", ghosts_.count());
+    file("fluid.wall_count", ghosts_.wall_count);
     // The archive only reads the members when writing.
     const_cast<FluidSolver*>(this)->archive_state(file);
 }
@@ -100,27 +100,28 @@ void FluidSolver::read_state(core::CheckpointReader& file) {
     file("fluid.fluid_count", fluid_count);
     file("fluid.ghost_count", ghost_count);
     file("fluid.wall_count", wall_count);
-    if (fluid_count != nf_ || ghost_count != ng_ || wall_count != n_wall_) {
-        throw core::ConfigError("checkpoint '" + file.file().string() + "' holds " +
-                                std::to_string(fluid_count) + " fluid particles and " +
-                                std::to_string(ghost_count) + " ghosts (" +
-                                std::to_string(wall_count) + " wall), this run has " +
-                                std::to_string(nf_) + " and " + std::to_string(ng_) + " (" +
-                                std::to_string(n_wall_) + "): a checkpoint of another case");
+    if (fluid_count != particles_.count() || ghost_count != ghosts_.count() ||
+        wall_count != ghosts_.wall_count) {
+        throw core::ConfigError(
+            "checkpoint '" + file.file().string() + "' holds " + std::to_string(fluid_count) +
+            " fluid particles and " + std::to_string(ghost_count) + " ghosts (" +
+            std::to_string(wall_count) + " wall), this run has " +
+            std::to_string(particles_.count()) + " and " + std::to_string(ghosts_.count()) + " (" +
+            std::to_string(ghosts_.wall_count) + "): a checkpoint of another case");
     }
     archive_state(file);
-    const auto n = static_cast<std::size_t>(nf_);
-    const auto g = static_cast<std::size_t>(ng_);
-    if (x_.size() != n || v_.size() != n || rho_.size() != n || id_.size() != n ||
-        gx_.size() != g || gimpulse_.size() != g ||
-        candidates_.offsets.size() > candidate_x_.size() + 1) {
+    const auto n = static_cast<std::size_t>(particles_.count());
+    const auto g = static_cast<std::size_t>(ghosts_.count());
+    if (particles_.x.size() != n || particles_.v.size() != n || particles_.rho.size() != n ||
+        particles_.id.size() != n || ghosts_.x.size() != g || ghosts_.impulse.size() != g ||
+        points_.candidates.offsets.size() > points_.candidate_x.size() + 1) {
         throw core::ConfigError("checkpoint '" + file.file().string() +
                                 "': inconsistent fluid array sizes (damaged file?)");
     }
     // Step-start copies and per-step scratch, sized as the constructor sizes them.
-    x_start_ = x_;
-    v_start_ = v_;
-    rho_start_ = rho_;
+    particles_.x_start = particles_.x;
+    particles_.v_start = particles_.v;
+    particles_.rho_start = particles_.rho;
 }
 
 } // namespace fsi::fluid

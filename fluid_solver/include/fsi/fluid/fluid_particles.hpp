@@ -1,0 +1,69 @@
+#pragma once
+// The fluid particles' state as structure-of-arrays, and the passes that act on it alone: the
+// equation of state, the periodic wrap, the spatial sort, the checks that stop a run.
+//
+// Storage order is not identity: the spatial sort permutes every array together, and id[i] is
+// the persistent id (the index in FluidInit) of the particle stored at i.
+
+#include "fsi/core/types.hpp"
+#include "fsi/fluid/fluid_parameters.hpp"
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace fsi::fluid {
+
+struct FluidParticles {
+    // State that outlives a step.
+    std::vector<Vec> x, v, dvdt;
+    std::vector<double> rho, p, m, drhodt;
+    std::vector<Mat> tau; // viscous stress 2 mu eps_dot
+    std::vector<ParticleId> id;
+    // The state at the start of the step (restored when a step fails; scratch otherwise).
+    std::vector<Vec> x_start, v_start;
+    std::vector<double> rho_start;
+
+    Index count() const { return static_cast<Index>(x.size()); }
+    void save_step_start(bool parallel);
+    void restore_step_start();
+};
+
+// Particles from FluidInit (velocity and density defaulted), mass rho dx^d, ids 0..n-1.
+// Throws core::Error when the arrays of `init` differ in length.
+FluidParticles make_particles(const FluidInit& init, double rest_density, double volume);
+
+// p = Tait(rho) (2-6) for every particle. With clamp_negative_pressure, densities below rho0
+// are first reset to rho0 (no tension; docs/fluid.md).
+void apply_equation_of_state(FluidParticles& particles, const FluidParameters& parameters,
+                             bool parallel);
+
+// Positions wrapped into [periodic_lower, periodic_lower + periodic_length) along x.
+void wrap_periodic(FluidParticles& particles, const FluidParameters& parameters);
+
+// Z-order sort of the fluid arrays over cells of `cell` (core::morton_order), so that
+// particles close in space stay close in memory as the flow mixes them.
+class SpatialSort {
+  public:
+    // Returns true when the order changed (then every neighbour list is stale).
+    bool apply(FluidParticles& particles, const Box& box, double cell);
+    std::int64_t sorts = 0; // sorts that changed the order
+
+  private:
+    std::vector<Index> order_;
+    std::vector<std::uint64_t> keys_;
+    std::vector<Vec> vec_;
+    std::vector<double> double_;
+    std::vector<Mat> mat_;
+    std::vector<ParticleId> id_;
+};
+
+// The lowest storage index of a particle that is not finite, has left the domain or whose
+// density is outside [min_density_ratio, max_density_ratio] rho0; -1 if none.
+Index find_failure(const FluidParticles& particles, const FluidParameters& parameters,
+                   bool parallel);
+// "fluid: t = .. s, step ..: fluid particle ID at (x, y): <cause>".
+std::string describe_failure(const FluidParticles& particles, const FluidParameters& parameters,
+                             Index i, double t, std::int64_t step);
+
+} // namespace fsi::fluid

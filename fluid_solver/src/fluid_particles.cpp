@@ -1,0 +1,176 @@
+#include "fsi/fluid/fluid_particles.hpp"
+
+#include "fsi/core/error.hpp"
+#include "fsi/core/neighbour_search.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+namespace fsi::fluid {
+
+namespace {
+
+std::string format_vec(const Vec& x) {
+    std::ostringstream s;
+    s.precision(6);
+    s << "(";
+    for (int d = 0; d < core::kDim; ++d) {
+        s << (d ? ", " : "") << x(d);
+    }
+    s << ")";
+    return s.str();
+}
+
+bool finite(const Vec& x) {
+    return x.allFinite();
+}
+
+} // namespace
+
+FluidParticles make_particles(const FluidInit& init, double rest_density, double volume) {
+    FluidParticles particles;
+    const Index n = static_cast<Index>(init.position.size());
+    particles.x = init.position;
+    particles.v = init.velocity.empty() ? std::vector<Vec>(n, Vec::Zero()) : init.velocity;
+    if (static_cast<Index>(particles.v.size()) != n) {
+        throw core::Error("fluid: initial velocity count does not match the particle count");
+    }
+    particles.rho = init.density.empty() ? std::vector<double>(n, rest_density) : init.density;
+    if (static_cast<Index>(particles.rho.size()) != n) {
+        throw core::Error("fluid: initial density count does not match the particle count");
+    }
+    particles.m.resize(n);
+    particles.p.resize(n);
+    for (Index i = 0; i < n; ++i) {
+        particles.m[i] = particles.rho[i] * volume;
+    }
+    particles.dvdt.assign(n, Vec::Zero());
+    particles.tau.assign(n, Mat::Zero());
+    particles.drhodt.assign(n, 0.0);
+    particles.x_start = particles.x;
+    particles.v_start = particles.v;
+    particles.rho_start = particles.rho;
+    particles.id.resize(n);
+    for (Index i = 0; i < n; ++i) {
+        particles.id[i] = static_cast<ParticleId>(i);
+    }
+    return particles;
+}
+
+void FluidParticles::save_step_start(bool parallel) {
+    const Index n = count();
+#pragma omp parallel for if (parallel) schedule(static)
+    for (Index i = 0; i < n; ++i) {
+        x_start[i] = x[i];
+        v_start[i] = v[i];
+        rho_start[i] = rho[i];
+    }
+}
+
+void FluidParticles::restore_step_start() {
+    x = x_start;
+    v = v_start;
+    rho = rho_start;
+}
+
+void apply_equation_of_state(FluidParticles& particles, const FluidParameters& parameters,
+                             bool parallel) {
+    const double rho0 = parameters.rest_density;
+    const Index n = particles.count();
+    double* const rho = particles.rho.data();
+    double* const p = particles.p.data();
+#pragma omp parallel for if (parallel) schedule(static)
+    for (Index i = 0; i < n; ++i) {
+        if (parameters.clamp_negative_pressure) {
+            // No tension: a density below rest has no meaning (and no restoring force), so it
+            // is reset to rho0; otherwise stretched surface particles drift to collapse.
+            rho[i] = std::max(rho[i], rho0);
+        }
+        p[i] = tait_pressure(rho[i], rho0, parameters.sound_speed, parameters.gamma);
+    }
+}
+
+void wrap_periodic(FluidParticles& particles, const FluidParameters& parameters) {
+    if (!parameters.periodic_x) {
+        return;
+    }
+    const double lower = parameters.periodic_lower;
+    const double length = parameters.periodic_length;
+    for (Vec& x : particles.x) {
+        if (x(0) < lower) {
+            x(0) += length;
+        } else if (x(0) >= lower + length) {
+            x(0) -= length;
+        }
+    }
+}
+
+// Every per-particle array that outlives a step is permuted here; the others (the step-start
+// copies, the point arrays, the lists) are rebuilt from them before they are read. The order
+// depends on the positions only, so it is the same for any number of threads.
+bool SpatialSort::apply(FluidParticles& particles, const Box& box, double cell) {
+    core::morton_order(particles.x, box, cell, order_, keys_);
+    const std::span<const Index> order = order_;
+    if (std::is_sorted(order.begin(), order.end())) {
+        return false; // already in this order
+    }
+    core::apply_permutation(order, particles.x, vec_);
+    core::apply_permutation(order, particles.v, vec_);
+    core::apply_permutation(order, particles.dvdt, vec_);
+    core::apply_permutation(order, particles.rho, double_);
+    core::apply_permutation(order, particles.p, double_);
+    core::apply_permutation(order, particles.m, double_);
+    core::apply_permutation(order, particles.drhodt, double_);
+    core::apply_permutation(order, particles.tau, mat_);
+    core::apply_permutation(order, particles.id, id_);
+    ++sorts;
+    return true;
+}
+
+Index find_failure(const FluidParticles& particles, const FluidParameters& parameters,
+                   bool parallel) {
+    const double low = parameters.min_density_ratio * parameters.rest_density;
+    const double high = parameters.max_density_ratio * parameters.rest_density;
+    const Index n = particles.count();
+    const Vec* const x = particles.x.data();
+    const Vec* const v = particles.v.data();
+    const double* const rho = particles.rho.data();
+    // The lowest failing index (a min reduction: the same for any number of threads); run
+    // twice per step, so serial it would be a few per cent of a two-thread step.
+    Index first = n;
+#pragma omp parallel for if (parallel) schedule(static) reduction(min : first)
+    for (Index i = 0; i < n; ++i) {
+        if (!finite(x[i]) || !finite(v[i]) || !std::isfinite(rho[i]) ||
+            !parameters.domain.contains(x[i]) || rho[i] < low || rho[i] > high) {
+            first = std::min(first, i);
+        }
+    }
+    return first < n ? first : -1;
+}
+
+std::string describe_failure(const FluidParticles& particles, const FluidParameters& parameters,
+                             Index i, double t, std::int64_t step) {
+    const Vec& x = particles.x[i];
+    const Vec& v = particles.v[i];
+    const double rho = particles.rho[i];
+    std::ostringstream s;
+    s.precision(6);
+    s << "fluid: t = " << t << " s, step " << step << ": fluid particle " << particles.id[i]
+      << " at " << format_vec(x) << ": ";
+    if (!finite(x) || !finite(v) || !std::isfinite(rho)) {
+        s << "non-finite state (NaN/Inf): velocity " << format_vec(v) << ", density " << rho;
+    } else if (!parameters.domain.contains(x)) {
+        s << "left the domain " << format_vec(parameters.domain.lower) << " - "
+          << format_vec(parameters.domain.upper) << " (velocity " << format_vec(v)
+          << "; above an open tank the domain is set by fluid.tank.headroom)";
+    } else {
+        s << "density collapse: rho = " << rho << " kg/m^3 outside ["
+          << parameters.min_density_ratio << ", " << parameters.max_density_ratio
+          << "] x rho0 = " << parameters.rest_density
+          << " (time step too large or sound speed too low?)";
+    }
+    return s.str();
+}
+
+} // namespace fsi::fluid

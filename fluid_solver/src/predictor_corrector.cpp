@@ -1,0 +1,94 @@
+// The time integrator of the fluid model: the predictor-corrector scheme (2-47), the checks
+// that stop a run, and the nets a case switches on, in the order of one step.
+#include "fsi/core/error.hpp"
+#include "fsi/fluid/solver.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace fsi::fluid {
+
+// Predictor (2-47): half a step with the rates at n.
+void FluidSolver::predictor(double dt) {
+    FluidParticles& p = particles_;
+    const Index nf = p.count();
+#pragma omp parallel for if (parallel_) schedule(static)
+    for (Index i = 0; i < nf; ++i) {
+        p.rho[i] = p.rho_start[i] + 0.5 * dt * p.drhodt[i];
+        p.v[i] = p.v_start[i] + 0.5 * dt * p.dvdt[i];
+        p.x[i] = p.x_start[i] + 0.5 * dt * p.v[i];
+    }
+}
+
+// Corrector (2-47): the whole step from n with the rates at n + 1/2.
+void FluidSolver::corrector(double dt) {
+    FluidParticles& p = particles_;
+    const Index nf = p.count();
+#pragma omp parallel for if (parallel_) schedule(static)
+    for (Index i = 0; i < nf; ++i) {
+        p.rho[i] = p.rho_start[i] + dt * p.drhodt[i];
+        p.v[i] = p.v_start[i] + dt * p.dvdt[i];
+        p.x[i] = p.x_start[i] + dt * p.v[i];
+    }
+}
+
+void FluidSolver::step(double dt) {
+    if (!(dt > 0.0) || !std::isfinite(dt)) {
+        throw core::SimulationError("fluid: t = " + std::to_string(time_) +
+                                    " s: invalid time step " + std::to_string(dt));
+    }
+    if (params_.sort_interval > 0 && step_ > 0 && step_ % params_.sort_interval == 0) {
+        sort_particles();
+    }
+    particles_.save_step_start(parallel_);
+    try {
+        evaluate_at(time_);
+        predictor(dt);
+        wrap_periodic(particles_, params_);
+        apply_equation_of_state(particles_, params_, parallel_);
+        const Index predictor_failure = find_failure(particles_, params_, parallel_);
+        if (predictor_failure >= 0) {
+            throw core::SimulationError(describe_failure(particles_, params_, predictor_failure,
+                                                         time_ + 0.5 * dt, step_ + 1));
+        }
+        evaluate_at(time_ + 0.5 * dt);
+        corrector(dt);
+        wrap_periodic(particles_, params_);
+        if (params_.guard_solid && ghosts_.external_count() > 0) {
+            ghosts_.update_kinematics(time_ + dt, motion_);
+            solid_guard_.apply(particles_, ghosts_, points_, parallel_);
+        }
+        wall_guard_.apply(particles_, params_, motion_, time_ + dt);
+        apply_equation_of_state(particles_, params_, parallel_);
+        const Index first_failure = find_failure(particles_, params_, parallel_);
+        if (first_failure >= 0) {
+            throw core::SimulationError(
+                describe_failure(particles_, params_, first_failure, time_ + dt, step_ + 1));
+        }
+    } catch (const core::SimulationError& error) {
+        std::vector<Vec>& guard_impulse = solid_guard_.impulses();
+        std::fill(guard_impulse.begin(), guard_impulse.end(), Vec::Zero());
+        particles_.restore_step_start();
+        apply_equation_of_state(particles_, params_, parallel_);
+        const std::string what = error.what();
+        if (what.rfind("fluid:", 0) == 0) {
+            throw;
+        }
+        throw core::SimulationError("fluid: t = " + std::to_string(time_) + " s, step " +
+                                    std::to_string(step_ + 1) + ": " + what);
+    }
+    std::vector<Vec>& guard_impulse = solid_guard_.impulses();
+    const Index ng = ghosts_.count();
+    for (Index s = 0; s < ng; ++s) {
+        ghosts_.impulse[s] += dt * ghosts_.reaction[s] + guard_impulse[s];
+        guard_impulse[s].setZero();
+    }
+    total_fallbacks_ += fallbacks_;
+    time_ += dt;
+    ++step_;
+    if (params_.density_filter_interval > 0 && step_ % params_.density_filter_interval == 0) {
+        apply_density_filter();
+    }
+}
+
+} // namespace fsi::fluid
