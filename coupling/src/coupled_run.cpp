@@ -46,51 +46,34 @@ CoupledRunSummary run_loop(SolverAdapter& adapter, Participant& participant,
     }
 
     CoupledRunSummary summary;
-    double t = welcome.t_begin;
-    Cadence snapshots(welcome.t_begin, welcome.output_interval);
-    Cadence probes(welcome.t_begin, welcome.probe_interval);
-    double last_output_t = t;
-    double last_probe_t = t;
+    // The same time loop as a stand-alone run; its steps split each window evenly.
+    core::TimeLoop loop(component, welcome.t_begin, welcome.t_end, welcome.output_interval,
+                        welcome.probe_interval, options.quiet);
     if (welcome.restart_window > 0) {
         // Restart: the state at the end of that window; its outputs are already written.
-        const LoopState loop = adapter.read_checkpoint(welcome.restart_window);
-        t = loop.t;
-        summary.windows = loop.window;
-        summary.substeps = loop.substeps;
-        snapshots.set_next_index(loop.next_snapshot);
-        probes.set_next_index(loop.next_probe);
-        last_output_t = loop.last_output_t;
-        last_probe_t = loop.last_probe_t;
+        const LoopState state = adapter.read_checkpoint(welcome.restart_window);
+        loop.restore(state);
+        summary.windows = state.window;
     } else {
-        adapter.write_output(t);
-        snapshots.mark_done(t);
-        adapter.write_probes(t);
-        probes.mark_done(t);
+        loop.start(adapter);
     }
 
     // The data of the window just finished: the initial data (window 0) or, on a restart,
     // that of the restored window, which the coupler sends on.
     InterfaceData data;
     adapter.write_interface(data);
-    participant.send(welcome.restart_window, 0, Advanced{t, data, 0, 0.0});
+    participant.send(welcome.restart_window, 0, Advanced{loop.time(), data, 0, 0.0});
 
-    core::Progress progress(component, welcome.t_end, options.quiet);
-    double checkpoint_time = t;
-    std::int64_t checkpoint_substeps = 0;
+    LoopState saved = loop.state(0); // the window start of an implicit scheme's checkpoint
     for (;;) {
         const auto waiting = std::chrono::steady_clock::now();
         Envelope envelope = participant.receive();
         summary.wait_seconds += seconds_since(waiting);
         if (std::holds_alternative<Finish>(envelope.body)) {
-            if (t > last_probe_t) {
-                adapter.write_probes(t);
-            }
-            if (t > last_output_t) {
-                adapter.write_output(t);
-            }
-            adapter.finish(t);
-            progress.finish(t, summary.substeps);
-            summary.t_end = t;
+            loop.finish(adapter);
+            adapter.finish(loop.time());
+            summary.t_end = loop.time();
+            summary.substeps = loop.steps();
             std::ostringstream timing;
             timing << std::setprecision(4) << "timing: " << summary.compute_seconds
                    << " s computing windows, " << summary.wait_seconds
@@ -102,24 +85,23 @@ CoupledRunSummary run_loop(SolverAdapter& adapter, Participant& participant,
             switch (checkpoint->action) {
             case Checkpoint::Action::save:
                 adapter.checkpoint();
-                checkpoint_time = t;
-                checkpoint_substeps = summary.substeps;
+                saved = loop.state(envelope.window);
                 break;
-            case Checkpoint::Action::restore:
+            case Checkpoint::Action::restore: {
                 adapter.restore();
-                t = checkpoint_time;
-                summary.substeps = checkpoint_substeps;
+                // Back to the window start; the cadence keeps what was written since.
+                LoopState back = loop.state(envelope.window);
+                back.t = saved.t;
+                back.substeps = saved.substeps;
+                loop.restore(back);
                 break;
+            }
             case Checkpoint::Action::write: {
                 if (!adapter.can_write_checkpoint()) {
                     throw CouplingError(participant.name() +
                                         ": asked to write a checkpoint, which it cannot");
                 }
-                const LoopState loop{envelope.window,     t,
-                                     summary.substeps,    snapshots.next_index(),
-                                     probes.next_index(), last_output_t,
-                                     last_probe_t};
-                const std::string path = adapter.write_checkpoint(loop);
+                const std::string path = adapter.write_checkpoint(loop.state(envelope.window));
                 participant.send(envelope.window, 0, Checkpoint{Checkpoint::Action::written, path});
                 break;
             }
@@ -133,42 +115,27 @@ CoupledRunSummary run_loop(SolverAdapter& adapter, Participant& participant,
             continue;
         }
         const auto& request = std::get<AdvanceRequest>(envelope.body);
-        if (std::abs(request.t_begin - t) > kClockTolerance * request.dt_window + 1e-300) {
+        if (std::abs(request.t_begin - loop.time()) >
+            kClockTolerance * request.dt_window + 1e-300) {
             std::ostringstream what;
             what << participant.name() << ": the coupler asks to advance window " << envelope.window
-                 << " from t = " << request.t_begin << " s, but this participant is at t = " << t
-                 << " s";
+                 << " from t = " << request.t_begin
+                 << " s, but this participant is at t = " << loop.time() << " s";
             throw CouplingError(what.str());
         }
         const auto started = std::chrono::steady_clock::now();
-        t = request.t_begin;
-        const double t_window_end = request.t_begin + request.dt_window;
+        loop.set_time(request.t_begin);
         adapter.read_interface(request.data, request.t_begin, request.dt_window);
-        std::int64_t substeps = 0;
-        while (t < t_window_end) {
-            const double dt = next_substep(t_window_end - t, adapter.stable_time_step());
-            adapter.advance(t, dt);
-            ++substeps;
-            t = (t_window_end - t <= dt) ? t_window_end : t + dt;
-            if (snapshots.due(t)) {
-                adapter.write_output(t);
-                snapshots.mark_done(t);
-                last_output_t = t;
-            }
-            if (probes.due(t)) {
-                adapter.write_probes(t);
-                probes.mark_done(t);
-                last_probe_t = t;
-            }
-            progress.update(t, summary.substeps + substeps);
-            participant.keep_alive();
-        }
-        summary.substeps += substeps;
+        const std::int64_t substeps =
+            loop.run_to(adapter, request.t_begin + request.dt_window, core::StepRule::split_evenly,
+                        [&] { participant.keep_alive(); });
+        summary.substeps = loop.steps();
         summary.windows = envelope.window;
         adapter.write_interface(data);
         const double wall = seconds_since(started);
         summary.compute_seconds += wall;
-        participant.send(envelope.window, envelope.iteration, Advanced{t, data, substeps, wall});
+        participant.send(envelope.window, envelope.iteration,
+                         Advanced{loop.time(), data, substeps, wall});
     }
 }
 

@@ -2,6 +2,7 @@
 
 #include "fsi/core/error.hpp"
 #include "fsi/core/output.hpp"
+#include "fsi/core/time_loop.hpp"
 #include "fsi/fluid/probes.hpp"
 #include "fsi/fluid/scene.hpp"
 #include "fsi/fluid/snapshot.hpp"
@@ -12,8 +13,6 @@
 #include <sstream>
 
 namespace fsi::fluid {
-
-namespace {} // namespace
 
 std::string RunSummary::line() const {
     std::ostringstream s;
@@ -39,8 +38,6 @@ RunSummary run_fluid_case(const core::RunOptions& options) {
     core::SnapshotWriter snapshots(options.output_dir, "fluid");
     core::ProbeWriter probe_writer(options.output_dir / "probes.csv", probes.columns());
     FluidSnapshot buffers(solver);
-    std::vector<double> values;
-    values.reserve(probes.columns().size());
 
     {
         std::ostringstream s;
@@ -51,41 +48,49 @@ RunSummary run_fluid_case(const core::RunOptions& options) {
         core::log_info("fluid", s.str());
     }
 
+    // The fluid model as the time loop sees it: the case's fixed step or the stable one, and
+    // the probes evaluated with the last step size.
+    class Stepper final : public core::Steppable {
+      public:
+        Stepper(FluidSolver& solver, FluidProbes& probes, core::SnapshotWriter& snapshots,
+                core::ProbeWriter& probe_writer, FluidSnapshot& buffers, double fixed_step)
+            : solver_(solver), probes_(probes), snapshots_(snapshots), probe_writer_(probe_writer),
+              buffers_(buffers), fixed_step_(fixed_step) {
+            values_.reserve(probes.columns().size());
+            solver_.evaluate_rates();
+            last_dt_ = stable_time_step();
+        }
+        double stable_time_step() override {
+            return fixed_step_ > 0.0 ? fixed_step_ : solver_.stable_time_step().value();
+        }
+        void advance(double /*t*/, double dt) override {
+            solver_.step(dt);
+            last_dt_ = dt;
+        }
+        void write_output(double /*t*/) override { buffers_.write(snapshots_, solver_); }
+        void write_probes(double /*t*/) override {
+            probes_.evaluate(solver_, last_dt_, values_);
+            probe_writer_.write(solver_.time(), values_);
+        }
+
+      private:
+        FluidSolver& solver_;
+        FluidProbes& probes_;
+        core::SnapshotWriter& snapshots_;
+        core::ProbeWriter& probe_writer_;
+        FluidSnapshot& buffers_;
+        double fixed_step_;
+        double last_dt_ = 0.0;
+        std::vector<double> values_;
+    };
+
     const auto start = std::chrono::steady_clock::now();
-    solver.evaluate_rates();
-    double dt =
-        scene.fixed_time_step > 0.0 ? scene.fixed_time_step : solver.stable_time_step().value();
-    buffers.write(snapshots, solver);
-    probes.evaluate(solver, dt, values);
-    probe_writer.write(solver.time(), values);
-    double next_output = scene.output_interval;
-    double next_probe = scene.probe_interval;
-    core::Progress progress("fluid", scene.t_end, options.quiet);
-    const double eps = 1e-9 * scene.t_end;
-    while (solver.time() < scene.t_end - eps) {
-        dt =
-            scene.fixed_time_step > 0.0 ? scene.fixed_time_step : solver.stable_time_step().value();
-        dt = std::min(dt, scene.t_end - solver.time());
-        try {
-            solver.step(dt);
-        } catch (const core::SimulationError&) {
-            buffers.write(snapshots, solver); // the last good state (restored by step)
-            throw;
-        }
-        if (solver.time() >= next_probe - eps) {
-            probes.evaluate(solver, dt, values);
-            probe_writer.write(solver.time(), values);
-            next_probe += scene.probe_interval *
-                          std::floor((solver.time() - next_probe) / scene.probe_interval + 1.0);
-        }
-        if (solver.time() >= next_output - eps) {
-            buffers.write(snapshots, solver);
-            next_output += scene.output_interval *
-                           std::floor((solver.time() - next_output) / scene.output_interval + 1.0);
-        }
-        progress.update(solver.time(), solver.step_count());
-    }
-    progress.finish(solver.time(), solver.step_count());
+    Stepper stepper(solver, probes, snapshots, probe_writer, buffers, scene.fixed_time_step);
+    core::TimeLoop loop("fluid", 0.0, scene.t_end, scene.output_interval, scene.probe_interval,
+                        options.quiet);
+    loop.start(stepper);
+    loop.run_to(stepper, scene.t_end, core::StepRule::clip_last);
+    loop.finish(stepper);
 
     RunSummary summary;
     summary.steps = solver.step_count();

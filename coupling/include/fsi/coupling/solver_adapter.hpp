@@ -3,25 +3,21 @@
 // The coupled time loop itself is run_coupled() (coupled_run.hpp), written once for all
 // solvers: it owns the windows, the substeps inside a window and the output cadence.
 
+#include "fsi/core/time_loop.hpp"
 #include "fsi/coupling/messages.hpp"
 
 namespace fsi::coupling {
 
-// The coupled loop's own state at a window end (run_coupled): stored in a participant's
-// checkpoint beside the solver's state, so that a restarted loop continues exactly.
-struct LoopState {
-    std::int64_t window = 0;        // the window just finished
-    double t = 0.0;                 // [s] its end
-    std::int64_t substeps = 0;      // substeps since the start of the run
-    std::int64_t next_snapshot = 0; // Cadence::next_index of the snapshots
-    std::int64_t next_probe = 0;    // ... and of the probe rows
-    double last_output_t = 0.0;     // [s] time of the last snapshot
-    double last_probe_t = 0.0;      // [s] time of the last probe row
-};
+// The coupled loop's own state at a window end (the time loop's state, with the window):
+// stored in a participant's checkpoint beside the solver's state, so that a restarted loop
+// continues exactly.
+using core::LoopState;
 
-class SolverAdapter {
+// A solver in a coupled run is a core::Steppable (stable_time_step, advance, write_output,
+// write_probes) driven by the same time loop as its stand-alone run, plus the exchange below.
+class SolverAdapter : public core::Steppable {
   public:
-    virtual ~SolverAdapter() = default;
+    ~SolverAdapter() override = default;
 
     // The fluid: what it needs of the solid's interface (its spacing, kernel support, lattice),
     // sent in Hello and forwarded to the solid in its Welcome. The solid: nothing (default).
@@ -56,17 +52,10 @@ class SolverAdapter {
     //  solid: fluid forces of this window (serial) or of the previous one (parallel).
     virtual void read_interface(const InterfaceData& data, double t_begin, double dt_window) = 0;
 
-    // Largest stable substep at the current state [s] (CFL, viscous limit, ...).
-    virtual double stable_time_step() = 0;
-
-    // One substep from t to t + dt. run_coupled chooses dt <= stable_time_step() so that
-    // the substeps end exactly on the window end.
-    virtual void advance(double t, double dt) = 0;
-
-    // Snapshot at the case's output cadence (and at the start and the end of the run).
-    virtual void write_output(double t) = 0;
-    // Probe row at the case's probe cadence (and at the start and the end of the run).
-    virtual void write_probes(double /*t*/) {}
+    // stable_time_step(), advance(t, dt), write_output(t): core::Steppable. The coupled loop
+    // chooses dt <= stable_time_step() so that the substeps end exactly on the window end, and
+    // writes snapshots and probe rows at the case's cadence (and at the start and the end).
+    void write_probes(double /*t*/) override {}
     // The run is over (t = t_end): flush and close output.
     virtual void finish(double /*t*/) {}
 
