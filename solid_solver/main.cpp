@@ -2,7 +2,7 @@
 // participant of a coupled run with --coupler (docs/fsi.md).
 #include "fsi/adapters/coupled_main.hpp"
 #include "fsi/adapters/solid_adapter.hpp"
-#include "fsi/solid/solid_case.hpp"
+#include "fsi/solid/solid_run.hpp"
 
 int main(int argc, char** argv) {
     fsi::core::RunOptions options;

@@ -30,75 +30,6 @@ core::Box bounding_box(std::span<const Vec> points, double margin) {
 
 } // namespace
 
-// Per-particle snapshot fields: displacement, velocity, stress (xx, yy, xy in 2D), damage,
-// interface (1 = band particle), fluid_force [N/m], fluid_pressure [Pa].
-class SolidAdapter::Snapshot {
-  public:
-    Snapshot(const solid::SolidModel& model, const std::vector<Index>& band) : band_(band) {
-        const std::size_t n = static_cast<std::size_t>(model.size());
-        ids_.resize(n);
-        for (std::size_t k = 0; k < n; ++k) {
-            ids_[k] = static_cast<core::ParticleId>(k);
-        }
-        displacement_.resize(n * core::kDim);
-        velocity_.resize(n * core::kDim);
-        stress_.resize(n * kStressComponents);
-        damage_.resize(n);
-        interface_.assign(n, 0.0);
-        force_.assign(n * core::kDim, 0.0);
-        pressure_.assign(n, 0.0);
-        for (Index i : band_) {
-            interface_[i] = 1.0;
-        }
-    }
-    void write(core::SnapshotWriter& writer, const solid::SolidModel& model,
-               std::span<const Vec> forces, std::span<const double> pressures) {
-        const std::size_t n = static_cast<std::size_t>(model.size());
-        model.damage(damage_);
-        for (std::size_t k = 0; k < n; ++k) {
-            for (int d = 0; d < core::kDim; ++d) {
-                displacement_[k * core::kDim + d] = model.displacements()[k][d];
-                velocity_[k * core::kDim + d] = model.velocities()[k][d];
-            }
-            const core::Mat& s = model.cauchy_stresses()[k];
-            double* out = &stress_[k * kStressComponents];
-            if constexpr (core::kDim == 2) {
-                out[0] = s(0, 0);
-                out[1] = s(1, 1);
-                out[2] = s(0, 1);
-            } else {
-                out[0] = s(0, 0);
-                out[1] = s(1, 1);
-                out[2] = s(2, 2);
-                out[3] = s(0, 1);
-                out[4] = s(1, 2);
-                out[5] = s(0, 2);
-            }
-        }
-        for (std::size_t b = 0; b < band_.size(); ++b) {
-            const std::size_t k = static_cast<std::size_t>(band_[b]);
-            for (int d = 0; d < core::kDim; ++d) {
-                force_[k * core::kDim + d] = forces[b][d];
-            }
-            pressure_[k] = pressures[b];
-        }
-        const core::FieldView fields[] = {{"displacement", displacement_, core::kDim},
-                                          {"velocity", velocity_, core::kDim},
-                                          {"stress", stress_, kStressComponents},
-                                          {"damage", damage_, 1},
-                                          {"interface", interface_, 1},
-                                          {"fluid_force", force_, core::kDim},
-                                          {"fluid_pressure", pressure_, 1}};
-        writer.write(model.time(), model.step_count(), ids_, model.positions(), fields);
-    }
-
-  private:
-    static constexpr int kStressComponents = core::kDim == 2 ? 3 : 6;
-    const std::vector<Index>& band_;
-    std::vector<core::ParticleId> ids_;
-    std::vector<double> displacement_, velocity_, stress_, damage_, interface_, force_, pressure_;
-};
-
 SolidCouplingSettings read_solid_coupling_settings(const core::ConfigTable& solid) {
     SolidCouplingSettings settings;
     const auto table = solid.optional_table("coupling");
@@ -221,20 +152,20 @@ std::vector<Index> interface_band(std::span<const Vec> reference_positions, doub
     return band;
 }
 
-SolidAdapter::SolidAdapter(solid::SolidScene scene, std::vector<Index> band,
+SolidAdapter::SolidAdapter(solid::SolidCase solid_case, std::vector<Index> band,
                            std::filesystem::path output_dir)
-    : scene_(std::move(scene)), band_(std::move(band)), output_dir_(std::move(output_dir)) {
+    : case_(std::move(solid_case)), band_(std::move(band)), output_dir_(std::move(output_dir)) {
     forces_.assign(band_.size(), Vec::Zero());
     pressures_.assign(band_.size(), 0.0);
 }
 
-SolidAdapter::SolidAdapter(solid::SolidScene scene, SolidCouplingSettings settings,
+SolidAdapter::SolidAdapter(solid::SolidCase solid_case, SolidCouplingSettings settings,
                            std::filesystem::path output_dir)
-    : scene_(std::move(scene)), output_dir_(std::move(output_dir)), settings_(std::move(settings)) {
-}
+    : case_(std::move(solid_case)), output_dir_(std::move(output_dir)),
+      settings_(std::move(settings)) {}
 
 void SolidAdapter::select_band_for(const coupling::GhostRequirements& needs) {
-    const solid::SolidModel& model = *scene_.model;
+    const solid::SolidModel& model = *case_.model;
     if (!(settings_->band_width > 0.0)) {
         if (!needs.stated()) {
             throw core::ConfigError("solid: the fluid stated no band depth (ghost requirements) "
@@ -262,7 +193,7 @@ SolidAdapter::~SolidAdapter() = default;
 
 coupling::InterfaceDescription SolidAdapter::describe() {
     coupling::InterfaceDescription description;
-    const solid::SolidModel& model = *scene_.model;
+    const solid::SolidModel& model = *case_.model;
     description.ids.reserve(band_.size());
     for (Index i : band_) {
         description.ids.push_back(static_cast<core::ParticleId>(i));
@@ -278,7 +209,7 @@ void SolidAdapter::initialize(const coupling::Welcome& welcome) {
         select_band_for(welcome.ghost_requirements);
     }
     if (!output_dir_.empty()) {
-        probe_columns_ = solid::probe_columns(scene_.probes);
+        probe_columns_ = solid::probe_columns(case_.probes);
         for (int d = 0; d < core::kDim; ++d) {
             probe_columns_.push_back(std::string("fluid_load.f") + "xyz"[d]);
         }
@@ -287,7 +218,7 @@ void SolidAdapter::initialize(const coupling::Welcome& welcome) {
             probe_writer_ =
                 std::make_unique<core::ProbeWriter>(output_dir_ / "probes.csv", probe_columns_);
         }
-        snapshot_ = std::make_unique<Snapshot>(*scene_.model, band_);
+        snapshot_ = std::make_unique<solid::SolidSnapshot>(*case_.model, band_);
         probe_values_.reserve(probe_columns_.size());
     }
 }
@@ -297,9 +228,9 @@ void SolidAdapter::write_interface(coupling::InterfaceData& data) {
     data.positions.resize(n);
     data.velocities.resize(n);
     data.accelerations.resize(n);
-    scene_.model->gather_positions(band_, data.positions);
-    scene_.model->gather_velocities(band_, data.velocities);
-    scene_.model->gather_accelerations(band_, data.accelerations);
+    case_.model->gather_positions(band_, data.positions);
+    case_.model->gather_velocities(band_, data.velocities);
+    case_.model->gather_accelerations(band_, data.accelerations);
 }
 
 void SolidAdapter::read_interface(const coupling::InterfaceData& data, double /*t_begin*/,
@@ -313,15 +244,15 @@ void SolidAdapter::read_interface(const coupling::InterfaceData& data, double /*
     if (data.pressures.size() == band_.size()) {
         std::copy(data.pressures.begin(), data.pressures.end(), pressures_.begin());
     }
-    scene_.model->set_external_forces(band_, forces_);
+    case_.model->set_external_forces(band_, forces_);
 }
 
 void SolidAdapter::advance(double /*t*/, double dt) {
     try {
-        scene_.model->step(dt);
+        case_.model->step(dt);
         if (contact_box_) {
             // Only when some particle is beyond a face: copy the state, correct, restore.
-            const solid::SolidModel& model = *scene_.model;
+            const solid::SolidModel& model = *case_.model;
             bool outside = false;
             for (Index i = 0; i < model.size() && !outside; ++i) {
                 const Vec& X = model.reference_positions()[i];
@@ -332,12 +263,12 @@ void SolidAdapter::advance(double /*t*/, double dt) {
                 contact_state_ = model.checkpoint();
                 contact_events_ +=
                     apply_box_contact(model.reference_positions(), *contact_box_, contact_state_);
-                scene_.model->restore(contact_state_);
+                case_.model->restore(contact_state_);
             }
         }
     } catch (const core::SimulationError&) {
         if (snapshots_) {
-            snapshot_->write(*snapshots_, *scene_.model, forces_, pressures_);
+            snapshot_->write(*snapshots_, *case_.model, forces_, pressures_);
         }
         throw;
     }
@@ -345,7 +276,7 @@ void SolidAdapter::advance(double /*t*/, double dt) {
 
 void SolidAdapter::write_output(double /*t*/) {
     if (snapshots_) {
-        snapshot_->write(*snapshots_, *scene_.model, forces_, pressures_);
+        snapshot_->write(*snapshots_, *case_.model, forces_, pressures_);
     }
 }
 
@@ -353,7 +284,7 @@ void SolidAdapter::write_probes(double /*t*/) {
     if (!probe_writer_) {
         return;
     }
-    solid::sample_probes(scene_.probes, *scene_.model, probe_values_);
+    solid::sample_probes(case_.probes, *case_.model, probe_values_);
     Vec total = Vec::Zero();
     for (const Vec& f : forces_) {
         total += f;
@@ -361,13 +292,13 @@ void SolidAdapter::write_probes(double /*t*/) {
     for (int d = 0; d < core::kDim; ++d) {
         probe_values_.push_back(total[d]);
     }
-    probe_writer_->write(scene_.model->time(), probe_values_);
+    probe_writer_->write(case_.model->time(), probe_values_);
 }
 
 void SolidAdapter::finish(double /*t*/) {
     std::ostringstream s;
-    s << "solid coupled run finished: t = " << scene_.model->time() << " s, "
-      << scene_.model->step_count() << " steps, " << scene_.model->size() << " particles, "
+    s << "solid coupled run finished: t = " << case_.model->time() << " s, "
+      << case_.model->step_count() << " steps, " << case_.model->size() << " particles, "
       << band_.size() << " interface particles";
     if (contact_box_) {
         s << ", " << contact_events_ << " contact corrections";
@@ -376,11 +307,11 @@ void SolidAdapter::finish(double /*t*/) {
 }
 
 void SolidAdapter::checkpoint() {
-    saved_ = scene_.model->checkpoint();
+    saved_ = case_.model->checkpoint();
 }
 
 void SolidAdapter::restore() {
-    scene_.model->restore(saved_);
+    case_.model->restore(saved_);
 }
 
 void SolidAdapter::enable_checkpoints(std::string resolved_config, bool restart) {
@@ -397,13 +328,13 @@ std::string SolidAdapter::write_checkpoint(const coupling::LoopState& loop) {
     coupling::LoopState state = loop;
     archive_loop(writer, state);
     writer("adapter.band", band_);
-    scene_.model->write_state(writer);
+    case_.model->write_state(writer);
     writer("adapter.forces", forces_);
     writer("adapter.pressures", pressures_);
     writer("adapter.contact_events", contact_events_);
     write_output_sizes(writer, *snapshots_, *probe_writer_);
     writer.commit();
-    log_checkpoint("solid", file, started, scene_.model->size());
+    log_checkpoint("solid", file, started, case_.model->size());
     return file.string();
 }
 
@@ -422,7 +353,7 @@ coupling::LoopState SolidAdapter::read_checkpoint(std::int64_t window) {
         throw core::ConfigError("checkpoint '" + file.string() +
                                 "': another interface band (a checkpoint of another case)");
     }
-    scene_.model->read_state(reader);
+    case_.model->read_state(reader);
     std::vector<Vec> forces;
     std::vector<double> pressures;
     reader("adapter.forces", forces);
@@ -444,7 +375,7 @@ int run_coupled_solid(const core::RunOptions& options) {
     const core::CaseConfig config = core::CaseConfig::load(options.case_file, options.overrides);
     const core::ConfigTable root = config.root();
     const std::string name = core::read_case_header(root).name;
-    solid::SolidScene scene = solid::build_solid_scene(root.table("solid"));
+    solid::SolidCase solid_case = solid::build_solid_case(root.table("solid"));
     SolidCouplingSettings settings = read_solid_coupling_settings(root.table("solid"));
     config.check_all_keys_used({"fluid", "coupling"});
     if (options.restart.empty()) { // a restart continues the output directory as it is
@@ -453,14 +384,14 @@ int run_coupled_solid(const core::RunOptions& options) {
     }
     {
         std::ostringstream s;
-        s << "case " << name << ": " << scene.model->size()
-          << " particles, dt = " << scene.time_step << " s (dt_crit = " << scene.critical_time_step
-          << " s)";
+        s << "case " << name << ": " << solid_case.model->size()
+          << " particles, dt = " << solid_case.time_step
+          << " s (dt_crit = " << solid_case.critical_time_step << " s)";
         core::log_info("solid", s.str());
     }
 
     // The band is selected in initialize(), by the band depth the fluid asks for (Welcome).
-    SolidAdapter adapter(std::move(scene), settings, options.output_dir);
+    SolidAdapter adapter(std::move(solid_case), settings, options.output_dir);
     adapter.enable_checkpoints(config.resolved_toml(), !options.restart.empty());
     if (settings.contact_box) {
         adapter.set_contact_box(*settings.contact_box);

@@ -3,14 +3,13 @@
 #include "fsi/core/error.hpp"
 #include "fsi/core/geometry.hpp"
 #include "fsi/core/neighbour_search.hpp"
-#include "fsi/core/output.hpp"
 
+#include <algorithm>
 #include <array>
-#include <chrono>
 #include <cmath>
-#include <iostream>
 #include <limits>
 #include <numbers>
+#include <span>
 #include <sstream>
 
 namespace fsi::solid {
@@ -394,7 +393,7 @@ std::vector<SolidProbe> read_probes(const core::ConfigTable& solid, const SolidM
 
 } // namespace
 
-SolidScene build_solid_scene(const core::ConfigTable& solid) {
+SolidCase build_solid_case(const core::ConfigTable& solid) {
     // solid.program: which solid program the run script starts for [solid] (docs/coupling.md).
     if (solid.has("program") &&
         solid.choice("program", {"solid_solver", "fem_solid"}) != "solid_solver") {
@@ -407,320 +406,40 @@ SolidScene build_solid_scene(const core::ConfigTable& solid) {
     const double volume = std::pow(dx, kDim);
     std::vector<double> volumes(points.size(), volume);
 
-    SolidScene scene;
-    scene.model =
+    SolidCase solid_case;
+    solid_case.model =
         std::make_unique<SolidModel>(std::move(points), std::move(volumes), dx, parameters);
-    SolidModel& model = *scene.model;
+    SolidModel& model = *solid_case.model;
     for (const core::ConfigTable& notch : solid.tables("notch")) {
-        scene.notch_bonds += model.add_notch(notch.vector("start"), notch.vector("end"));
+        solid_case.notch_bonds += model.add_notch(notch.vector("start"), notch.vector("end"));
     }
     read_boundaries(solid, model);
     read_loads(solid, model);
     read_initial_velocity(solid, model);
-    scene.probes = read_probes(solid, model);
+    solid_case.probes = read_probes(solid, model);
 
-    scene.critical_time_step = model.stable_time_step();
+    solid_case.critical_time_step = model.stable_time_step();
     const double fixed = solid.number_or("time_step", 0.0, core::non_negative("s"));
     const double safety = parameters.time_step_safety;
     if (const auto damping = solid.optional_table("damping")) {
         // Stop criterion of a quasi-static run: relative residual below `tolerance` once every
         // ramp has ended (0 = run to t_end).
-        scene.residual_tolerance =
+        solid_case.residual_tolerance =
             damping->number_or("tolerance", 0.0, core::in_range(0.0, 1.0, ""));
     }
     if (fixed > 0.0) {
-        if (fixed > scene.critical_time_step) {
+        if (fixed > solid_case.critical_time_step) {
             std::ostringstream what;
-            what << "exceeds the stability limit dt_crit = " << scene.critical_time_step
+            what << "exceeds the stability limit dt_crit = " << solid_case.critical_time_step
                  << " s (dx / P-wave speed, with the hourglass-control stiffness); use a "
                     "smaller value or 0 for automatic";
             solid.fail("time_step", what.str());
         }
-        scene.time_step = fixed;
+        solid_case.time_step = fixed;
     } else {
-        scene.time_step = safety * scene.critical_time_step;
+        solid_case.time_step = safety * solid_case.critical_time_step;
     }
-    return scene;
-}
-
-std::vector<std::string> probe_columns(const std::vector<SolidProbe>& probes) {
-    std::vector<std::string> columns;
-    for (const SolidProbe& p : probes) {
-        auto add = [&](std::initializer_list<const char*> quantities) {
-            for (const char* q : quantities) {
-                columns.push_back(p.name + "." + q);
-            }
-        };
-        switch (p.type) {
-        case SolidProbe::Type::point:
-            add({"ux", "uy", "vx", "vy"});
-            break;
-        case SolidProbe::Type::reaction:
-            add({"fx", "fy"});
-            break;
-        case SolidProbe::Type::energy:
-            add({"strain", "kinetic", "total", "external_work", "dissipated", "stabilisation"});
-            break;
-        case SolidProbe::Type::damage:
-            add({"mean", "max", "broken_bonds", "released"});
-            break;
-        case SolidProbe::Type::hourglass:
-            add({"indicator"});
-            break;
-        case SolidProbe::Type::residual:
-            add({"relative", "force", "damping"});
-            break;
-        }
-    }
-    return columns;
-}
-
-void sample_probes(const std::vector<SolidProbe>& probes, const SolidModel& model,
-                   std::vector<double>& values) {
-    values.clear();
-    std::vector<double> damage;
-    for (const SolidProbe& p : probes) {
-        switch (p.type) {
-        case SolidProbe::Type::point: {
-            const Vec u = model.displacements()[p.particle];
-            const Vec v = model.velocities()[p.particle];
-            values.insert(values.end(), {u[0], u[1], v[0], v[1]});
-            break;
-        }
-        case SolidProbe::Type::reaction: {
-            const Vec r = model.reaction(p.particles);
-            values.insert(values.end(), {r[0], r[1]});
-            break;
-        }
-        case SolidProbe::Type::energy: {
-            const SolidEnergies e = model.energies();
-            values.insert(values.end(), {e.strain, e.kinetic, e.strain + e.kinetic, e.external_work,
-                                         e.dissipated, e.stabilisation});
-            break;
-        }
-        case SolidProbe::Type::damage: {
-            damage.resize(model.size());
-            model.damage(damage);
-            double sum = 0.0, max = 0.0;
-            for (double phi : damage) {
-                sum += phi;
-                max = std::max(max, phi);
-            }
-            values.insert(values.end(), {sum / static_cast<double>(damage.size()), max,
-                                         static_cast<double>(model.broken_bond_count()),
-                                         static_cast<double>(model.released_count())});
-            break;
-        }
-        case SolidProbe::Type::hourglass:
-            values.push_back(model.hourglass_indicator());
-            break;
-        case SolidProbe::Type::residual:
-            values.insert(values.end(), {model.relative_residual(), model.out_of_balance_force(),
-                                         model.damping_coefficient()});
-            break;
-        }
-    }
-}
-
-namespace {
-
-// Per-particle snapshot fields: displacement, velocity, damage, stress (xx, yy, xy in 2D;
-// xx, yy, zz, xy, yz, xz in 3D), reference_position, released.
-class SnapshotBuffers {
-  public:
-    explicit SnapshotBuffers(const SolidModel& model) {
-        const std::size_t n = static_cast<std::size_t>(model.size());
-        ids_.resize(n);
-        for (std::size_t k = 0; k < n; ++k) {
-            ids_[k] = static_cast<core::ParticleId>(k);
-        }
-        displacement_.resize(n * kDim);
-        velocity_.resize(n * kDim);
-        reference_.resize(n * kDim);
-        damage_.resize(n);
-        released_.resize(n);
-        stress_.resize(n * kStressComponents);
-        for (std::size_t k = 0; k < n; ++k) {
-            for (int d = 0; d < kDim; ++d) {
-                reference_[k * kDim + d] = model.reference_positions()[k][d];
-            }
-        }
-    }
-    void write(core::SnapshotWriter& writer, const SolidModel& model) {
-        const std::size_t n = static_cast<std::size_t>(model.size());
-        model.damage(damage_);
-        for (std::size_t k = 0; k < n; ++k) {
-            for (int d = 0; d < kDim; ++d) {
-                displacement_[k * kDim + d] = model.displacements()[k][d];
-                velocity_[k * kDim + d] = model.velocities()[k][d];
-            }
-            const Mat& s = model.cauchy_stresses()[k];
-            double* out = &stress_[k * kStressComponents];
-            if constexpr (kDim == 2) {
-                out[0] = s(0, 0);
-                out[1] = s(1, 1);
-                out[2] = s(0, 1);
-            } else {
-                out[0] = s(0, 0);
-                out[1] = s(1, 1);
-                out[2] = s(kDim - 1, kDim - 1);
-                out[3] = s(0, 1);
-                out[4] = s(1, kDim - 1);
-                out[5] = s(0, kDim - 1);
-            }
-            released_[k] = model.released()[k];
-        }
-        const core::FieldView fields[] = {{"displacement", displacement_, kDim},
-                                          {"velocity", velocity_, kDim},
-                                          {"damage", damage_, 1},
-                                          {"stress", stress_, kStressComponents},
-                                          {"reference_position", reference_, kDim},
-                                          {"released", released_, 1}};
-        writer.write(model.time(), model.step_count(), ids_, model.positions(), fields);
-    }
-
-  private:
-    static constexpr int kStressComponents = kDim == 2 ? 3 : 6;
-    std::vector<core::ParticleId> ids_;
-    std::vector<double> displacement_, velocity_, reference_, damage_, released_, stress_;
-};
-
-} // namespace
-
-std::string SolidRunSummary::line() const {
-    std::ostringstream s;
-    s.precision(4);
-    const double particle_steps = static_cast<double>(particles) * static_cast<double>(steps);
-    s << "solid run finished: t = " << time << " s, " << steps << " steps, " << particles
-      << " particles, " << wall_seconds << " s wall, "
-      << (wall_seconds > 0 ? particle_steps / wall_seconds : 0.0) << " particle-steps/s";
-    return s.str();
-}
-
-SolidRunSummary run_solid_case(const core::RunOptions& options) {
-    const core::CaseConfig config = core::CaseConfig::load(options.case_file, options.overrides);
-    const core::ConfigTable root = config.root();
-    const core::CaseHeader header = core::read_case_header(root);
-    const std::string& name = header.name;
-    const double t_end = header.t_end;
-    const double output_interval = header.output_interval;
-    const double probe_interval = header.probe_interval;
-    SolidScene scene = build_solid_scene(root.table("solid"));
-    config.check_all_keys_used({"fluid", "coupling"});
-    core::prepare_output_directory(options.output_dir, options.force);
-    core::write_text_file(options.output_dir / "config.resolved.toml", config.resolved_toml());
-
-    SolidModel& model = *scene.model;
-    {
-        std::ostringstream s;
-        s << "case " << name << ": " << model.size() << " particles, " << model.bonds().bond_count()
-          << " bonds, dx = " << model.dx() << " m, horizon = " << model.parameters().horizon
-          << " m, dt = " << scene.time_step << " s (dt_crit = " << scene.critical_time_step
-          << " s)";
-        if (scene.notch_bonds > 0) {
-            s << ", " << scene.notch_bonds << " bonds cut by notches";
-        }
-        core::log_info("solid", s.str());
-    }
-    core::SnapshotWriter snapshots(options.output_dir, "solid");
-    core::ProbeWriter probe_writer(options.output_dir / "probes.csv", probe_columns(scene.probes));
-    SnapshotBuffers buffers(model);
-    std::vector<double> values;
-
-    const auto start = std::chrono::steady_clock::now();
-    buffers.write(snapshots, model);
-    std::int64_t last_snapshot_step = model.step_count();
-    sample_probes(scene.probes, model, values);
-    probe_writer.write(model.time(), values);
-    double next_output = output_interval;
-    double next_probe = probe_interval;
-    core::Progress progress("solid", t_end, options.quiet);
-    const double eps = 1e-9 * t_end;
-    std::int64_t released = 0;
-    const double settled = model.last_ramp_time();
-    bool converged = false;
-    while (model.time() < t_end - eps && !converged) {
-        const double dt = std::min(scene.time_step, t_end - model.time());
-        try {
-            model.step(dt);
-        } catch (const core::SimulationError&) {
-            buffers.write(snapshots, model);
-            throw;
-        }
-        if (model.released_count() != released) {
-            std::ostringstream s;
-            s << "t = " << model.time() << " s: " << model.released_count() - released
-              << " particle(s) lost their last usable bonds and were released (total "
-              << model.released_count() << ")";
-            core::log_info("solid", s.str());
-            released = model.released_count();
-        }
-        if (scene.residual_tolerance > 0.0 && model.time() >= settled - eps &&
-            model.relative_residual() < scene.residual_tolerance) {
-            converged = true;
-            std::ostringstream s;
-            s << "converged: relative residual " << model.relative_residual() << " < "
-              << scene.residual_tolerance << " after " << model.step_count()
-              << " steps (t = " << model.time() << ")";
-            core::log_info("solid", s.str());
-        }
-        if (model.time() >= next_probe - eps || converged) {
-            sample_probes(scene.probes, model, values);
-            probe_writer.write(model.time(), values);
-            next_probe +=
-                probe_interval * std::floor((model.time() - next_probe) / probe_interval + 1.0);
-        }
-        if (model.time() >= next_output - eps || converged) {
-            buffers.write(snapshots, model);
-            last_snapshot_step = model.step_count();
-            next_output +=
-                output_interval * std::floor((model.time() - next_output) / output_interval + 1.0);
-        }
-        progress.update(model.time(), model.step_count());
-    }
-    progress.finish(model.time(), model.step_count());
-    if (scene.residual_tolerance > 0.0 && !converged) {
-        std::ostringstream s;
-        s << "not converged: relative residual " << model.relative_residual()
-          << " is above [solid.damping] tolerance = " << scene.residual_tolerance
-          << " at t_end = " << t_end;
-        core::log_warning("solid", s.str());
-    }
-    if (last_snapshot_step != model.step_count()) {
-        buffers.write(snapshots, model); // the final state is always in the file
-    }
-
-    SolidRunSummary summary;
-    summary.steps = model.step_count();
-    summary.time = model.time();
-    summary.particles = model.size();
-    summary.wall_seconds =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    return summary;
-}
-
-int solid_solver_main(int argc, char** argv) {
-    try {
-        const core::RunOptions options = core::parse_command_line(
-            argc, argv, "solid_solver",
-            "NOSB-PD (peridynamic correspondence) solid solver: runs the [solid] part of a case");
-        if (!options.coupler_endpoint.empty()) {
-            throw core::ConfigError("solid_solver: --coupler is not supported by the "
-                                    "stand-alone solver build yet");
-        }
-        const SolidRunSummary summary = run_solid_case(options);
-        core::log_info("solid", summary.line());
-        return 0;
-    } catch (const core::ConfigError& e) {
-        core::log_error("solid", e.what());
-        return 2;
-    } catch (const core::Error& e) {
-        core::log_error("solid", e.what());
-        return 1;
-    } catch (const std::exception& e) {
-        core::log_error("solid", std::string("unexpected error: ") + e.what());
-        return 1;
-    }
+    return solid_case;
 }
 
 void z_order_body(std::vector<Vec>& points, double dx) {

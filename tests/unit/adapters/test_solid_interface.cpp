@@ -37,7 +37,7 @@ TEST(FsiSolidInterface, BandHoldsParticlesWithinTheWidthOfTheSurface) {
 }
 
 // An 8 cm square block of soft material, time step 1e-4 s; critical_stretch 0 = no failure.
-solid::SolidScene block(double dx, double critical_stretch) {
+solid::SolidCase block(double dx, double critical_stretch) {
     std::vector<Vec> points = core::fill_box(Vec(0.0, 0.0), Vec(0.08, 0.08), dx);
     std::vector<double> volumes(points.size(), dx * dx);
     solid::SolidParameters parameters;
@@ -46,7 +46,7 @@ solid::SolidScene block(double dx, double critical_stretch) {
     parameters.poisson_ratio = 0.25;
     parameters.horizon = 3.015 * dx;
     parameters.critical_stretch = critical_stretch;
-    solid::SolidScene scene;
+    solid::SolidCase scene;
     scene.model = std::make_unique<solid::SolidModel>(points, volumes, dx, parameters);
     scene.time_step = 1e-4;
     return scene;
@@ -56,7 +56,7 @@ solid::SolidScene block(double dx, double critical_stretch) {
 // acceleration sent after a step is F / m on a band particle and zero on the others.
 TEST(FsiSolidInterface, ReceivedForcesDriveTheBandParticles) {
     const double dx = 0.01;
-    solid::SolidScene scene = block(dx, 0.0);
+    solid::SolidCase scene = block(dx, 0.0);
     scene.time_step = 1e-9; // a tiny step: internal forces stay at round-off level
     std::vector<Index> band =
         interface_band(scene.model->reference_positions(), dx, dx, std::nullopt);
@@ -92,14 +92,14 @@ TEST(FsiSolidInterface, ReceivedForcesDriveTheBandParticles) {
 // the band, so faces opened by a crack are exchanged; band = "surface" restores the surface
 // band. The corner particle's bonds are all cut (an L-shaped notch around it): the solid
 // releases it, it stays in the band and moves as a free particle under its fluid force alone.
-solid::SolidScene fracturing_block(double dx) {
+solid::SolidCase fracturing_block(double dx) {
     return block(dx, 0.05);
 }
 
 // The same block with every bond of the corner particle (0.005, 0.005) cut: all leave the
 // square [0, dx]^2 through its right or top edge (the notches run slightly past the corner).
-solid::SolidScene block_with_free_corner(double dx) {
-    solid::SolidScene scene = fracturing_block(dx);
+solid::SolidCase block_with_free_corner(double dx) {
+    solid::SolidCase scene = fracturing_block(dx);
     const double past = 1e-4 * dx;
     scene.model->add_notch(Vec(dx, -dx), Vec(dx, dx + past));
     scene.model->add_notch(Vec(-dx, dx), Vec(dx + past, dx));
@@ -108,7 +108,7 @@ solid::SolidScene block_with_free_corner(double dx) {
 
 TEST(FsiSolidInterface, FracturingSolidPutsEveryParticleInTheBand) {
     const double dx = 0.01;
-    solid::SolidScene scene = fracturing_block(dx);
+    solid::SolidCase scene = fracturing_block(dx);
     SolidCouplingSettings settings;
     settings.band_width = dx;
     EXPECT_EQ(select_band(*scene.model, settings).size(), 64u);
@@ -121,7 +121,7 @@ TEST(FsiSolidInterface, FracturingSolidPutsEveryParticleInTheBand) {
 
 TEST(FsiSolidInterface, ReleasedParticleStaysInTheBandAndMovesUnderItsFluidForce) {
     const double dx = 0.01;
-    solid::SolidScene scene = block_with_free_corner(dx);
+    solid::SolidCase scene = block_with_free_corner(dx);
     SolidCouplingSettings settings;
     settings.band_width = dx;
     const std::vector<Index> band = select_band(*scene.model, settings);
@@ -172,7 +172,7 @@ TEST(FsiSolidInterface, ReleasedParticleStaysInTheBandAndMovesUnderItsFluidForce
 // buried root) is left alone.
 TEST(FsiSolidInterface, BoxContactKeepsAFreePieceOnTheFloor) {
     const double dx = 0.01;
-    solid::SolidScene scene = block_with_free_corner(dx);
+    solid::SolidCase scene = block_with_free_corner(dx);
     SolidCouplingSettings settings;
     settings.band_width = dx;
     const std::vector<Index> band = select_band(*scene.model, settings);

@@ -36,6 +36,7 @@
 #include "fsi/core/output.hpp"
 #include "fsi/coupling/solver_adapter.hpp"
 #include "fsi/solid/solid_case.hpp"
+#include "fsi/solid/solid_snapshot.hpp"
 
 #include <filesystem>
 #include <memory>
@@ -79,11 +80,11 @@ std::vector<Index> interface_band(std::span<const core::Vec> reference_positions
 class SolidAdapter : public coupling::SolverAdapter {
   public:
     // A given band (tests). output_dir empty: no snapshots/probes.
-    SolidAdapter(solid::SolidScene scene, std::vector<Index> band,
+    SolidAdapter(solid::SolidCase solid_case, std::vector<Index> band,
                  std::filesystem::path output_dir);
     // The band selected in initialize() by these settings, with the band depth the fluid asks
     // for (welcome.ghost_requirements) unless settings.band_width is given.
-    SolidAdapter(solid::SolidScene scene, SolidCouplingSettings settings,
+    SolidAdapter(solid::SolidCase solid_case, SolidCouplingSettings settings,
                  std::filesystem::path output_dir);
     ~SolidAdapter() override;
 
@@ -92,7 +93,7 @@ class SolidAdapter : public coupling::SolverAdapter {
     void write_interface(coupling::InterfaceData& data) override;
     void read_interface(const coupling::InterfaceData& data, double t_begin,
                         double dt_window) override;
-    double stable_time_step() override { return scene_.time_step; }
+    double stable_time_step() override { return case_.time_step; }
     void advance(double t, double dt) override;
     void write_output(double t) override;
     void write_probes(double t) override;
@@ -110,20 +111,19 @@ class SolidAdapter : public coupling::SolverAdapter {
     void keep_checkpoint(std::int64_t window) override;
     coupling::LoopState read_checkpoint(std::int64_t window) override;
 
-    const solid::SolidModel& model() const { return *scene_.model; }
+    const solid::SolidModel& model() const { return *case_.model; }
     const std::vector<Index>& band() const { return band_; }
 
   private:
-    class Snapshot;
     void select_band_for(const coupling::GhostRequirements& needs);
-    solid::SolidScene scene_;
+    solid::SolidCase case_;
     std::vector<Index> band_;
     std::filesystem::path output_dir_;
     std::vector<core::Vec> forces_; // fluid force on each band particle [N/m]
     std::vector<double> pressures_; // fluid pressure at each band particle [Pa]
     std::unique_ptr<core::SnapshotWriter> snapshots_;
     std::unique_ptr<core::ProbeWriter> probe_writer_;
-    std::unique_ptr<Snapshot> snapshot_;
+    std::unique_ptr<solid::SolidSnapshot> snapshot_;
     std::vector<double> probe_values_;
     solid::SolidModel::State saved_;
     std::optional<core::Box> contact_box_;
