@@ -74,6 +74,8 @@ if(FSI_BUILD_FEM AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/fem_solid/CMakeLists.txt
                     "fem_solid is not built")
   endif()
 endif()
+# The programs: thin mains over the libraries and adapters above (programs/CMakeLists.txt).
+add_subdirectory(programs)
 if(FSI_BUILD_TESTS)
   add_subdirectory(tests)
 endif()

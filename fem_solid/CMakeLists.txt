@@ -1,7 +1,8 @@
 # fem_solid: the finite-element solid (deal.II 9.4, Debian package libdeal.ii-dev), a stand-alone
 # solid program and the solid participant of a coupled run (docs/fem_solid.md).
 #
-# Library fsi_fem (model, case reader, outputs, coupling adapter) + the thin program fem_solid.
+# Library fsi_fem (model, case reader, outputs, coupling adapter); its thin program fem_solid:
+# programs/.
 # deal.II links the OpenMPI HDF5; fsi_fem must therefore never link fsi_snapshots (the serial
 # HDF5): two HDF5 libraries in one process corrupt each other's state.
 find_package(deal.II 9.4 QUIET HINTS ${DEAL_II_DIR} /usr/share/cmake/deal.II)
@@ -28,9 +29,3 @@ file(GLOB FSI_FEM_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cp
 add_library(fsi_fem STATIC ${FSI_FEM_SOURCES})
 target_include_directories(fsi_fem PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(fsi_fem PUBLIC fsi_core fsi_coupling fsi_dealii fsi_project_options)
-
-add_executable(fem_solid main.cpp)
-target_link_libraries(fem_solid PRIVATE fsi_fem fsi_project_options)
-# Only the shared libraries actually used are recorded (the test fem_solid_one_hdf5 checks
-# that exactly one HDF5 is loaded).
-target_link_options(fem_solid PRIVATE -Wl,--as-needed)
