@@ -17,9 +17,10 @@ const std::vector<std::string> kChecks{"handshake", "refusal", "points",  "trans
                                        "rotation",  "energy",  "windows", "reactions",
                                        "abort",     "replay"};
 
-struct Usage : std::runtime_error {
-    using std::runtime_error::runtime_error;
-};
+// A bad command line: exit 2 (core::run_program), with a pointer to the help.
+core::ConfigError usage(const std::string& what) {
+    return core::ConfigError("fsi_conform: " + what + " (see fsi_conform --help)");
+}
 
 std::vector<std::string> split(const std::string& text, char separator) {
     std::vector<std::string> parts;
@@ -90,7 +91,7 @@ CommandLine parse(int argc, const char* const* argv) {
         std::cout << app.help();
         std::exit(EXIT_SUCCESS);
     } catch (const CLI::ParseError& error) {
-        throw Usage(error.what());
+        throw usage(error.what());
     }
     o.command.solid = std::filesystem::absolute(solid);
     o.command.case_file = std::filesystem::absolute(case_file);
@@ -105,12 +106,12 @@ CommandLine parse(int argc, const char* const* argv) {
             }
             o.lattice_origin = core::Vec(std::stod(xy[0]), std::stod(xy[1]));
         } catch (const std::exception&) {
-            throw Usage("--lattice-origin " + origin + ": expected X,Y (two numbers)");
+            throw usage("--lattice-origin " + origin + ": expected X,Y (two numbers)");
         }
     }
     for (const std::string& name : split(only, ',')) {
         if (std::find(kChecks.begin(), kChecks.end(), name) == kChecks.end()) {
-            throw Usage("--only: unknown check '" + name + "' (see fsi_conform --help)");
+            throw usage("--only: unknown check '" + name + "'");
         }
         o.only.push_back(name);
     }
@@ -130,7 +131,7 @@ CommandLine parse(int argc, const char* const* argv) {
 std::filesystem::path make_temp_dir() {
     std::string pattern = "/tmp/fsi-conform-XXXXXX";
     if (mkdtemp(pattern.data()) == nullptr) {
-        throw std::runtime_error("cannot create a temporary directory under /tmp");
+        throw core::Error("fsi_conform: cannot create a temporary directory under /tmp");
     }
     return pattern;
 }
@@ -196,56 +197,41 @@ std::vector<Verdict> Kit::run() {
 }
 
 int run_conform_program(int argc, const char* const* argv) {
-    CommandLine line;
-    try {
-        line = parse(argc, argv);
-    } catch (const Usage& error) {
-        std::cerr << "fsi_conform: " << error.what() << " (see fsi_conform --help)\n";
-        return 2;
+    CommandLine line = parse(argc, argv);
+    const core::CaseConfig config =
+        core::CaseConfig::load(line.options.command.case_file, line.options.command.overrides);
+    BodyGeometry body = BodyGeometry::read(config.root().table("solid"));
+    std::optional<BodyGeometry> support;
+    if (line.options.support_case) {
+        const core::CaseConfig clamped =
+            core::CaseConfig::load(*line.options.support_case, line.options.command.overrides);
+        support = BodyGeometry::read(clamped.root().table("solid"));
     }
-    std::filesystem::path temp;
-    try {
-        const core::CaseConfig config =
-            core::CaseConfig::load(line.options.command.case_file, line.options.command.overrides);
-        BodyGeometry body = BodyGeometry::read(config.root().table("solid"));
-        std::optional<BodyGeometry> support;
-        if (line.options.support_case) {
-            const core::CaseConfig clamped =
-                core::CaseConfig::load(*line.options.support_case, line.options.command.overrides);
-            support = BodyGeometry::read(clamped.root().table("solid"));
-        }
-        temp = make_temp_dir();
-        line.options.command.endpoint_dir = temp;
-        line.options.command.work_dir = line.keep ? *line.keep : temp;
-        std::filesystem::create_directories(line.options.command.work_dir);
-        // Participants take turns; spinning OpenMP threads of a waiting solid take cores.
-        setenv("OMP_WAIT_POLICY", "passive", 0);
-        Kit kit(line.options, std::move(body), std::move(support));
-        const std::vector<Verdict> verdicts = kit.run();
-        const auto count = [&](Status s) {
-            return std::count_if(verdicts.begin(), verdicts.end(),
-                                 [s](const Verdict& v) { return v.status == s; });
-        };
-        const auto failed = count(Status::fail);
-        std::cout << "fsi_conform: " << verdicts.size() << " checks: " << count(Status::pass)
-                  << " passed, " << failed << " failed, " << count(Status::skip) << " skipped";
-        if (failed > 0) {
-            std::cout << "; logs of the solid in " << line.options.command.work_dir.string();
-        }
-        std::cout << std::endl;
-        if (failed == 0 && !line.keep) {
-            std::filesystem::remove_all(temp);
-        } else if (line.keep) {
-            std::filesystem::remove_all(temp);
-        }
-        return failed > 0 ? 1 : 0;
-    } catch (const core::ConfigError& error) {
-        std::cerr << "fsi_conform: " << error.what() << "\n";
-        return 2;
-    } catch (const std::exception& error) {
-        std::cerr << "fsi_conform: " << error.what() << "\n";
-        return 1;
+    const std::filesystem::path temp = make_temp_dir();
+    line.options.command.endpoint_dir = temp;
+    line.options.command.work_dir = line.keep ? *line.keep : temp;
+    std::filesystem::create_directories(line.options.command.work_dir);
+    // Participants take turns; spinning OpenMP threads of a waiting solid take cores.
+    setenv("OMP_WAIT_POLICY", "passive", 0);
+    Kit kit(line.options, std::move(body), std::move(support));
+    const std::vector<Verdict> verdicts = kit.run();
+    const auto count = [&](Status s) {
+        return std::count_if(verdicts.begin(), verdicts.end(),
+                             [s](const Verdict& v) { return v.status == s; });
+    };
+    const auto failed = count(Status::fail);
+    std::cout << "fsi_conform: " << verdicts.size() << " checks: " << count(Status::pass)
+              << " passed, " << failed << " failed, " << count(Status::skip) << " skipped";
+    if (failed > 0) {
+        std::cout << "; logs of the solid in " << line.options.command.work_dir.string();
     }
+    std::cout << std::endl;
+    if (failed == 0 && !line.keep) {
+        std::filesystem::remove_all(temp);
+    } else if (line.keep) {
+        std::filesystem::remove_all(temp);
+    }
+    return failed > 0 ? 1 : 0;
 }
 
 } // namespace fsi::conformance

@@ -377,51 +377,46 @@ void FakeFluid::write_probes(double t) {
 int run_fake_participant(coupling::Role role, int argc, const char* const* argv) {
     const bool fluid = role == coupling::Role::fluid;
     const std::string program = fluid ? "fake_fluid" : "fake_solid";
-    try {
-        const core::RunOptions run = core::parse_command_line(
-            argc, argv, program,
-            fluid ? "Fake fluid participant: prescribed interface load (tests, debugging)"
-                  : "Fake solid participant: prescribed interface motion (tests, debugging)");
-        const core::CaseConfig config = core::CaseConfig::load(run.case_file, run.overrides);
-        const core::ConfigTable root = config.root();
-        (void)core::read_case_header(root);
-        const core::ConfigTable section = root.table(fluid ? "fluid" : "solid");
-        std::unique_ptr<coupling::SolverAdapter> adapter;
-        FakeSettings settings;
-        if (fluid) {
-            auto fake = std::make_unique<FakeFluid>(section, run.output_dir);
-            settings = fake->settings();
-            adapter = std::move(fake);
-        } else {
-            auto fake = std::make_unique<FakeSolid>(section, run.output_dir);
-            settings = fake->settings();
-            adapter = std::move(fake);
-        }
-        config.check_all_keys_used({fluid ? "solid" : "fluid", "coupling"});
-        if (run.coupler_endpoint.empty()) {
-            throw core::ConfigError(program + " runs only coupled: pass --coupler ENDPOINT (e.g. "
-                                              "tcp://localhost:5555)");
-        }
-        core::prepare_output_directory(run.output_dir, run.force);
-        core::write_text_file(run.output_dir / "config.resolved.toml", config.resolved_toml());
-
-        coupling::CoupledRunOptions options;
-        options.endpoint = run.coupler_endpoint;
-        options.keys_dir = run.keys_dir;
-        options.role = role;
-        options.solver_name = program;
-        options.quiet = run.quiet;
-        options.protocol_version = settings.protocol_version;
-        options.dim = settings.dim;
-        const coupling::CoupledRunSummary summary = coupling::run_coupled(*adapter, options);
-        core::log_info(program, "finished at t = " + std::to_string(summary.t_end) + " s after " +
-                                    std::to_string(summary.windows) + " windows, " +
-                                    std::to_string(summary.substeps) + " substeps");
-        return 0;
-    } catch (const std::exception& error) {
-        core::log_error(program, error.what());
-        return 1;
+    const core::RunOptions run = core::parse_command_line(
+        argc, argv, program,
+        fluid ? "Fake fluid participant: prescribed interface load (tests, debugging)"
+              : "Fake solid participant: prescribed interface motion (tests, debugging)");
+    const core::CaseConfig config = core::CaseConfig::load(run.case_file, run.overrides);
+    const core::ConfigTable root = config.root();
+    (void)core::read_case_header(root);
+    const core::ConfigTable section = root.table(fluid ? "fluid" : "solid");
+    std::unique_ptr<coupling::SolverAdapter> adapter;
+    FakeSettings settings;
+    if (fluid) {
+        auto fake = std::make_unique<FakeFluid>(section, run.output_dir);
+        settings = fake->settings();
+        adapter = std::move(fake);
+    } else {
+        auto fake = std::make_unique<FakeSolid>(section, run.output_dir);
+        settings = fake->settings();
+        adapter = std::move(fake);
     }
+    config.check_all_keys_used({fluid ? "solid" : "fluid", "coupling"});
+    if (run.coupler_endpoint.empty()) {
+        throw core::ConfigError(program + " runs only coupled: pass --coupler ENDPOINT (e.g. "
+                                          "tcp://localhost:5555)");
+    }
+    core::prepare_output_directory(run.output_dir, run.force);
+    core::write_text_file(run.output_dir / "config.resolved.toml", config.resolved_toml());
+
+    coupling::CoupledRunOptions options;
+    options.endpoint = run.coupler_endpoint;
+    options.keys_dir = run.keys_dir;
+    options.role = role;
+    options.solver_name = program;
+    options.quiet = run.quiet;
+    options.protocol_version = settings.protocol_version;
+    options.dim = settings.dim;
+    const coupling::CoupledRunSummary summary = coupling::run_coupled(*adapter, options);
+    core::log_info(program, "finished at t = " + std::to_string(summary.t_end) + " s after " +
+                                std::to_string(summary.windows) + " windows, " +
+                                std::to_string(summary.substeps) + " substeps");
+    return 0;
 }
 
 } // namespace fsi::coupler

@@ -8,7 +8,6 @@
 
 #include <chrono>
 #include <cmath>
-#include <exception>
 #include <sstream>
 
 namespace fsi::fem {
@@ -138,30 +137,14 @@ FemRunSummary run_fem_case(const FemCase& fem_case, const core::RunOptions& opti
     return summary;
 }
 
-int fem_solid_main(int argc, const char* const* argv) {
-    try {
-        const core::RunOptions options = core::parse_command_line(
-            argc, argv, "fem_solid",
-            "Finite-element solid (deal.II; Q1/Q2, linear elastic and Saint Venant-Kirchhoff): "
-            "runs the [solid] part of a case");
-        if (!options.coupler_endpoint.empty()) {
-            run_coupled_fem(options);
-            return 0;
-        }
-        const FemCase fem_case = load_fem_case(options, false);
-        const FemRunSummary summary = run_fem_case(fem_case, options);
-        core::log_info("solid", summary.line());
-        return 0;
-    } catch (const core::ConfigError& error) {
-        core::log_error("solid", error.what());
-        return 2;
-    } catch (const core::Error& error) {
-        core::log_error("solid", error.what());
-        return 1;
-    } catch (const std::exception& error) {
-        core::log_error("solid", std::string("internal error: ") + error.what());
-        return 1;
+void run_fem_solid(const core::RunOptions& options) {
+    if (!options.coupler_endpoint.empty()) {
+        run_coupled_fem(options);
+        return;
     }
+    const FemCase fem_case = load_fem_case(options, false);
+    const FemRunSummary summary = run_fem_case(fem_case, options);
+    core::log_info("solid", summary.line());
 }
 
 } // namespace fsi::fem

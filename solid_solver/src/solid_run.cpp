@@ -125,28 +125,4 @@ SolidRunSummary run_solid_case(const core::RunOptions& options) {
     return summary;
 }
 
-int solid_solver_main(int argc, char** argv) {
-    try {
-        const core::RunOptions options = core::parse_command_line(
-            argc, argv, "solid_solver",
-            "NOSB-PD (peridynamic correspondence) solid solver: runs the [solid] part of a case");
-        if (!options.coupler_endpoint.empty()) {
-            throw core::ConfigError("solid_solver: --coupler is not supported by the "
-                                    "stand-alone solver build yet");
-        }
-        const SolidRunSummary summary = run_solid_case(options);
-        core::log_info("solid", summary.line());
-        return 0;
-    } catch (const core::ConfigError& e) {
-        core::log_error("solid", e.what());
-        return 2;
-    } catch (const core::Error& e) {
-        core::log_error("solid", e.what());
-        return 1;
-    } catch (const std::exception& e) {
-        core::log_error("solid", std::string("unexpected error: ") + e.what());
-        return 1;
-    }
-}
-
 } // namespace fsi::solid

@@ -106,8 +106,9 @@ std::vector<Verdict> check_point_set(const coupling::InterfaceDescription& point
 void write_record(const std::filesystem::path& file, const std::vector<RecordEntry>& entries);
 std::vector<RecordEntry> read_record(const std::filesystem::path& file);
 
-// The program: fsi_conform --solid PATH --case CASE [...]. Returns 0 all pass, 1 a check
-// failed, 2 bad usage.
+// The program: fsi_conform --solid PATH --case CASE [...]. Returns 0 when every check passed,
+// 1 when one failed; throws core::ConfigError for a bad command line or case (exit 2 through
+// core::run_program, programs/fsi_conform.cpp).
 int run_conform_program(int argc, const char* const* argv);
 
 } // namespace fsi::conformance

@@ -1,10 +1,13 @@
 #pragma once
-// The coupler program (main.cpp is a thin wrapper around this).
+// The coupler program (programs/coupler.cpp parses the command line and calls this).
+
+#include "fsi/core/command_line.hpp"
 
 namespace fsi::coupler {
 
-// coupler --bind ENDPOINT --case FILE [--output DIR] [--set k=v]... [--force] [--quiet]
-// Returns the exit code: 0 on a completed run, 1 on any failure (message on stderr).
-int run_coupler_program(int argc, const char* const* argv);
+// A whole coupled run as the coupler: case file, output directory, handshake, windows, timing.
+// Returns 0 on a completed run; throws core::ConfigError for a bad case file or checkpoint,
+// core::Error (coupling::CouplingError) for a failed run (exit codes: docs/programs.md).
+int run_coupler_program(const core::CommandLine& line);
 
 } // namespace fsi::coupler

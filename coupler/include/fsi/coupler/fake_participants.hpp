@@ -148,7 +148,8 @@ class FakeFluid : public coupling::SolverAdapter {
 };
 
 // The whole program `fake_fluid` / `fake_solid` (same command line as the real solvers;
-// --coupler is required). Returns the exit code.
+// --coupler is required). Returns 0 at the end of the run; throws core::ConfigError for a bad
+// command line or case, core::Error for a failed run (programs/fake_*.cpp: exit codes).
 int run_fake_participant(coupling::Role role, int argc, const char* const* argv);
 
 } // namespace fsi::coupler

@@ -35,8 +35,9 @@ struct FemRunSummary {
 // solid_NNNNNN.vtu + solid.pvd).
 FemRunSummary run_fem_case(const FemCase& fem_case, const core::RunOptions& options);
 
-// The program: stand-alone, or the solid participant of a coupled run with --coupler.
-// Exit codes: 0 success, 2 bad case file or command line, 1 any other failure.
-int fem_solid_main(int argc, const char* const* argv);
+// The program's run (programs/fem_solid.cpp): stand-alone, or the solid participant of a
+// coupled run with --coupler. Throws core::ConfigError for a bad case file, core::Error for a
+// failed run (exit codes: docs/programs.md).
+void run_fem_solid(const core::RunOptions& options);
 
 } // namespace fsi::fem

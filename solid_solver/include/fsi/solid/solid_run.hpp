@@ -23,8 +23,4 @@ struct SolidRunSummary {
 // snapshot) when the run becomes unstable.
 SolidRunSummary run_solid_case(const core::RunOptions& options);
 
-// main() of the solid_solver program: exit 0 on success, 2 for a bad case file or command
-// line (core::ConfigError), 1 for any other error.
-int solid_solver_main(int argc, char** argv);
-
 } // namespace fsi::solid
