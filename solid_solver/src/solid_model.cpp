@@ -548,23 +548,51 @@ void SolidModel::set_displacements(std::span<const Vec> displacements) {
 
 void SolidModel::step(double dt) {
     FSI_ASSERT(dt > 0.0);
-    const Index n = size();
     const bool relaxation = parameters_.damping_type == DampingType::adaptive_dynamic_relaxation;
-    const Vec& b = parameters_.body_acceleration;
     const double t_half = time_ + 0.5 * dt;
     const double t_new = time_ + dt;
     checkpoint(step_start_);
 
     // Loads at mid step (for the work) are the mean of the ramp; ramps are linear, so the
     // midpoint value is exact for the work of a constant-velocity half step.
+    sum_loads(t_half);
+    kick_and_drift(dt, t_half, t_new);
+    time_ = t_new;
+    ++step_;
+
+    sum_loads(t_new);
+    update_internal_forces();
+    if (relaxation) {
+        update_relaxation_damping(dt);
+    }
+
+    // A particle faster than ten P-wave speeds means the integration has become unstable.
+    const double max_speed_squared = relaxation
+                                         ? std::numeric_limits<double>::infinity()
+                                         : 100.0 * elastic_.p_wave_modulus() / parameters_.density;
+    const int bad = second_half_kick(dt, t_new, max_speed_squared);
+    if (parameters_.model == MaterialModel::drucker_prager) {
+        plastic_strain_.swap(plastic_strain_trial_);
+        plastic_strain_trial_ = plastic_strain_;
+    }
+    if (bad > 0) {
+        undo_unstable_step(bad, max_speed_squared);
+    }
+}
+
+void SolidModel::sum_loads(double t) {
     std::fill(load_force_.begin(), load_force_.end(), Vec::Zero());
     for (const Load& load : loads_) {
-        const double scale = ramp(t_half, load.ramp_time);
+        const double scale = ramp(t, load.ramp_time);
         for (std::size_t k = 0; k < load.particles.size(); ++k) {
             load_force_[load.particles[k]] += scale * load.forces[k];
         }
     }
+}
 
+void SolidModel::kick_and_drift(double dt, double t_half, double t_new) {
+    const Index n = size();
+    const Vec& b = parameters_.body_acceleration;
     // First half kick and drift. A velocity region prescribes its constrained components; the
     // others move freely.
     double external_work = 0.0;
@@ -607,53 +635,43 @@ void SolidModel::step(double dt) {
     }
     work_.external_work += external_work;
     work_.dissipated += dissipated;
-    time_ = t_new;
-    ++step_;
+}
 
-    std::fill(load_force_.begin(), load_force_.end(), Vec::Zero());
-    for (const Load& load : loads_) {
-        const double scale = ramp(t_new, load.ramp_time);
-        for (std::size_t k = 0; k < load.particles.size(); ++k) {
-            load_force_[load.particles[k]] += scale * load.forces[k];
+void SolidModel::update_relaxation_damping(double dt) {
+    const Index n = size();
+    // Rayleigh's quotient of the local diagonal stiffness (Kilic & Madenci 2010), from the
+    // change of the internal acceleration over the step; serial sum (deterministic).
+    double numerator = 0.0;
+    double denominator = 0.0;
+    for (Index i = 0; i < n; ++i) {
+        if (velocity_region_of_[i] >= 0 || mirror_of_[i] != -1 || released_[i]) {
+            continue;
         }
-    }
-    update_internal_forces();
-
-    if (relaxation) {
-        // Rayleigh's quotient of the local diagonal stiffness (Kilic & Madenci 2010), from the
-        // change of the internal acceleration over the step; serial sum (deterministic).
-        double numerator = 0.0;
-        double denominator = 0.0;
-        for (Index i = 0; i < n; ++i) {
-            if (velocity_region_of_[i] >= 0 || mirror_of_[i] != -1 || released_[i]) {
-                continue;
+        const Vec a = internal_force_[i] / step_mass_[i];
+        const Vec& u = displacement_[i];
+        for (int d = 0; d < kDim; ++d) {
+            const double v = velocity_[i][d];
+            if (relaxation_started_ && v != 0.0) {
+                const double k = -(a[d] - relaxation_acceleration_[i][d]) / (dt * v);
+                numerator += u[d] * k * u[d];
             }
-            const Vec a = internal_force_[i] / step_mass_[i];
-            const Vec& u = displacement_[i];
-            for (int d = 0; d < kDim; ++d) {
-                const double v = velocity_[i][d];
-                if (relaxation_started_ && v != 0.0) {
-                    const double k = -(a[d] - relaxation_acceleration_[i][d]) / (dt * v);
-                    numerator += u[d] * k * u[d];
-                }
-                denominator += u[d] * u[d];
-            }
-            relaxation_acceleration_[i] = a;
+            denominator += u[d] * u[d];
         }
-        relaxation_started_ = true;
-        double c = 0.0;
-        if (denominator > 0.0 && numerator > 0.0) {
-            c = 2.0 * std::sqrt(numerator / denominator);
-        }
-        damping_now_ = std::min(c, 1.9 / dt);
+        relaxation_acceleration_[i] = a;
     }
+    relaxation_started_ = true;
+    double c = 0.0;
+    if (denominator > 0.0 && numerator > 0.0) {
+        c = 2.0 * std::sqrt(numerator / denominator);
+    }
+    damping_now_ = std::min(c, 1.9 / dt);
+}
 
-    // Second half kick (damping implicit), prescribed velocities. A particle faster than ten
-    // P-wave speeds means the integration has become unstable.
+int SolidModel::second_half_kick(double dt, double t_new, double max_speed_squared) {
+    const Index n = size();
+    const Vec& b = parameters_.body_acceleration;
+    // Second half kick (damping implicit), prescribed velocities.
     const double c = damping_now_;
-    const double max_speed_squared = relaxation
-                                         ? std::numeric_limits<double>::infinity()
-                                         : 100.0 * elastic_.p_wave_modulus() / parameters_.density;
     int bad = 0;
 #pragma omp parallel for schedule(static) reduction(+ : bad) if (n >= kParallelMinParticles)
     for (Index i = 0; i < n; ++i) {
@@ -689,158 +707,26 @@ void SolidModel::step(double dt) {
         velocity_[i] = -velocity_[mirror_of_[i]];
         acceleration_[i] = -acceleration_[mirror_of_[i]];
     }
-    if (parameters_.model == MaterialModel::drucker_prager) {
-        plastic_strain_.swap(plastic_strain_trial_);
-        plastic_strain_trial_ = plastic_strain_;
-    }
-    if (bad > 0) {
-        for (Index i = 0; i < n; ++i) {
-            if (!velocity_[i].allFinite() || !displacement_[i].allFinite() ||
-                velocity_[i].squaredNorm() > max_speed_squared) {
-                std::ostringstream message;
-                message << "solid: unstable (non-finite or faster than 10 P-wave speeds) state "
-                           "of particle "
-                        << i << " at reference (" << reference_[i].transpose()
-                        << ") at t = " << time_ << " s (step " << step_ << "); " << bad
-                        << " particles affected. The time step may be too large. The state of "
-                           "the last good step (t = "
-                        << step_start_.time << " s) is kept.";
-                restore(step_start_);
-                throw core::SimulationError(message.str());
-            }
-        }
-    }
+    return bad;
 }
 
-void SolidModel::damage(std::span<double> out) const {
-    FSI_ASSERT(out.size() == reference_.size());
-    for (Index i = 0; i < size(); ++i) {
-        double all = 0.0;
-        double intact = 0.0;
-        for (Index b = bonds_.begin(i); b < bonds_.end(i); ++b) {
-            const double v = volume_[bonds_.neighbour[b]];
-            all += v;
-            intact += bonds_.intact[b] ? v : 0.0;
-        }
-        out[i] = all > 0.0 ? 1.0 - intact / all : 0.0;
-    }
-}
-
-std::size_t SolidModel::broken_bond_count() const {
-    std::size_t broken = 0;
-    for (Index i = 0; i < size(); ++i) {
-        for (Index b = bonds_.begin(i); b < bonds_.end(i); ++b) {
-            // Count a pair once: from the lower index, broken in either direction.
-            if (bonds_.neighbour[b] > i && !(bonds_.intact[b] && bonds_.intact[bonds_.mirror[b]])) {
-                ++broken;
-            }
+void SolidModel::undo_unstable_step(int bad, double max_speed_squared) {
+    const Index n = size();
+    for (Index i = 0; i < n; ++i) {
+        if (!velocity_[i].allFinite() || !displacement_[i].allFinite() ||
+            velocity_[i].squaredNorm() > max_speed_squared) {
+            std::ostringstream message;
+            message << "solid: unstable (non-finite or faster than 10 P-wave speeds) state "
+                       "of particle "
+                    << i << " at reference (" << reference_[i].transpose() << ") at t = " << time_
+                    << " s (step " << step_ << "); " << bad
+                    << " particles affected. The time step may be too large. The state of "
+                       "the last good step (t = "
+                    << step_start_.time << " s) is kept.";
+            restore(step_start_);
+            throw core::SimulationError(message.str());
         }
     }
-    return broken;
-}
-
-SolidEnergies SolidModel::energies() const {
-    SolidEnergies e = work_;
-    const double G = stabilisation_modulus_;
-    e.strain = 0.0;
-    e.stabilisation = 0.0;
-    e.kinetic = 0.0;
-    for (Index i = 0; i < size(); ++i) {
-        e.kinetic += 0.5 * mass_[i] * velocity_[i].squaredNorm();
-        if (released_[i]) {
-            continue;
-        }
-        e.strain += volume_[i] * energy_density_[i];
-        if (G > 0.0) {
-            double w = 0.0;
-            const Coefficients& C = fit_[i];
-            for (Index b = bonds_.begin(i); b < bonds_.end(i); ++b) {
-                if (bonds_.intact[b]) {
-                    const Vec z = current_[bonds_.neighbour[b]] - current_[i] -
-                                  C * taylor_basis(bonds_.xi[b], parameters_.horizon);
-                    w += bonds_.weighted_volume[b] * z.squaredNorm();
-                }
-            }
-            e.stabilisation += 0.5 * G * volume_[i] * w;
-        }
-    }
-    e.strain += e.stabilisation;
-    return e;
-}
-
-double SolidModel::hourglass_indicator() const {
-    double non_affine = 0.0;
-    double relative = 0.0;
-    for (Index i = 0; i < size(); ++i) {
-        if (released_[i]) {
-            continue;
-        }
-        const Coefficients& C = fit_[i];
-        for (Index b = bonds_.begin(i); b < bonds_.end(i); ++b) {
-            if (!bonds_.intact[b]) {
-                continue;
-            }
-            const Vec Y = current_[bonds_.neighbour[b]] - current_[i];
-            non_affine += (Y - C * taylor_basis(bonds_.xi[b], parameters_.horizon)).squaredNorm();
-            relative += (Y - bonds_.xi[b]).squaredNorm();
-        }
-    }
-    return relative > 0.0 ? std::sqrt(non_affine / relative) : 0.0;
-}
-
-double SolidModel::out_of_balance_force() const {
-    const Vec& b = parameters_.body_acceleration;
-    double sum = 0.0;
-    for (Index i = 0; i < size(); ++i) {
-        if (mirror_of_[i] != -1 || released_[i]) {
-            continue;
-        }
-        Vec r = internal_force_[i] + load_force_[i] + coupling_force_[i] + mass_[i] * b;
-        if (velocity_region_of_[i] >= 0) {
-            r = (Vec::Ones() - velocity_regions_[velocity_region_of_[i]].constrained)
-                    .cwiseProduct(r);
-        }
-        sum += r.squaredNorm();
-    }
-    return std::sqrt(sum);
-}
-
-double SolidModel::relative_residual() const {
-    double scale = 0.0;
-    for (Index i = 0; i < size(); ++i) {
-        scale += (load_force_[i] + coupling_force_[i]).squaredNorm();
-        if (mirror_of_[i] != -1) {
-            scale += internal_force_[i].squaredNorm();
-        } else if (velocity_region_of_[i] >= 0) {
-            scale += velocity_regions_[velocity_region_of_[i]]
-                         .constrained.cwiseProduct(internal_force_[i])
-                         .squaredNorm();
-        }
-    }
-    const double r = out_of_balance_force();
-    return scale > 0.0 ? r / std::sqrt(scale) : (r > 0.0 ? 1.0 : 0.0);
-}
-
-double SolidModel::last_ramp_time() const {
-    double t = 0.0;
-    for (const Load& load : loads_) {
-        t = std::max(t, load.ramp_time);
-    }
-    for (double r : displacement_ramp_) {
-        t = std::max(t, r);
-    }
-    for (const VelocityRegion& region : velocity_regions_) {
-        t = std::max(t, region.ramp_time);
-    }
-    return t;
-}
-
-Vec SolidModel::reaction(std::span<const Index> particles) const {
-    Vec sum = Vec::Zero();
-    for (Index i : particles) {
-        sum -= internal_force_[i] + load_force_[i] + coupling_force_[i];
-    }
-    return sum;
 }
 
 } // namespace fsi::solid

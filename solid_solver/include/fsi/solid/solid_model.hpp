@@ -233,6 +233,16 @@ class SolidModel {
     template <bool kSecondOrder> void compute_forces_kernel();
     void update_bond_sums();
     Vec prescribed_velocity(Index i, double t) const;
+    // The parts of step(): load_force_ = the ramped loads at t; the first half kick and the
+    // drift (with the external work and the damping's dissipation of the step); the
+    // adaptive-relaxation damping from Rayleigh's quotient; the second half kick, returning
+    // the number of particles in an unstable state; and undoing an unstable step (throws
+    // core::SimulationError naming the first such particle).
+    void sum_loads(double t);
+    void kick_and_drift(double dt, double t_half, double t_new);
+    void update_relaxation_damping(double dt);
+    int second_half_kick(double dt, double t_new, double max_speed_squared);
+    void undo_unstable_step(int bad, double max_speed_squared);
 
     SolidParameters parameters_;
     ElasticConstants elastic_;
