@@ -2,6 +2,7 @@
 
 #include "fsi/core/error.hpp"
 #include "fsi/core/output.hpp"
+#include "fsi/core/time_loop.hpp"
 #include "fsi/solid/solid_case.hpp"
 #include "fsi/solid/solid_snapshot.hpp"
 
@@ -51,69 +52,70 @@ SolidRunSummary run_solid_case(const core::RunOptions& options) {
     core::ProbeWriter probe_writer(options.output_dir / "probes.csv",
                                    probe_columns(solid_case.probes));
     SolidSnapshot buffers(model);
-    std::vector<double> values;
+
+    // The solid model as the time loop sees it: the case's step, the released particles
+    // logged, a damped static solve done once its residual is below the tolerance.
+    class Stepper final : public core::Steppable {
+      public:
+        Stepper(SolidModel& model, const SolidCase& solid_case, core::SnapshotWriter& snapshots,
+                core::ProbeWriter& probe_writer, SolidSnapshot& buffers, double t_end)
+            : model_(model), case_(solid_case), snapshots_(snapshots), probe_writer_(probe_writer),
+              buffers_(buffers), eps_(1e-9 * t_end), settled_(model.last_ramp_time()) {}
+        double stable_time_step() override { return case_.time_step; }
+        void advance(double /*t*/, double dt) override {
+            model_.step(dt);
+            if (model_.released_count() != released_) {
+                std::ostringstream s;
+                s << "t = " << model_.time() << " s: " << model_.released_count() - released_
+                  << " particle(s) lost their last usable bonds and were released (total "
+                  << model_.released_count() << ")";
+                core::log_info("solid", s.str());
+                released_ = model_.released_count();
+            }
+        }
+        bool done_early(double /*t*/) override {
+            if (case_.residual_tolerance > 0.0 && model_.time() >= settled_ - eps_ &&
+                model_.relative_residual() < case_.residual_tolerance) {
+                converged = true;
+                std::ostringstream s;
+                s << "converged: relative residual " << model_.relative_residual() << " < "
+                  << case_.residual_tolerance << " after " << model_.step_count()
+                  << " steps (t = " << model_.time() << ")";
+                core::log_info("solid", s.str());
+            }
+            return converged;
+        }
+        void write_output(double /*t*/) override { buffers_.write(snapshots_, model_); }
+        void write_probes(double /*t*/) override {
+            sample_probes(case_.probes, model_, values_);
+            probe_writer_.write(model_.time(), values_);
+        }
+        bool converged = false;
+
+      private:
+        SolidModel& model_;
+        const SolidCase& case_;
+        core::SnapshotWriter& snapshots_;
+        core::ProbeWriter& probe_writer_;
+        SolidSnapshot& buffers_;
+        double eps_;
+        double settled_;
+        std::int64_t released_ = 0;
+        std::vector<double> values_;
+    };
 
     const auto start = std::chrono::steady_clock::now();
-    buffers.write(snapshots, model);
-    std::int64_t last_snapshot_step = model.step_count();
-    sample_probes(solid_case.probes, model, values);
-    probe_writer.write(model.time(), values);
-    double next_output = output_interval;
-    double next_probe = probe_interval;
-    core::Progress progress("solid", t_end, options.quiet);
-    const double eps = 1e-9 * t_end;
-    std::int64_t released = 0;
-    const double settled = model.last_ramp_time();
-    bool converged = false;
-    while (model.time() < t_end - eps && !converged) {
-        const double dt = std::min(solid_case.time_step, t_end - model.time());
-        try {
-            model.step(dt);
-        } catch (const core::SimulationError&) {
-            buffers.write(snapshots, model);
-            throw;
-        }
-        if (model.released_count() != released) {
-            std::ostringstream s;
-            s << "t = " << model.time() << " s: " << model.released_count() - released
-              << " particle(s) lost their last usable bonds and were released (total "
-              << model.released_count() << ")";
-            core::log_info("solid", s.str());
-            released = model.released_count();
-        }
-        if (solid_case.residual_tolerance > 0.0 && model.time() >= settled - eps &&
-            model.relative_residual() < solid_case.residual_tolerance) {
-            converged = true;
-            std::ostringstream s;
-            s << "converged: relative residual " << model.relative_residual() << " < "
-              << solid_case.residual_tolerance << " after " << model.step_count()
-              << " steps (t = " << model.time() << ")";
-            core::log_info("solid", s.str());
-        }
-        if (model.time() >= next_probe - eps || converged) {
-            sample_probes(solid_case.probes, model, values);
-            probe_writer.write(model.time(), values);
-            next_probe +=
-                probe_interval * std::floor((model.time() - next_probe) / probe_interval + 1.0);
-        }
-        if (model.time() >= next_output - eps || converged) {
-            buffers.write(snapshots, model);
-            last_snapshot_step = model.step_count();
-            next_output +=
-                output_interval * std::floor((model.time() - next_output) / output_interval + 1.0);
-        }
-        progress.update(model.time(), model.step_count());
-    }
-    progress.finish(model.time(), model.step_count());
-    if (solid_case.residual_tolerance > 0.0 && !converged) {
+    Stepper stepper(model, solid_case, snapshots, probe_writer, buffers, t_end);
+    core::TimeLoop loop("solid", 0.0, t_end, output_interval, probe_interval, options.quiet);
+    loop.start(stepper);
+    loop.run_to(stepper, t_end, core::StepRule::clip_last);
+    loop.finish(stepper);
+    if (solid_case.residual_tolerance > 0.0 && !stepper.converged) {
         std::ostringstream s;
         s << "not converged: relative residual " << model.relative_residual()
           << " is above [solid.damping] tolerance = " << solid_case.residual_tolerance
           << " at t_end = " << t_end;
         core::log_warning("solid", s.str());
-    }
-    if (last_snapshot_step != model.step_count()) {
-        buffers.write(snapshots, model); // the final state is always in the file
     }
 
     SolidRunSummary summary;
