@@ -2,7 +2,7 @@
 // about 10^4, 10^5 and 10^6 fluid particles (a/dx = 71, 224, 707; 2 (a/dx)^2 particles).
 // One iteration = one predictor-corrector step (two rate evaluations = two force passes).
 // Second argument: 1 = the fluid arrays reordered along the Z-order curve after the warm-up
-// (FluidSolver::sort_particles, what the solver does every sort_interval steps), 0 = left in
+// (FluidModel::sort_particles, what the solver does every sort_interval steps), 0 = left in
 // the lattice's row-major order with sorting off (the order of a solver without sorting at
 // the start of a run; later in a run the arrays only lose locality).
 // Counters (rates per second of wall time):
@@ -14,8 +14,8 @@
 //   OMP_NUM_THREADS=1 build/<dir>/bench/bench_fluid --benchmark_repetitions=3
 //   OMP_NUM_THREADS=2 build/<dir>/bench/bench_fluid --benchmark_repetitions=3
 #include "fsi/core/config.hpp"
-#include "fsi/fluid/scene.hpp"
-#include "fsi/fluid/solver.hpp"
+#include "fsi/fluid/fluid_case.hpp"
+#include "fsi/fluid/fluid_model.hpp"
 
 #include <benchmark/benchmark.h>
 
@@ -33,13 +33,13 @@ void BM_FluidStepTallDamBreak(benchmark::State& state) {
         fsi::core::CaseConfig::load(std::filesystem::path(__FILE__).parent_path().parent_path() /
                                         "cases" / "dam_break_tall.toml",
                                     overrides);
-    const fsi::fluid::FluidScene scene = fsi::fluid::build_scene(config);
+    const fsi::fluid::FluidCase scene = fsi::fluid::build_fluid_case(config);
     const bool sorted = state.range(1) != 0;
     fsi::fluid::FluidParameters parameters = scene.parameters;
     if (!sorted) {
         parameters.sort_interval = 0;
     }
-    fsi::fluid::FluidSolver solver(parameters, scene.fluid, scene.walls, scene.motion);
+    fsi::fluid::FluidModel solver(parameters, scene.fluid, scene.walls, scene.motion);
     solver.evaluate_rates();
     const double dt = solver.stable_time_step().value();
     // Let the column start to collapse so that the state is not the lattice (fewer steps for

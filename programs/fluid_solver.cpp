@@ -4,7 +4,7 @@
 #include "fsi/core/command_line.hpp"
 #include "fsi/core/output.hpp"
 #include "fsi/core/program.hpp"
-#include "fsi/fluid/run.hpp"
+#include "fsi/fluid/fluid_run.hpp"
 
 int main(int argc, char** argv) {
     return fsi::core::run_program("fluid_solver", "fluid", [&] {
@@ -14,7 +14,7 @@ int main(int argc, char** argv) {
             return fsi::adapters::run_coupled_fluid(options);
         }
         fsi::core::require_coupled_for_restart(options, "fluid_solver");
-        const fsi::fluid::RunSummary summary = fsi::fluid::run_fluid_case(options);
+        const fsi::fluid::FluidRunSummary summary = fsi::fluid::run_fluid_case(options);
         fsi::core::log_info("fluid", summary.line());
         return 0;
     });

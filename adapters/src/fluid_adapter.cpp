@@ -28,7 +28,7 @@ FluidCouplingSettings read_fluid_coupling_settings(const core::ConfigTable& flui
     return settings;
 }
 
-FluidAdapter::FluidAdapter(fluid::FluidScene scene, FluidCouplingSettings settings,
+FluidAdapter::FluidAdapter(fluid::FluidCase scene, FluidCouplingSettings settings,
                            std::filesystem::path output_dir)
     : scene_(std::move(scene)), settings_(settings), output_dir_(std::move(output_dir)) {}
 
@@ -127,7 +127,7 @@ void FluidAdapter::initialize(const coupling::Welcome& welcome) {
     parameters.one_sided_external = settings_.one_sided;
     parameters.guard_solid = settings_.solid_guard;
     solver_ =
-        std::make_unique<fluid::FluidSolver>(parameters, scene_.fluid, scene_.walls, scene_.motion);
+        std::make_unique<fluid::FluidModel>(parameters, scene_.fluid, scene_.walls, scene_.motion);
     solver_->add_external_ghosts(band.reference_positions, band.volumes, settings_.no_slip);
     const std::vector<Vec> zero(band.size(), Vec::Zero());
     solver_->set_external_state(welcome.t_begin, band.reference_positions, zero, zero);
@@ -291,7 +291,7 @@ coupling::LoopState FluidAdapter::read_checkpoint(std::int64_t window) {
 
 int run_coupled_fluid(const core::RunOptions& options) {
     const core::CaseConfig config = core::CaseConfig::load(options.case_file, options.overrides);
-    fluid::FluidScene scene = fluid::build_scene(config);
+    fluid::FluidCase scene = fluid::build_fluid_case(config);
     const FluidCouplingSettings settings =
         read_fluid_coupling_settings(config.root().table("fluid"));
     config.check_all_keys_used({"solid", "coupling"});

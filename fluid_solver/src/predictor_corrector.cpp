@@ -1,7 +1,7 @@
 // The time integrator of the fluid model: the predictor-corrector scheme (2-47), the checks
 // that stop a run, and the nets a case switches on, in the order of one step.
 #include "fsi/core/error.hpp"
-#include "fsi/fluid/solver.hpp"
+#include "fsi/fluid/fluid_model.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -9,7 +9,7 @@
 namespace fsi::fluid {
 
 // Predictor (2-47): half a step with the rates at n.
-void FluidSolver::predictor(double dt) {
+void FluidModel::predictor(double dt) {
     FluidParticles& p = particles_;
     const Index nf = p.count();
 #pragma omp parallel for if (parallel_) schedule(static)
@@ -21,7 +21,7 @@ void FluidSolver::predictor(double dt) {
 }
 
 // Corrector (2-47): the whole step from n with the rates at n + 1/2.
-void FluidSolver::corrector(double dt) {
+void FluidModel::corrector(double dt) {
     FluidParticles& p = particles_;
     const Index nf = p.count();
 #pragma omp parallel for if (parallel_) schedule(static)
@@ -32,7 +32,7 @@ void FluidSolver::corrector(double dt) {
     }
 }
 
-void FluidSolver::step(double dt) {
+void FluidModel::step(double dt) {
     if (!(dt > 0.0) || !std::isfinite(dt)) {
         throw core::SimulationError("fluid: t = " + std::to_string(time_) +
                                     " s: invalid time step " + std::to_string(dt));

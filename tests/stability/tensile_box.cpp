@@ -13,9 +13,9 @@
 #include "fsi/core/config.hpp"
 #include "fsi/core/error.hpp"
 #include "fsi/core/output.hpp"
-#include "fsi/fluid/scene.hpp"
-#include "fsi/fluid/snapshot.hpp"
-#include "fsi/fluid/solver.hpp"
+#include "fsi/fluid/fluid_case.hpp"
+#include "fsi/fluid/fluid_model.hpp"
+#include "fsi/fluid/fluid_snapshot.hpp"
 
 #include <cmath>
 #include <exception>
@@ -29,7 +29,7 @@ using fsi::core::Vec;
 int run(const fsi::core::RunOptions& options) {
     const fsi::core::CaseConfig config =
         fsi::core::CaseConfig::load(options.case_file, options.overrides);
-    fsi::fluid::FluidScene scene = fsi::fluid::build_scene(config);
+    fsi::fluid::FluidCase scene = fsi::fluid::build_fluid_case(config);
     const fsi::core::ConfigTable tension = config.root().table("tension");
     const double ratio =
         tension.number("initial_density_ratio", fsi::core::in_range(0.6, 1.05, "rho/rho0"));
@@ -50,7 +50,7 @@ int run(const fsi::core::RunOptions& options) {
         }
     }
 
-    fsi::fluid::FluidSolver solver(scene.parameters, scene.fluid, scene.walls, scene.motion);
+    fsi::fluid::FluidModel solver(scene.parameters, scene.fluid, scene.walls, scene.motion);
     fsi::core::SnapshotWriter snapshots(options.output_dir, "fluid");
     fsi::fluid::FluidSnapshot buffers(solver);
     {

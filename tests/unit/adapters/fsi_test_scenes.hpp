@@ -25,8 +25,8 @@ inline coupling::InterfaceDescription band_box(const Vec& lower, const Vec& uppe
 }
 
 // A still-water scene parameter set: rho0 = 1000, the given c0, alpha = 0.1, water viscosity.
-inline fluid::FluidScene base_scene(double dx, double sound_speed, const Vec& gravity) {
-    fluid::FluidScene scene;
+inline fluid::FluidCase base_scene(double dx, double sound_speed, const Vec& gravity) {
+    fluid::FluidCase scene;
     scene.name = "test";
     fluid::FluidParameters& p = scene.parameters;
     p.dx = dx;
@@ -39,8 +39,7 @@ inline fluid::FluidScene base_scene(double dx, double sound_speed, const Vec& gr
 }
 
 // Water blocks at hydrostatic density for a free surface at `surface` (gravity along -y).
-inline void add_water(fluid::FluidScene& scene, const Vec& lower, const Vec& upper,
-                      double surface) {
+inline void add_water(fluid::FluidCase& scene, const Vec& lower, const Vec& upper, double surface) {
     const fluid::FluidParameters& p = scene.parameters;
     const double g = -p.gravity(1);
     for (const Vec& x : core::fill_box(lower, upper, p.dx)) {
@@ -80,8 +79,8 @@ inline Vec total(const std::vector<Vec>& values) {
 
 // Still water in an open tank [0, tank_length] x [0, 0.3] with 4 free-slip wall layers; the
 // water itself is added with add_water.
-inline fluid::FluidScene plate_tank_scene(double dx, double tank_length, double gravity) {
-    fluid::FluidScene scene = base_scene(dx, 15.0, Vec(0.0, -gravity));
+inline fluid::FluidCase plate_tank_scene(double dx, double tank_length, double gravity) {
+    fluid::FluidCase scene = base_scene(dx, 15.0, Vec(0.0, -gravity));
     scene.tank_inner = core::Box{Vec(0.0, 0.0), Vec(tank_length, 0.3)};
     scene.walls.position =
         core::tank_wall_layers(scene.tank_inner.lower, scene.tank_inner.upper, dx, 4, false);
@@ -121,7 +120,7 @@ inline StillPlateLoad run_still_plate(FluidAdapter& adapter,
             impulse += total(sent.forces)(0) * window_length;
             measured += window_length;
         }
-        const fluid::FluidSolver& solver = adapter.solver();
+        const fluid::FluidModel& solver = adapter.solver();
         for (Index i = 0; i < solver.fluid_count(); ++i) {
             const double x = solver.positions()[i](0);
             const bool left = solver.fluid_ids()[i] < left_count; // ids: the initial order

@@ -11,7 +11,7 @@
 namespace fsi::adapters::testing {
 namespace {
 
-Vec fluid_momentum(const fluid::FluidSolver& solver) {
+Vec fluid_momentum(const fluid::FluidModel& solver) {
     Vec p = Vec::Zero();
     for (Index i = 0; i < solver.fluid_count(); ++i) {
         p += solver.masses()[i] * solver.velocities()[i];
@@ -24,7 +24,7 @@ Vec fluid_momentum(const fluid::FluidSolver& solver) {
 // equal minus the fluid's momentum change.
 TEST(FsiFluidInterface, WindowForcesEqualMinusFluidMomentumChange) {
     const double dx = 0.01;
-    fluid::FluidScene scene = base_scene(dx, 20.0, Vec::Zero());
+    fluid::FluidCase scene = base_scene(dx, 20.0, Vec::Zero());
     scene.parameters.domain = core::Box{Vec(-0.2, -0.2), Vec(0.4, 0.4)};
     for (const Vec& x : core::fill_box(Vec(0.0, 0.0), Vec(0.12, 0.12), dx)) {
         scene.fluid.position.push_back(x);
@@ -78,7 +78,7 @@ TEST(FsiFluidInterface, PistonPressureIsAcousticImpedance) {
     const double v = 0.05;     // [m/s], Mach 0.0025: linear acoustics
     const double length = 0.6; // water column [m]
     const double width = 0.1;  // periodic width [m]
-    fluid::FluidScene scene = base_scene(dx, c0, Vec::Zero());
+    fluid::FluidCase scene = base_scene(dx, c0, Vec::Zero());
     scene.parameters.artificial_viscosity = 0.02;
     scene.parameters.domain = core::Box{Vec(-0.1, -0.1), Vec(width + 0.1, length + 0.1)};
     scene.parameters.periodic_x = true;

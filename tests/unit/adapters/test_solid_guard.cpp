@@ -93,7 +93,7 @@ struct ThrownWater {
 // for 6 ms (the blob would cross the 12 mm block in 2 ms).
 ThrownWater throw_water(bool guard) {
     const double dx = 0.004;
-    fluid::FluidScene scene = base_scene(dx, 20.0, Vec::Zero());
+    fluid::FluidCase scene = base_scene(dx, 20.0, Vec::Zero());
     scene.parameters.domain = core::Box{Vec(-0.2, -0.2), Vec(0.2, 0.2)};
     for (const Vec& x : core::fill_box(Vec(-0.016, -0.006), Vec(-0.004, 0.006), dx)) {
         scene.fluid.position.push_back(x);
@@ -106,7 +106,7 @@ ThrownWater throw_water(bool guard) {
     FluidAdapter adapter(std::move(scene), settings, "");
     adapter.initialize(welcome_for(block));
     EXPECT_EQ(adapter.removed_fluid_particles(), 0);
-    const fluid::FluidSolver& solver = adapter.solver();
+    const fluid::FluidModel& solver = adapter.solver();
     const auto momentum = [&] {
         Vec p = Vec::Zero();
         for (Index i = 0; i < solver.fluid_count(); ++i) {

@@ -30,7 +30,7 @@ struct PlateRun {
 };
 
 PlateRun run_plate(bool water_left, bool water_right) {
-    fluid::FluidScene scene = plate_tank_scene(kDx, kTankLength, kGravity);
+    fluid::FluidCase scene = plate_tank_scene(kDx, kTankLength, kGravity);
     if (water_left) {
         add_water(scene, Vec(0.0, 0.0), Vec(kPlateLeft, kDepth), kDepth);
     }
@@ -52,7 +52,7 @@ PlateRun run_plate(bool water_left, bool water_right) {
         run_still_plate(adapter, plate, left_count, kPlateLeft, kPlateRight);
     run.mean_load = load.mean_load;
     run.side_changed = load.side_changed;
-    const fluid::FluidSolver& solver = adapter.solver();
+    const fluid::FluidModel& solver = adapter.solver();
     const auto ids = solver.fluid_ids(); // the initial order: left of the plate first
     for (Index i = 0; i < solver.fluid_count(); ++i) {
         for (Index j = 0; j < solver.fluid_count(); ++j) {

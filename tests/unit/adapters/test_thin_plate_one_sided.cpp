@@ -38,7 +38,7 @@ struct PlateRun {
 
 // Water depths on the two sides (0: dry).
 PlateRun run_plate(double depth_left, double depth_right) {
-    fluid::FluidScene scene = plate_tank_scene(kDx, kTankLength, kGravity);
+    fluid::FluidCase scene = plate_tank_scene(kDx, kTankLength, kGravity);
     if (depth_left > 0.0) {
         add_water(scene, Vec(0.0, 0.0), Vec(kPlateLeft, depth_left), depth_left);
     }
@@ -62,7 +62,7 @@ PlateRun run_plate(double depth_left, double depth_right) {
 
     // Final neighbour lists of the last rate evaluation (the corrector of the last step) and
     // the momentum balance of the same evaluation (dv/dt and the reactions are both from it).
-    const fluid::FluidSolver& solver = adapter.solver();
+    const fluid::FluidModel& solver = adapter.solver();
     const core::NeighbourList& list = solver.neighbour_list();
     const auto weights = solver.pair_weights();
     const auto origin = solver.point_origin();

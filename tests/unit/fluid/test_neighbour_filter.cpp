@@ -1,7 +1,7 @@
 // The fluid's neighbour lists (Verlet candidates filtered at every evaluation, written straight
 // into the CSR rows with their weights) equal a fresh brute-force search at every step, and the
 // weights equal the kernel's std::exp value to round-off.
-#include "fsi/fluid/solver.hpp"
+#include "fsi/fluid/fluid_model.hpp"
 
 #include <gtest/gtest.h>
 
@@ -42,7 +42,7 @@ TEST(FluidNeighbourFilter, ListsEqualAFreshSearchAndWeightsTheKernel) {
     p.dx = kDx;
     p.sound_speed = 20.0;
     p.domain = Box{Vec(-1.0, -1.0), Vec(2.0, 2.0)};
-    FluidSolver solver(p, random_patch(24), WallInit{}, WallMotion{});
+    FluidModel solver(p, random_patch(24), WallInit{}, WallMotion{});
     const auto& kernel = solver.kernel();
     const double support2 = kernel.support_radius() * kernel.support_radius();
     // exp_vectorisable against std::exp and r2 / h^2 as a product: a few ulps of the peak.

@@ -1,6 +1,6 @@
 // Periodic spatial sorting of the fluid arrays (FluidParameters::sort_interval): the particles
 // keep their ids and their motion, and the result does not depend on the thread count.
-#include "fsi/fluid/solver.hpp"
+#include "fsi/fluid/fluid_model.hpp"
 
 #include <gtest/gtest.h>
 
@@ -52,7 +52,7 @@ FluidInit swirling_patch(int n, unsigned seed) {
     return init;
 }
 
-void run(FluidSolver& solver, int steps) {
+void run(FluidModel& solver, int steps) {
     for (int k = 0; k < steps; ++k) {
         solver.step(2e-5);
     }
@@ -62,8 +62,8 @@ void run(FluidSolver& solver, int steps) {
 
 TEST(FluidSpatialSort, ReordersTheArraysAndKeepsEveryParticleAndItsMotion) {
     const FluidInit init = swirling_patch(30, 3);
-    FluidSolver sorted(parameters(5), init, WallInit{}, WallMotion{});
-    FluidSolver unsorted(parameters(0), init, WallInit{}, WallMotion{});
+    FluidModel sorted(parameters(5), init, WallInit{}, WallMotion{});
+    FluidModel unsorted(parameters(0), init, WallInit{}, WallMotion{});
     run(sorted, 40);
     run(unsorted, 40);
     ASSERT_GT(sorted.sort_count(), 0);
@@ -93,7 +93,7 @@ TEST(FluidSpatialSort, ReordersTheArraysAndKeepsEveryParticleAndItsMotion) {
     EXPECT_LT(max_drho, kDensityTolerance);
     // In sorted storage, neighbours are close in memory: mean index distance of listed pairs
     // about a row of cells of the grid, against a row of the patch when unsorted.
-    auto mean_gap = [](const FluidSolver& solver) {
+    auto mean_gap = [](const FluidModel& solver) {
         const auto& list = solver.neighbour_list();
         double sum = 0.0;
         double count = 0.0;
@@ -117,10 +117,10 @@ TEST(FluidSpatialSort, OneAndTwoThreadsGiveTheSameBits) {
     const FluidInit init = swirling_patch(70, 5);
     const int threads = omp_get_max_threads();
     omp_set_num_threads(1);
-    FluidSolver one(parameters(4), init, WallInit{}, WallMotion{});
+    FluidModel one(parameters(4), init, WallInit{}, WallMotion{});
     run(one, 12);
     omp_set_num_threads(2);
-    FluidSolver two(parameters(4), init, WallInit{}, WallMotion{});
+    FluidModel two(parameters(4), init, WallInit{}, WallMotion{});
     run(two, 12);
     omp_set_num_threads(threads);
     ASSERT_GT(one.sort_count(), 0);

@@ -5,7 +5,7 @@
 // fluid's external ghost particles, declared once. Each window [t_n, t_n + dt_c]:
 //   read_interface:  solid state (x_n, v_n, a_n) of every band particle; inside the window the
 //                    ghosts move kinematically, x(t) = x_n + v_n tau + a_n tau^2 / 2,
-//                    v(t) = v_n + a_n tau, tau = t - t_n (FluidSolver::set_external_state);
+//                    v(t) = v_n + a_n tau, tau = t - t_n (FluidModel::set_external_state);
 //                    their pressure is (2-42) with a_n, their velocity (2-40) no-slip or
 //                    free-slip ([fluid.coupling] slip).
 //   write_interface: force on each band particle = impulse of the fluid-ghost pair forces over
@@ -28,10 +28,10 @@
 #include "fsi/core/config.hpp"
 #include "fsi/core/output.hpp"
 #include "fsi/coupling/solver_adapter.hpp"
-#include "fsi/fluid/probes.hpp"
-#include "fsi/fluid/scene.hpp"
-#include "fsi/fluid/snapshot.hpp"
-#include "fsi/fluid/solver.hpp"
+#include "fsi/fluid/fluid_case.hpp"
+#include "fsi/fluid/fluid_model.hpp"
+#include "fsi/fluid/fluid_probes.hpp"
+#include "fsi/fluid/fluid_snapshot.hpp"
 
 #include <filesystem>
 #include <memory>
@@ -62,7 +62,7 @@ FluidCouplingSettings read_fluid_coupling_settings(const core::ConfigTable& flui
 class FluidAdapter : public coupling::SolverAdapter {
   public:
     // output_dir empty: no snapshots/probes (tests).
-    FluidAdapter(fluid::FluidScene scene, FluidCouplingSettings settings,
+    FluidAdapter(fluid::FluidCase scene, FluidCouplingSettings settings,
                  std::filesystem::path output_dir);
     ~FluidAdapter() override;
 
@@ -95,17 +95,17 @@ class FluidAdapter : public coupling::SolverAdapter {
     coupling::LoopState read_checkpoint(std::int64_t window) override;
 
     // The solver (valid after initialize).
-    const fluid::FluidSolver& solver() const { return *solver_; }
+    const fluid::FluidModel& solver() const { return *solver_; }
     // Fluid particles removed because they overlapped the solid band.
     Index removed_fluid_particles() const { return removed_; }
     // Wall ghosts removed because the solid replaces the wall there.
     Index removed_wall_ghosts() const { return removed_walls_; }
 
   private:
-    fluid::FluidScene scene_;
+    fluid::FluidCase scene_;
     FluidCouplingSettings settings_;
     std::filesystem::path output_dir_;
-    std::unique_ptr<fluid::FluidSolver> solver_;
+    std::unique_ptr<fluid::FluidModel> solver_;
     std::unique_ptr<fluid::FluidProbes> probes_;
     std::unique_ptr<core::SnapshotWriter> snapshots_;
     std::unique_ptr<core::ProbeWriter> probe_writer_;

@@ -16,7 +16,7 @@
 //
 // Both classes are "archives": archive("name", value) writes the value (CheckpointWriter) or
 // reads it into `value` (CheckpointReader), so one function listing the members of a state
-// serves both directions (e.g. FluidSolver::archive_state).
+// serves both directions (e.g. FluidModel::archive_state).
 
 #include "fsi/core/error.hpp"
 

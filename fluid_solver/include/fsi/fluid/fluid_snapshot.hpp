@@ -2,7 +2,7 @@
 // Snapshot output of a fluid run, shared by the standalone run and the coupling adapter.
 
 #include "fsi/core/output.hpp"
-#include "fsi/fluid/solver.hpp"
+#include "fsi/fluid/fluid_model.hpp"
 
 #include <vector>
 
@@ -11,10 +11,10 @@ namespace fsi::fluid {
 // Per-particle output of fluid and ghosts in one snapshot: ids 0..nf-1 are the fluid, then
 // the ghosts; kind 0 = fluid, 1 = fixed wall, 2 = moving wall, 3 = external ghost. Row k of
 // every snapshot is particle id k: the fluid is written in id order (the solver stores it in
-// its spatially sorted order, FluidSolver::fluid_ids()).
+// its spatially sorted order, FluidModel::fluid_ids()).
 class FluidSnapshot {
   public:
-    explicit FluidSnapshot(const FluidSolver& solver) {
+    explicit FluidSnapshot(const FluidModel& solver) {
         const std::size_t n = static_cast<std::size_t>(solver.fluid_count() + solver.ghost_count());
         ids_.resize(n);
         for (std::size_t k = 0; k < n; ++k) {
@@ -26,7 +26,7 @@ class FluidSnapshot {
         density_.resize(n);
         kind_.resize(n);
     }
-    void write(core::SnapshotWriter& writer, const FluidSolver& solver) {
+    void write(core::SnapshotWriter& writer, const FluidModel& solver) {
         const Index nf = solver.fluid_count();
         const Index n = nf + solver.ghost_count();
         const auto ids = solver.fluid_ids();

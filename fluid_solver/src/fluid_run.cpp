@@ -1,12 +1,12 @@
-#include "fsi/fluid/run.hpp"
+#include "fsi/fluid/fluid_run.hpp"
 
 #include "fsi/core/error.hpp"
 #include "fsi/core/output.hpp"
 #include "fsi/core/time_loop.hpp"
-#include "fsi/fluid/probes.hpp"
-#include "fsi/fluid/scene.hpp"
-#include "fsi/fluid/snapshot.hpp"
-#include "fsi/fluid/solver.hpp"
+#include "fsi/fluid/fluid_case.hpp"
+#include "fsi/fluid/fluid_model.hpp"
+#include "fsi/fluid/fluid_probes.hpp"
+#include "fsi/fluid/fluid_snapshot.hpp"
 
 #include <chrono>
 #include <cmath>
@@ -14,7 +14,7 @@
 
 namespace fsi::fluid {
 
-std::string RunSummary::line() const {
+std::string FluidRunSummary::line() const {
     std::ostringstream s;
     s.precision(4);
     const double particle_steps = static_cast<double>(fluid_particles) * static_cast<double>(steps);
@@ -26,14 +26,14 @@ std::string RunSummary::line() const {
     return s.str();
 }
 
-RunSummary run_fluid_case(const core::RunOptions& options) {
+FluidRunSummary run_fluid_case(const core::RunOptions& options) {
     const core::CaseConfig config = core::CaseConfig::load(options.case_file, options.overrides);
-    const FluidScene scene = build_scene(config);
+    const FluidCase scene = build_fluid_case(config);
     config.check_all_keys_used({"solid", "coupling"});
     core::prepare_output_directory(options.output_dir, options.force);
     core::write_text_file(options.output_dir / "config.resolved.toml", config.resolved_toml());
 
-    FluidSolver solver(scene.parameters, scene.fluid, scene.walls, scene.motion);
+    FluidModel solver(scene.parameters, scene.fluid, scene.walls, scene.motion);
     FluidProbes probes(scene.probes, scene.tank_inner, scene.motion, scene.closed_top);
     core::SnapshotWriter snapshots(options.output_dir, "fluid");
     core::ProbeWriter probe_writer(options.output_dir / "probes.csv", probes.columns());
@@ -52,7 +52,7 @@ RunSummary run_fluid_case(const core::RunOptions& options) {
     // the probes evaluated with the last step size.
     class Stepper final : public core::Steppable {
       public:
-        Stepper(FluidSolver& solver, FluidProbes& probes, core::SnapshotWriter& snapshots,
+        Stepper(FluidModel& solver, FluidProbes& probes, core::SnapshotWriter& snapshots,
                 core::ProbeWriter& probe_writer, FluidSnapshot& buffers, double fixed_step)
             : solver_(solver), probes_(probes), snapshots_(snapshots), probe_writer_(probe_writer),
               buffers_(buffers), fixed_step_(fixed_step) {
@@ -74,7 +74,7 @@ RunSummary run_fluid_case(const core::RunOptions& options) {
         }
 
       private:
-        FluidSolver& solver_;
+        FluidModel& solver_;
         FluidProbes& probes_;
         core::SnapshotWriter& snapshots_;
         core::ProbeWriter& probe_writer_;
@@ -92,7 +92,7 @@ RunSummary run_fluid_case(const core::RunOptions& options) {
     loop.run_to(stepper, scene.t_end, core::StepRule::clip_last);
     loop.finish(stepper);
 
-    RunSummary summary;
+    FluidRunSummary summary;
     summary.steps = solver.step_count();
     summary.time = solver.time();
     summary.fluid_particles = solver.fluid_count();

@@ -1,7 +1,7 @@
-// Scene building from a case file (fluid_solver/include/fsi/fluid/scene.hpp): internal rigid
+// Scene building from a case file (fluid_solver/include/fsi/fluid/fluid_case.hpp): internal rigid
 // walls ([[fluid.wall]]) and their checks against the tank and the water blocks.
 #include "fsi/core/error.hpp"
-#include "fsi/fluid/scene.hpp"
+#include "fsi/fluid/fluid_case.hpp"
 
 #include <gtest/gtest.h>
 
@@ -34,9 +34,9 @@ upper = [0.08, 0.1]
 )" + extra;
 }
 
-FluidScene build(const std::string& text) {
+FluidCase build(const std::string& text) {
     const core::CaseConfig config = core::CaseConfig::parse(text, "scene.toml");
-    FluidScene scene = build_scene(config);
+    FluidCase scene = build_fluid_case(config);
     config.check_all_keys_used();
     return scene;
 }
@@ -57,16 +57,16 @@ std::string with_tank_keys(const std::string& keys) {
     return text;
 }
 
-TEST(FluidScene, OpenTopDomainReachesTheHeadroomAboveTheTank) {
+TEST(FluidCase, OpenTopDomainReachesTheHeadroomAboveTheTank) {
     // Default: one tank height (0.2 m) above the top; wall 4 dx + dx margin = 0.05 m.
-    const FluidScene plain = build(tank_case(""));
+    const FluidCase plain = build(tank_case(""));
     EXPECT_NEAR(plain.parameters.domain.upper(1), 0.2 + 0.05 + 0.2, 1e-12);
-    const FluidScene tall = build(with_tank_keys("headroom = 1.5\n"));
+    const FluidCase tall = build(with_tank_keys("headroom = 1.5\n"));
     EXPECT_NEAR(tall.parameters.domain.upper(1), 0.2 + 0.05 + 1.5, 1e-12);
     EXPECT_EQ(tall.parameters.domain.lower(1), plain.parameters.domain.lower(1));
 }
 
-TEST(FluidScene, HeadroomOfAClosedTankIsRefusedNamingTheKey) {
+TEST(FluidCase, HeadroomOfAClosedTankIsRefusedNamingTheKey) {
     const std::string message = error_of(with_tank_keys("closed_top = true\nheadroom = 1.0\n"));
     EXPECT_NE(message.find("headroom"), std::string::npos) << message;
     EXPECT_NE(message.find("closed tank"), std::string::npos) << message;
@@ -74,11 +74,11 @@ TEST(FluidScene, HeadroomOfAClosedTankIsRefusedNamingTheKey) {
     EXPECT_NE(negative.find("headroom"), std::string::npos) << negative;
 }
 
-TEST(FluidScene, InternalWallAddsItsGhostsInsideTheTankOnly) {
-    const FluidScene plain = build(tank_case(""));
+TEST(FluidCase, InternalWallAddsItsGhostsInsideTheTankOnly) {
+    const FluidCase plain = build(tank_case(""));
     // A wall 4 dx thick from the floor to above the tank top: the part above the open top
     // (y > 0.2) and below the floor is dropped, the rest is 4 x 15 lattice points.
-    const FluidScene walled = build(tank_case(R"(
+    const FluidCase walled = build(tank_case(R"(
 [[fluid.wall]]
 lower = [0.1, -0.05]
 upper = [0.14, 0.15]
@@ -96,8 +96,8 @@ upper = [0.14, 0.15]
     }
 }
 
-TEST(FluidScene, WallSlipConditionIsPerWall) {
-    const FluidScene scene = build(tank_case(R"(
+TEST(FluidCase, WallSlipConditionIsPerWall) {
+    const FluidCase scene = build(tank_case(R"(
 [[fluid.wall]]
 lower = [0.1, 0.0]
 upper = [0.14, 0.05]
@@ -108,7 +108,7 @@ slip = "no"
     EXPECT_EQ(scene.walls.no_slip.front(), 0); // the tank's own walls stay free-slip
 }
 
-TEST(FluidScene, WaterBlockOverlappingAWallIsRefusedNamingTheBlock) {
+TEST(FluidCase, WaterBlockOverlappingAWallIsRefusedNamingTheBlock) {
     const std::string message = error_of(tank_case(R"(
 [[fluid.wall]]
 lower = [0.05, 0.0]
@@ -119,7 +119,7 @@ upper = [0.09, 0.05]
     EXPECT_NE(message.find("overlaps the rigid wall fluid.wall[0]"), std::string::npos) << message;
 }
 
-TEST(FluidScene, WallThinnerThanDxIsRefusedNamingTheKey) {
+TEST(FluidCase, WallThinnerThanDxIsRefusedNamingTheKey) {
     const std::string message = error_of(tank_case(R"(
 [[fluid.wall]]
 lower = [0.1, 0.0]
@@ -130,7 +130,7 @@ upper = [0.105, 0.05]
     EXPECT_NE(message.find("thinner than fluid.dx"), std::string::npos) << message;
 }
 
-TEST(FluidScene, WallOutsideTheTankIsRefused) {
+TEST(FluidCase, WallOutsideTheTankIsRefused) {
     const std::string message = error_of(tank_case(R"(
 [[fluid.wall]]
 lower = [0.3, 0.0]
@@ -139,7 +139,7 @@ upper = [0.35, 0.05]
     EXPECT_NE(message.find("outside the tank"), std::string::npos) << message;
 }
 
-TEST(FluidScene, OverlappingWallsAreRefused) {
+TEST(FluidCase, OverlappingWallsAreRefused) {
     const std::string message = error_of(tank_case(R"(
 [[fluid.wall]]
 lower = [0.1, 0.0]
@@ -151,8 +151,8 @@ upper = [0.16, 0.08]
     EXPECT_NE(message.find("overlaps fluid.wall[0]"), std::string::npos) << message;
 }
 
-TEST(FluidScene, WallsThatOnlyTouchAreAccepted) {
-    const FluidScene scene = build(tank_case(R"(
+TEST(FluidCase, WallsThatOnlyTouchAreAccepted) {
+    const FluidCase scene = build(tank_case(R"(
 [[fluid.wall]]
 lower = [0.1, 0.0]
 upper = [0.14, 0.05]

@@ -51,10 +51,10 @@ class CheckpointReader;
 
 namespace fsi::fluid {
 
-class FluidSolver {
+class FluidModel {
   public:
-    FluidSolver(const FluidParameters& parameters, const FluidInit& fluid, const WallInit& walls,
-                const WallMotion& motion);
+    FluidModel(const FluidParameters& parameters, const FluidInit& fluid, const WallInit& walls,
+               const WallMotion& motion);
 
     // External ghosts (the solid's interface band): declared once before the first step.
     // Returns the index of the first one among external ghosts (0 for the first call).
@@ -146,7 +146,7 @@ class FluidSolver {
     // Isotropic lattice value m0 of the shape tensor (used by the fallback).
     double isotropic_shape_value() const { return m0_; }
 
-    // Checkpoint and restart (solver_state.cpp): every member that carries state from one step
+    // Checkpoint and restart (fluid_state.cpp): every member that carries state from one step
     // to the next -- particles in storage order with their ids, ghosts, the Verlet candidate
     // lists and the positions they were searched at, the last evaluation, the counters (step,
     // density filter and sort cadence, searches, guard events) -- under the prefix "fluid.",

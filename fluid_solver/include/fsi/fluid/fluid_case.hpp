@@ -15,7 +15,7 @@
 //   [[fluid.probe]]        name, type, x | position, frame
 
 #include "fsi/core/config.hpp"
-#include "fsi/fluid/solver.hpp"
+#include "fsi/fluid/fluid_model.hpp"
 
 #include <string>
 #include <vector>
@@ -32,7 +32,7 @@ struct ProbeSpec {
     bool tank_frame = true;     // coordinates move with the tank
 };
 
-struct FluidScene {
+struct FluidCase {
     std::string name;
     double t_end = 0.0;
     double output_interval = 0.0;
@@ -52,6 +52,6 @@ struct FluidScene {
 
 // Read the fluid part of a case ([case] and [fluid...]); throws ConfigError naming file, key
 // and value for anything malformed or non-physical. Logs a warning when c0 violates (2-7).
-FluidScene build_scene(const core::CaseConfig& config);
+FluidCase build_fluid_case(const core::CaseConfig& config);
 
 } // namespace fsi::fluid

@@ -1,4 +1,4 @@
-#include "fsi/fluid/solver.hpp"
+#include "fsi/fluid/fluid_model.hpp"
 
 #include "fsi/core/error.hpp"
 #include "fsi/fluid/density_filter_pass.hpp"
@@ -16,8 +16,8 @@ constexpr Index kParallelPoints = 4096;
 
 } // namespace
 
-FluidSolver::FluidSolver(const FluidParameters& parameters, const FluidInit& fluid,
-                         const WallInit& walls, const WallMotion& motion)
+FluidModel::FluidModel(const FluidParameters& parameters, const FluidInit& fluid,
+                       const WallInit& walls, const WallMotion& motion)
     : params_(parameters), kernel_(parameters.smoothing_length(), parameters.support_over_h),
       motion_(motion), h_(parameters.smoothing_length()), v0_(std::pow(parameters.dx, core::kDim)),
       m0_(lattice_shape_value(kernel_, parameters.dx)),
@@ -33,8 +33,8 @@ FluidSolver::FluidSolver(const FluidParameters& parameters, const FluidInit& flu
     add_external_ghosts({}, {}, false); // sizes every array
 }
 
-void FluidSolver::add_external_ghosts(std::span<const Vec> positions,
-                                      std::span<const double> volumes, bool no_slip) {
+void FluidModel::add_external_ghosts(std::span<const Vec> positions,
+                                     std::span<const double> volumes, bool no_slip) {
     if (step_ > 0) {
         throw core::Error("fluid: external ghosts must be declared before the first step");
     }
@@ -47,28 +47,28 @@ void FluidSolver::add_external_ghosts(std::span<const Vec> positions,
     parallel_ = nf + ghosts_.count() >= kParallelPoints;
 }
 
-void FluidSolver::set_external_state(double time, std::span<const Vec> positions,
-                                     std::span<const Vec> velocities,
-                                     std::span<const Vec> accelerations) {
+void FluidModel::set_external_state(double time, std::span<const Vec> positions,
+                                    std::span<const Vec> velocities,
+                                    std::span<const Vec> accelerations) {
     ghosts_.set_external_state(time, positions, velocities, accelerations);
 }
 
-std::span<const Vec> FluidSolver::external_reactions() const {
+std::span<const Vec> FluidModel::external_reactions() const {
     return std::span<const Vec>(ghosts_.reaction).subspan(ghosts_.wall_count);
 }
-std::span<const Vec> FluidSolver::external_impulses() const {
+std::span<const Vec> FluidModel::external_impulses() const {
     return std::span<const Vec>(ghosts_.impulse).subspan(ghosts_.wall_count);
 }
-std::span<const double> FluidSolver::external_pressures() const {
+std::span<const double> FluidModel::external_pressures() const {
     return std::span<const double>(ghosts_.p).subspan(ghosts_.wall_count);
 }
-void FluidSolver::reset_external_impulses() {
+void FluidModel::reset_external_impulses() {
     for (auto& impulse : ghosts_.impulse) {
         impulse.setZero();
     }
 }
 
-void FluidSolver::sort_particles() {
+void FluidModel::sort_particles() {
     Box box = params_.domain;
     const double margin = 2.0 * (points_.support + points_.skin);
     box.lower.array() -= margin;
@@ -79,7 +79,7 @@ void FluidSolver::sort_particles() {
 }
 
 // Ghosts at time t, the points and their neighbour lists, the thin-structure pair blocking.
-void FluidSolver::update_points(double t) {
+void FluidModel::update_points(double t) {
     ghosts_.update_kinematics(t, motion_);
     const bool thin = params_.one_sided_external && ghosts_.external_count() > 0;
     const bool ghost_pairs = params_.ghost_shape == GhostShape::own_kind || thin;
@@ -90,22 +90,22 @@ void FluidSolver::update_points(double t) {
     }
 }
 
-void FluidSolver::evaluate_rates() {
+void FluidModel::evaluate_rates() {
     evaluate_at(time_);
 }
 
-void FluidSolver::evaluate_at(double t) {
+void FluidModel::evaluate_at(double t) {
     update_points(t);
     fallbacks_ = scheme_.evaluate(particles_, ghosts_, points_, fields_, parallel_);
 }
 
-void FluidSolver::apply_density_filter() {
+void FluidModel::apply_density_filter() {
     update_points(time_);
     filter_densities(particles_, fields_, points_, params_, kernel_, parallel_);
     apply_equation_of_state(particles_, params_, parallel_);
 }
 
-TimeStepLimits FluidSolver::stable_time_step() const {
+TimeStepLimits FluidModel::stable_time_step() const {
     double v_max = 0.0;
     double a_max = params_.gravity.norm();
     const Index nf = particles_.count();
@@ -118,8 +118,8 @@ TimeStepLimits FluidSolver::stable_time_step() const {
                                    params_.force_number);
 }
 
-void FluidSolver::set_fluid_state(std::span<const Vec> positions, std::span<const Vec> velocities,
-                                  std::span<const double> densities) {
+void FluidModel::set_fluid_state(std::span<const Vec> positions, std::span<const Vec> velocities,
+                                 std::span<const double> densities) {
     const Index nf = particles_.count();
     if (static_cast<Index>(positions.size()) != nf || static_cast<Index>(velocities.size()) != nf ||
         static_cast<Index>(densities.size()) != nf) {
@@ -133,8 +133,8 @@ void FluidSolver::set_fluid_state(std::span<const Vec> positions, std::span<cons
     apply_equation_of_state(particles_, params_, parallel_);
 }
 
-std::vector<Vec> FluidSolver::gradient(std::span<const double> f_fluid,
-                                       std::span<const double> f_ghost) const {
+std::vector<Vec> FluidModel::gradient(std::span<const double> f_fluid,
+                                      std::span<const double> f_ghost) const {
     const Index nf = particles_.count();
     std::vector<Vec> out(nf, Vec::Zero());
     auto value = [&](Index o) { return o < nf ? f_fluid[o] : f_ghost[o - nf]; };
@@ -150,8 +150,8 @@ std::vector<Vec> FluidSolver::gradient(std::span<const double> f_fluid,
     return out;
 }
 
-std::vector<double> FluidSolver::divergence(std::span<const Vec> f_fluid,
-                                            std::span<const Vec> f_ghost) const {
+std::vector<double> FluidModel::divergence(std::span<const Vec> f_fluid,
+                                           std::span<const Vec> f_ghost) const {
     const Index nf = particles_.count();
     std::vector<double> out(nf, 0.0);
     auto value = [&](Index o) { return o < nf ? f_fluid[o] : f_ghost[o - nf]; };

@@ -1,4 +1,4 @@
-#include "fsi/fluid/probes.hpp"
+#include "fsi/fluid/fluid_probes.hpp"
 
 #include <algorithm>
 #include <limits>
@@ -35,8 +35,7 @@ FluidProbes::FluidProbes(std::vector<ProbeSpec> probes, const Box& tank_inner,
     columns_.push_back("diagnostics.dt");
 }
 
-void FluidProbes::evaluate(const FluidSolver& solver, double dt,
-                           std::vector<double>& values) const {
+void FluidProbes::evaluate(const FluidModel& solver, double dt, std::vector<double>& values) const {
     values.clear();
     const double dx = solver.parameters().dx;
     const auto x = solver.positions();

@@ -1,5 +1,5 @@
-// FluidSolver checkpoint and restart: the state that outlives a step, as named datasets
-// (core/include/fsi/core/checkpoint_file.hpp). Kept apart from solver.cpp, the physics.
+// FluidModel checkpoint and restart: the state that outlives a step, as named datasets
+// (core/include/fsi/core/checkpoint_file.hpp). Kept apart from the physics.
 //
 // What must be stored for a bit-identical continuation, beyond the particles:
 //  - the Verlet candidates and the positions they were searched at: a fresh search lists the
@@ -13,13 +13,13 @@
 // corrections) are not stored.
 
 #include "fsi/core/checkpoint_file.hpp"
-#include "fsi/fluid/solver.hpp"
+#include "fsi/fluid/fluid_model.hpp"
 
 #include <string>
 
 namespace fsi::fluid {
 
-template <class Archive> void FluidSolver::archive_state(Archive& a) {
+template <class Archive> void FluidModel::archive_state(Archive& a) {
     a("fluid.time", time_);
     a("fluid.step", step_);
     a("fluid.fallbacks", fallbacks_);
@@ -85,15 +85,15 @@ template <class Archive> void FluidSolver::archive_state(Archive& a) {
     a("fluid.neighbours.weights", points_.weight);
 }
 
-void FluidSolver::write_state(core::CheckpointWriter& file) const {
+void FluidModel::write_state(core::CheckpointWriter& file) const {
     file("fluid.fluid_count", particles_.count());
     file("fluid.ghost_count", ghosts_.count());
     file("fluid.wall_count", ghosts_.wall_count);
     // The archive only reads the members when writing.
-    const_cast<FluidSolver*>(this)->archive_state(file);
+    const_cast<FluidModel*>(this)->archive_state(file);
 }
 
-void FluidSolver::read_state(core::CheckpointReader& file) {
+void FluidModel::read_state(core::CheckpointReader& file) {
     Index fluid_count = 0;
     Index ghost_count = 0;
     Index wall_count = 0;

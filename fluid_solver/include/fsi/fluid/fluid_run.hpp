@@ -10,7 +10,7 @@
 
 namespace fsi::fluid {
 
-struct RunSummary {
+struct FluidRunSummary {
     std::int64_t steps = 0;
     double time = 0.0;
     std::int64_t fluid_particles = 0;
@@ -23,6 +23,6 @@ struct RunSummary {
 
 // Throws core::ConfigError for a bad case, core::SimulationError (after writing the last good
 // snapshot) when the run becomes unstable.
-RunSummary run_fluid_case(const core::RunOptions& options);
+FluidRunSummary run_fluid_case(const core::RunOptions& options);
 
 } // namespace fsi::fluid

@@ -16,8 +16,8 @@
 // (deepest position beyond a face the guard found since the start [m]) and diagnostics.dt (last
 // time step [s]). Coordinates of a probe with frame = "tank" (default) move with the tank.
 
-#include "fsi/fluid/scene.hpp"
-#include "fsi/fluid/solver.hpp"
+#include "fsi/fluid/fluid_case.hpp"
+#include "fsi/fluid/fluid_model.hpp"
 
 #include <string>
 #include <vector>
@@ -30,7 +30,7 @@ class FluidProbes {
                 bool closed_top);
     const std::vector<std::string>& columns() const { return columns_; }
     // Evaluate every column for the current solver state; dt = last time step.
-    void evaluate(const FluidSolver& solver, double dt, std::vector<double>& values) const;
+    void evaluate(const FluidModel& solver, double dt, std::vector<double>& values) const;
 
   private:
     std::vector<ProbeSpec> probes_;

@@ -1,9 +1,9 @@
-// FluidSolver checkpoint and restart (solver_state.cpp): a solver restored from a file equals
+// FluidModel checkpoint and restart (fluid_state.cpp): a solver restored from a file equals
 // the one that wrote it bit for bit, and both continue identically (the Verlet candidates,
 // the step counter of the density filter and the spatial sort, the wall shape tensors).
 #include "fsi/core/checkpoint_file.hpp"
 #include "fsi/core/error.hpp"
-#include "fsi/fluid/solver.hpp"
+#include "fsi/fluid/fluid_model.hpp"
 
 #include <gtest/gtest.h>
 
@@ -70,8 +70,8 @@ Scene setup() {
     return s;
 }
 
-FluidSolver make_solver(const Scene& s) {
-    FluidSolver solver(parameters(), s.fluid, s.walls, WallMotion{});
+FluidModel make_solver(const Scene& s) {
+    FluidModel solver(parameters(), s.fluid, s.walls, WallMotion{});
     solver.add_external_ghosts(s.band, s.band_volumes, true);
     const std::vector<Vec> velocity(s.band.size(), Vec(0.05, 0.0));
     const std::vector<Vec> acceleration(s.band.size(), Vec(0.0, 0.0));
@@ -85,7 +85,7 @@ void expect_bitwise(std::span<const T> a, std::span<const T> b, const char* what
     EXPECT_EQ(std::memcmp(a.data(), b.data(), a.size() * sizeof(T)), 0) << what;
 }
 
-void expect_same_state(const FluidSolver& a, const FluidSolver& b) {
+void expect_same_state(const FluidModel& a, const FluidModel& b) {
     EXPECT_EQ(a.time(), b.time());
     EXPECT_EQ(a.step_count(), b.step_count());
     EXPECT_EQ(a.neighbour_search_count(), b.neighbour_search_count());
@@ -113,7 +113,7 @@ std::filesystem::path scratch(const std::string& name) {
 
 TEST(FluidSolverState, RoundTripIsBitIdenticalAndContinuesIdentically) {
     const Scene s = setup();
-    FluidSolver original = make_solver(s);
+    FluidModel original = make_solver(s);
     const double dt = 2e-4;
     for (int k = 0; k < 23; ++k) {
         original.step(dt);
@@ -124,7 +124,7 @@ TEST(FluidSolverState, RoundTripIsBitIdenticalAndContinuesIdentically) {
         original.write_state(writer);
         writer.commit();
     }
-    FluidSolver restored = make_solver(s);
+    FluidModel restored = make_solver(s);
     restored.step(dt); // a different state and history, all of it overwritten
     {
         fsi::core::CheckpointReader reader(file);
@@ -140,7 +140,7 @@ TEST(FluidSolverState, RoundTripIsBitIdenticalAndContinuesIdentically) {
 
 TEST(FluidSolverState, CheckpointOfAnotherSetUpIsRefusedNamingTheFile) {
     Scene s = setup();
-    FluidSolver original = make_solver(s);
+    FluidModel original = make_solver(s);
     const auto file = scratch("other.h5");
     {
         fsi::core::CheckpointWriter writer(file);
@@ -149,7 +149,7 @@ TEST(FluidSolverState, CheckpointOfAnotherSetUpIsRefusedNamingTheFile) {
     }
     s.fluid.position.pop_back();
     s.fluid.velocity.pop_back();
-    FluidSolver other = make_solver(s);
+    FluidModel other = make_solver(s);
     fsi::core::CheckpointReader reader(file);
     try {
         other.read_state(reader);

@@ -1,5 +1,5 @@
 // Patch and conservation tests of the ULPH operators and pair forces (fluid_solver/solver.hpp).
-#include "fsi/fluid/solver.hpp"
+#include "fsi/fluid/fluid_model.hpp"
 
 #include "fsi/core/error.hpp"
 
@@ -65,7 +65,7 @@ bool interior(const Vec& x, double lo, double hi, double margin) {
 } // namespace
 
 TEST(FluidOperators, GradientOfLinearFieldIsExactOnJitteredLattice) {
-    FluidSolver solver(parameters(), disordered_fluid(24, 24, 7), WallInit{}, WallMotion{});
+    FluidModel solver(parameters(), disordered_fluid(24, 24, 7), WallInit{}, WallMotion{});
     solver.evaluate_rates();
     const Vec a(3.0, -2.0);
     std::vector<double> f;
@@ -87,7 +87,7 @@ TEST(FluidOperators, GradientOfLinearFieldIsExactOnJitteredLattice) {
 }
 
 TEST(FluidOperators, DivergenceOfLinearFieldIsExactOnJitteredLattice) {
-    FluidSolver solver(parameters(), disordered_fluid(24, 24, 11), WallInit{}, WallMotion{});
+    FluidModel solver(parameters(), disordered_fluid(24, 24, 11), WallInit{}, WallMotion{});
     solver.evaluate_rates();
     Mat A;
     A << 1.5, -0.5, 2.0, 0.25;
@@ -112,7 +112,7 @@ TEST(FluidOperators, UniformFlowHasNoDensityRateInTheInterior) {
     FluidInit init;
     init.position = lattice(20, 20, 0.25, 3);
     init.velocity.assign(init.position.size(), Vec(0.7, -0.3));
-    FluidSolver solver(parameters(), init, WallInit{}, WallMotion{});
+    FluidModel solver(parameters(), init, WallInit{}, WallMotion{});
     solver.evaluate_rates();
     for (Index i = 0; i < solver.fluid_count(); ++i) {
         // v_J - v_I is exactly zero: every term vanishes
@@ -121,7 +121,7 @@ TEST(FluidOperators, UniformFlowHasNoDensityRateInTheInterior) {
 }
 
 TEST(FluidPairForces, ConserveLinearMomentumToRoundOff) {
-    FluidSolver solver(parameters(), disordered_fluid(20, 20, 5), WallInit{}, WallMotion{});
+    FluidModel solver(parameters(), disordered_fluid(20, 20, 5), WallInit{}, WallMotion{});
     solver.evaluate_rates();
     Vec total = Vec::Zero();
     double scale = 0.0;
@@ -142,7 +142,7 @@ TEST(FluidPairForces, ConserveAngularMomentumForPressureOnlyFlow) {
     FluidParameters p = parameters();
     p.viscosity = 0.0;
     p.artificial_viscosity = 0.0;
-    FluidSolver solver(p, disordered_fluid(16, 16, 9), WallInit{}, WallMotion{});
+    FluidModel solver(p, disordered_fluid(16, 16, 9), WallInit{}, WallMotion{});
     solver.evaluate_rates();
     double torque = 0.0;
     double scale = 0.0;
@@ -157,7 +157,7 @@ TEST(FluidPairForces, ConserveAngularMomentumForPressureOnlyFlow) {
 
 TEST(FluidExternalGhosts, ReactionsBalanceFluidMomentumChangeToRoundOff) {
     FluidParameters p = parameters();
-    FluidSolver solver(p, disordered_fluid(16, 12, 21), WallInit{}, WallMotion{});
+    FluidModel solver(p, disordered_fluid(16, 12, 21), WallInit{}, WallMotion{});
     // A patch of moving external ghosts below the fluid (the solid's interface band).
     const std::vector<Vec> ghosts = lattice(16, 4, 0.1, 4, Vec(0.0, -4 * kDx));
     const std::vector<double> volumes(ghosts.size(), kDx * kDx);
@@ -215,7 +215,7 @@ TEST(FluidWalls, GhostPressureReproducesHydrostatics) {
     }
     WallInit walls;
     walls.position = lattice(nx + 8, 4, 0.0, 1, Vec(-4 * kDx, -4 * kDx));
-    FluidSolver solver(p, init, walls, WallMotion{});
+    FluidModel solver(p, init, walls, WallMotion{});
     solver.evaluate_rates();
     int checked = 0;
     const double margin = p.support_radius() + kDx;
@@ -252,7 +252,7 @@ TEST(FluidWalls, HydrostaticColumnIsNearlyInEquilibriumAtStart) {
     }
     WallInit walls;
     walls.position = lattice(nx + 8, 4, 0.0, 1, Vec(-4 * kDx, -4 * kDx));
-    FluidSolver solver(p, init, walls, WallMotion{});
+    FluidModel solver(p, init, walls, WallMotion{});
     solver.evaluate_rates();
     const double margin = p.support_radius() + kDx;
     for (Index i = 0; i < solver.fluid_count(); ++i) {
@@ -270,7 +270,7 @@ TEST(FluidDensityFilter, KeepsAUniformDensityUnchanged) {
     FluidInit init;
     init.position = lattice(20, 20, 0.25, 13);
     init.density.assign(init.position.size(), 1003.0);
-    FluidSolver solver(p, init, WallInit{}, WallMotion{});
+    FluidModel solver(p, init, WallInit{}, WallMotion{});
     solver.evaluate_rates();
     solver.apply_density_filter();
     for (const double rho : solver.densities()) {
@@ -284,7 +284,7 @@ TEST(FluidRobustness, UnstableStepNamesTheParticleAndRestoresTheState) {
     FluidInit init = disordered_fluid(10, 10, 17);
     // Particle 0 (checked first) is shot out of the domain within half a step.
     init.velocity[0] = Vec(-1e6, 0.0);
-    FluidSolver solver(p, init, WallInit{}, WallMotion{});
+    FluidModel solver(p, init, WallInit{}, WallMotion{});
     const std::vector<Vec> before(solver.positions().begin(), solver.positions().end());
     try {
         solver.step(1e-5);
@@ -335,7 +335,7 @@ struct LinearPressureLattice {
 
 TEST(FluidPressureGradient, UlphFormIsExactForLinearPressureOnLattice) {
     const LinearPressureLattice scene(PressureGradient::ulph);
-    FluidSolver solver(scene.parameters, scene.init, WallInit{}, WallMotion{});
+    FluidModel solver(scene.parameters, scene.init, WallInit{}, WallMotion{});
     solver.evaluate_rates();
     int checked = 0;
     for (Index i = 0; i < solver.fluid_count(); ++i) {
@@ -351,7 +351,7 @@ TEST(FluidPressureGradient, UlphFormIsExactForLinearPressureOnLattice) {
 
 TEST(FluidPressureGradient, SphFormGivesTheLatticeSumTimesTheGradient) {
     const LinearPressureLattice scene(PressureGradient::sph);
-    FluidSolver solver(scene.parameters, scene.init, WallInit{}, WallMotion{});
+    FluidModel solver(scene.parameters, scene.init, WallInit{}, WallMotion{});
     solver.evaluate_rates();
     // Known lattice error of the SPH gradient: for uniform rho and V, the symmetric form gives
     // -(1/rho) S G with S = sum_J V (-dW/dr / r) x_IJ x_IJ^T over the lattice (I in the
@@ -391,7 +391,7 @@ TEST(FluidPressureGradient, SphFormGivesTheLatticeSumTimesTheGradient) {
 TEST(FluidPressureGradient, SphFormConservesLinearMomentumWithGhosts) {
     FluidParameters p = parameters();
     p.pressure_gradient = PressureGradient::sph;
-    FluidSolver solver(p, disordered_fluid(16, 12, 23), WallInit{}, WallMotion{});
+    FluidModel solver(p, disordered_fluid(16, 12, 23), WallInit{}, WallMotion{});
     const std::vector<Vec> ghosts = lattice(16, 4, 0.1, 4, Vec(0.0, -4 * kDx));
     solver.add_external_ghosts(ghosts, std::vector<double>(ghosts.size(), kDx * kDx), false);
     solver.set_external_state(0.0, ghosts, std::vector<Vec>(ghosts.size(), Vec::Zero()),
@@ -422,7 +422,7 @@ TEST(FluidWallGuard, MirrorsAParticleBeyondAFaceAndRecordsItsDepth) {
     init.velocity.assign(init.position.size(), Vec::Zero());
     init.velocity[0] = Vec(-5.0, 0.0); // crosses the face x = 0 within the step
     init.density.assign(init.position.size(), p.rest_density);
-    FluidSolver solver(p, init, WallInit{}, WallMotion{});
+    FluidModel solver(p, init, WallInit{}, WallMotion{});
     solver.step(1e-4);
     EXPECT_EQ(solver.guard_events(), 1);
     const Vec x = solver.positions()[0];

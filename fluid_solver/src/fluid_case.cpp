@@ -1,4 +1,4 @@
-#include "fsi/fluid/scene.hpp"
+#include "fsi/fluid/fluid_case.hpp"
 
 #include "fsi/core/error.hpp"
 #include "fsi/core/geometry.hpp"
@@ -96,10 +96,10 @@ InternalWall read_internal_wall(const core::ConfigTable& wall, const Box& tank, 
 
 } // namespace
 
-FluidScene build_scene(const core::CaseConfig& config) {
+FluidCase build_fluid_case(const core::CaseConfig& config) {
     const core::ConfigTable root = config.root();
     const core::CaseHeader header = core::read_case_header(root);
-    FluidScene scene;
+    FluidCase scene;
     scene.name = header.name;
     scene.t_end = header.t_end;
     scene.output_interval = header.output_interval;
