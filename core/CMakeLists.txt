@@ -1,7 +1,8 @@
-# fsi_base: the spatial dimension and vector types, the error types and log lines. Standard
-# library and Eigen headers only (nothing to link), so that fsi_coupling -- the library an
-# outside solver links to speak the protocol -- needs nothing else of the project.
-add_library(fsi_base STATIC base/src/log.cpp)
+# fsi_base: the spatial dimension and vector types, the error types, log lines and the ipc://
+# endpoint check. Standard library and Eigen headers only (nothing to link), so that
+# fsi_coupling -- the library an outside solver links to speak the protocol -- needs nothing
+# else of the project.
+add_library(fsi_base STATIC base/src/log.cpp base/src/endpoint.cpp)
 target_include_directories(fsi_base PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/base/include)
 target_link_libraries(fsi_base PUBLIC Eigen3::Eigen PRIVATE fsi_project_options)
 target_compile_definitions(fsi_base PUBLIC FSI_DIM=${FSI_DIM})

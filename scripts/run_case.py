@@ -37,7 +37,7 @@ SOLID_PROGRAMS = ("solid_solver", "fem_solid")  # solid.program: the solid execu
 GRACE_SECONDS = 5.0  # after SIGINT/SIGTERM, a program gets this long before SIGKILL
 POLL_SECONDS = 0.05  # supervision cadence
 SETTLE_SECONDS = 2.0  # after a failure, the others get this long to stop by themselves
-IPC_PATH_LIMIT = 100  # sockaddr_un path limit (107) with some margin
+IPC_PATH_LIMIT = 107  # longest ipc:// path: sockaddr_un::sun_path (108 bytes) less its NUL
 
 _stop_signal = None  # set by the signal handler: the signal that asked us to stop
 
@@ -202,6 +202,18 @@ def find_executable(path, what):
     return path
 
 
+def check_ipc_path_length(endpoint, what):
+    """A UsageError if endpoint is ipc:// with a path longer than a Unix socket holds (the
+    programs check the same up front, core/base/src/endpoint.cpp)."""
+    if not endpoint.startswith("ipc://"):
+        return
+    length = len(endpoint[len("ipc://"):].encode())
+    if length > IPC_PATH_LIMIT:
+        raise UsageError(f"{what} '{endpoint}': its socket path is {length} bytes long, more "
+                         f"than the {IPC_PATH_LIMIT} bytes a Unix socket path may have; use a "
+                         f"shorter path (e.g. ipc:///tmp/NAME/coupler.ipc) or a tcp:// endpoint")
+
+
 def private_endpoint():
     """A unique ipc:// endpoint in a fresh temporary directory (removed after the run)."""
     directory = tempfile.mkdtemp(prefix="fsi-run-")
@@ -228,6 +240,8 @@ def plan(args):
     if args.only and args.only != "coupler" and not args.endpoint:
         raise UsageError(f"--only {args.only} needs --endpoint tcp://COUPLER_HOST:PORT (where "
                          f"the coupler listens)")
+    if args.endpoint:
+        check_ipc_path_length(args.endpoint, "--endpoint")
     if args.keys and not (args.endpoint or "").startswith("tcp://"):
         raise UsageError("--keys applies to a tcp:// --endpoint only (ipc:// runs stay on one "
                          "machine and are not encrypted)")

@@ -4,7 +4,7 @@ set(FSI_COUPLING_DRIVER ${CMAKE_CURRENT_SOURCE_DIR}/integration/coupling/couplin
 set(FSI_COUPLING_SCENARIOS
   serial parallel version_mismatch version_one dimension_mismatch participant_failure oversized_message energy_check
   silent_fluid silent_solid silent_coupler kill_coupler kill_fluid kill_solid sigint
-  coupler_lost_by_hand
+  coupler_lost_by_hand long_ipc_path
   run_script_errors)
 foreach(scenario ${FSI_COUPLING_SCENARIOS})
   add_test(NAME coupling_integration_${scenario}
@@ -14,7 +14,7 @@ foreach(scenario ${FSI_COUPLING_SCENARIOS})
       --work-dir ${CMAKE_CURRENT_BINARY_DIR}/coupling_runs/${scenario})
   set_tests_properties(coupling_integration_${scenario} PROPERTIES
     LABELS integration TIMEOUT 90
-    REQUIRED_FILES "${PROJECT_BINARY_DIR}/coupler/coupler;${PROJECT_BINARY_DIR}/coupler/fake_fluid;${PROJECT_BINARY_DIR}/coupler/fake_solid")
+    REQUIRED_FILES "${PROJECT_BINARY_DIR}/coupler/coupler;${PROJECT_BINARY_DIR}/fluid_solver/fluid_solver;${PROJECT_BINARY_DIR}/coupler/fake_fluid;${PROJECT_BINARY_DIR}/coupler/fake_solid")
 endforeach()
 
 # Unit tests of the coupler library (the generic rule links fsi_coupling only).
@@ -26,6 +26,10 @@ endforeach()
 # The coupled loop against a scripted coupler: the test plays the ROUTER side itself.
 if(TARGET coupling_test_coupled_run)
   target_link_libraries(coupling_test_coupled_run PRIVATE cppzmq Threads::Threads)
+endif()
+# The ipc:// path limit of the up-front check against ZeroMQ's own bind.
+if(TARGET coupling_test_ipc_path_limit)
+  target_link_libraries(coupling_test_ipc_path_limit PRIVATE cppzmq)
 endif()
 
 # fsi_coupling links nothing of the project but fsi_base (standard library, Eigen headers), so

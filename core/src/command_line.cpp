@@ -1,6 +1,7 @@
 // Command line shared by fluid_solver, solid_solver and coupler (see config.hpp).
 
 #include "fsi/core/config.hpp"
+#include "fsi/core/endpoint.hpp"
 
 #include <CLI/CLI.hpp>
 
@@ -58,6 +59,9 @@ RunOptions parse_command_line(int argc, const char* const* argv, std::string_vie
                           " --help)");
     }
 
+    // Before anything is bound or connected: a too long ipc:// path is said as such, not as
+    // ZeroMQ's "File name too long" or a participant that waits for a coupler it never reaches.
+    check_ipc_path_length(options.coupler_endpoint, std::string(program) + ": --coupler");
     options.case_file = case_file;
     options.keys_dir = keys;
     options.restart = restart;

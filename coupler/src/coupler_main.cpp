@@ -1,5 +1,6 @@
 #include "fsi/coupler/coupler_main.hpp"
 
+#include "fsi/core/endpoint.hpp"
 #include "fsi/core/output.hpp"
 #include "fsi/coupler/coupler.hpp"
 
@@ -80,6 +81,7 @@ CouplerCommandLine parse(int argc, const char* const* argv) {
     } catch (const CLI::ParseError& error) {
         throw core::ConfigError(std::string("coupler: ") + error.what() + " (see coupler --help)");
     }
+    core::check_ipc_path_length(line.bind_endpoint, "coupler: --bind"); // before binding
     line.case_file = case_file;
     line.keys_dir = keys;
     line.record_file = record;

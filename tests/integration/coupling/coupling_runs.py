@@ -15,6 +15,7 @@ import shutil
 import signal
 import subprocess
 import sys
+import tempfile
 import threading
 import time
 from pathlib import Path
@@ -33,6 +34,7 @@ OUTPUT_INTERVAL = 0.002
 PROBE_INTERVAL = 0.001
 # Relative tolerance on values both sides compute in a different order (window averages).
 VALUE_TOLERANCE = 1e-12
+IPC_PATH_LIMIT = 107  # [bytes] longest ipc:// path (sockaddr_un::sun_path less its NUL)
 KILL_DEADLINE = 10.0  # [s] the run script must notice a killed process and stop within this
 START_DEADLINE = 20.0  # [s] for the coupled run to get going on a loaded machine
 
@@ -346,7 +348,11 @@ def scenario_coupler_lost_by_hand(ctx):
     out = ctx.work / "by_hand"
     shutil.rmtree(out, ignore_errors=True)
     out.mkdir(parents=True)
-    endpoint = f"ipc://{out}/coupler.ipc"
+    # The socket lies in a short directory of its own, not in the work directory: that one is
+    # under the build directory, wherever the checkout is, and may be longer than a Unix
+    # socket path may be.
+    socket_dir = Path(tempfile.mkdtemp(prefix="fsi-", dir="/tmp"))
+    endpoint = f"ipc://{socket_dir}/coupler.ipc"
     case = str(ctx.source / CASE)
     sets = ["--set", "case.t_end=10.0", "--set", "coupling.window=0.1", "--quiet"]
     coupler = subprocess.Popen([str(ctx.build / "coupler/coupler"), "--bind", endpoint, "--case", case,
@@ -382,6 +388,45 @@ def scenario_coupler_lost_by_hand(ctx):
             if process.poll() is None:
                 process.kill()
                 process.wait()
+        shutil.rmtree(socket_dir, ignore_errors=True)
+
+
+def scenario_long_ipc_path(ctx):
+    # An ipc:// path longer than a Unix socket holds is refused by every program before it
+    # binds or connects: exit 2 at once, naming the endpoint, its length, the limit and what
+    # to do; nothing is left running and no socket file is made.
+    out = ctx.work / "long_ipc"
+    shutil.rmtree(out, ignore_errors=True)
+    out.mkdir(parents=True)
+    socket_dir = Path(tempfile.mkdtemp(prefix="fsi-", dir="/tmp"))
+    try:
+        path = socket_dir / ("s" * (IPC_PATH_LIMIT + 1 - len(str(socket_dir)) - 1))
+        check(len(str(path)) == IPC_PATH_LIMIT + 1, f"test set-up: {len(str(path))} bytes")
+        endpoint = f"ipc://{path}"
+        case = str(ctx.source / CASE)
+        programs = {
+            "coupler": [str(ctx.build / "coupler/coupler"), "--bind", endpoint, "--case", case,
+                        "--output", str(out / "coupler"), "--quiet"],
+            "fluid_solver": [str(ctx.build / "fluid_solver/fluid_solver"), "--case", case,
+                             "--coupler", endpoint, "--output", str(out / "fluid"), "--quiet"],
+            "run_case.py": [sys.executable, str(ctx.source / "scripts/run_case.py"), case,
+                            "--build-dir", str(ctx.build), "--endpoint", endpoint,
+                            "--output", str(out / "run"), "--quiet"],
+        }
+        option = {"coupler": "--bind", "fluid_solver": "--coupler", "run_case.py": "--endpoint"}
+        for name, command in programs.items():
+            try:
+                done = subprocess.run(command, capture_output=True, text=True, timeout=30)
+            except subprocess.TimeoutExpired:
+                raise Failure(f"{name} with a {IPC_PATH_LIMIT + 1}-byte ipc:// path did not stop")
+            text = done.stdout + done.stderr
+            check(done.returncode == 2, f"{name}: expected exit code 2, got {done.returncode}:\n{text}")
+            for needle in (f"{option[name]} '{endpoint}'", f"{IPC_PATH_LIMIT + 1} bytes long",
+                           f"{IPC_PATH_LIMIT} bytes", "shorter path", "tcp://"):
+                check(needle in text, f"{name}: '{needle}' missing from:\n{text}")
+            check(not path.exists(), f"{name} made the socket file {path}")
+    finally:
+        shutil.rmtree(socket_dir, ignore_errors=True)
 
 
 def scenario_sigint(ctx):
@@ -464,6 +509,7 @@ SCENARIOS = {
     "kill_solid": lambda ctx: scenario_kill(ctx, "fake_solid"),
     "sigint": scenario_sigint,
     "coupler_lost_by_hand": scenario_coupler_lost_by_hand,
+    "long_ipc_path": scenario_long_ipc_path,
     "run_script_errors": scenario_run_script_errors,
 }
 
