@@ -60,14 +60,48 @@ std::string format_time(double value) {
     return buffer;
 }
 
-// Components a field is stored with: 2D vectors are padded to 3 (see output.hpp).
+// A symmetric tensor is given in Voigt order: 2D xx, yy, xy; 3D xx, yy, zz, xy, yz, xz.
+constexpr int kSymmetricTensorComponents = kDim == 2 ? 3 : 6;
+// The (row, column) of each Voigt component in the 3 x 3 tensor.
+constexpr int kVoigtRow[6] = {0, 1, kDim == 2 ? 0 : 2, 0, 1, 0};
+constexpr int kVoigtColumn[6] = {0, 1, kDim == 2 ? 1 : 2, 1, 2, 2};
+
+bool is_symmetric_tensor(int components) {
+    return components == kSymmetricTensorComponents;
+}
+
+// Components a field is stored with (see output.hpp): 2D vectors padded to 3, symmetric
+// tensors written out as the full 3 x 3 tensor.
 int stored_components(int components) {
+    if (is_symmetric_tensor(components)) {
+        return 9;
+    }
     return (kDim == 2 && components == 2) ? 3 : components;
 }
 
+// One particle's given components into its stored ones (`stored` zeroed by the caller): a
+// vector's padding stays zero; a symmetric tensor goes to both of its mirrored entries, row by
+// row (xx, xy, xz, yx, yy, yz, zx, zy, zz), the entries it does not have (zz, yz, xz in 2D)
+// stay zero.
+void expand_components(const double* given, int components, double* stored) {
+    if (!is_symmetric_tensor(components)) {
+        for (int c = 0; c < components; ++c) {
+            stored[c] = given[c];
+        }
+        return;
+    }
+    for (int v = 0; v < components; ++v) {
+        stored[3 * kVoigtRow[v] + kVoigtColumn[v]] = given[v];
+        stored[3 * kVoigtColumn[v] + kVoigtRow[v]] = given[v];
+    }
+}
+
 // XDMF attribute type from the number of components the caller gave: Scalar (1), Vector
-// (kDim), Tensor6 / Tensor (6 / 9 in 3D, symmetric / full); anything else (e.g. a 2D stress
-// in Voigt order, 3 components) is a Matrix, which ParaView reads with its own column count.
+// (kDim), Tensor (a symmetric tensor, 3 in 2D or 6 in 3D, stored as the full 9; or 9 in 3D);
+// anything else is a Matrix, which ParaView reads with its own column count. Not Tensor6:
+// ParaView 5.11's two XDMF readers read its 6 values in different orders (its XDMF Reader as
+// XDMF's xx, xy, xz, yy, yz, zz, expanded to 9; its Xdmf3 readers pass the 6 on, which VTK
+// takes as xx, yy, zz, xy, yz, xz), while all three read a Tensor's 9 values as they are.
 const char* xdmf_attribute_type(int components) {
     if (components == 1) {
         return "Scalar";
@@ -75,10 +109,7 @@ const char* xdmf_attribute_type(int components) {
     if (components == kDim) {
         return "Vector";
     }
-    if (kDim == 3 && components == 6) {
-        return "Tensor6";
-    }
-    if (kDim == 3 && components == 9) {
+    if (is_symmetric_tensor(components) || (kDim == 3 && components == 9)) {
         return "Tensor";
     }
     return "Matrix";
@@ -87,7 +118,7 @@ const char* xdmf_attribute_type(int components) {
 struct FieldRecord {
     std::string name;
     int components;        // as given by the caller
-    int stored_components; // as stored (2D vectors padded to 3)
+    int stored_components; // as stored (2D vectors padded to 3, symmetric tensors 9)
 };
 
 struct SnapshotRecord {
@@ -108,7 +139,7 @@ struct SnapshotWriter::Impl {
     H5Handle topology_group;
     std::set<std::size_t> vertex_lists; // particle counts with a /topology/polyvertex_N
     std::vector<SnapshotRecord> records;
-    std::vector<double> padded; // reused buffer for padded 2D vectors
+    std::vector<double> padded; // reused buffer for padded 2D vectors and full tensors
     // Restart: the records read back from the file list their fields by name; the next write
     // puts them in the writer's order again (the XDMF then reads as before the restart).
     bool reorder_restored = false;
@@ -512,9 +543,8 @@ void SnapshotWriter::write(double time, std::int64_t step, std::span<const Parti
             if (stored != field.components) {
                 impl.padded.assign(count * static_cast<std::size_t>(stored), 0.0);
                 for (std::size_t i = 0; i < count; ++i) {
-                    for (int c = 0; c < field.components; ++c) {
-                        impl.padded[i * stored + c] = field.data[i * field.components + c];
-                    }
+                    expand_components(&field.data[i * field.components], field.components,
+                                      &impl.padded[i * stored]);
                 }
                 data = impl.padded.data();
             }

@@ -4,7 +4,10 @@ Run output (see core/include/fsi/core/output.hpp):
   <stem>.h5      particle snapshots, group /snapshots/NNNNNN (attributes time [s], step) with
                  datasets id (N), position (N x D) and one dataset per field (N or N x C);
                  each field has attributes `unit` and `components` (2D vectors are stored
-                 padded to 3 columns; `components` = 2 tells us to drop the padding).
+                 padded to 3 columns; `components` = 2 tells us to drop the padding; a
+                 symmetric tensor, e.g. stress, is stored as the full 3 x 3 tensor in 9
+                 columns, `components` = 3 (2D) / 6 (3D) tells us to turn it back into its
+                 Voigt components xx, yy, xy / xx, yy, zz, xy, yz, xz).
   probes.csv     header `t,<probe>.<quantity>,...`, one row per probe interval.
 Reference data (../shared/refdata/*.csv): one `# source:` line, a header row, then numbers.
 
@@ -87,6 +90,11 @@ def snapshot_index(path):
     return index
 
 
+# Columns of the Voigt components in a stored 3 x 3 tensor (row by row: xx, xy, xz, yx, yy,
+# yz, zx, zy, zz), by the number of components given: 2D xx, yy, xy; 3D xx, yy, zz, xy, yz, xz.
+VOIGT_COLUMNS = {3: [0, 4, 1], 6: [0, 4, 8, 1, 5, 2]}
+
+
 def load_snapshot(path, group):
     """One snapshot (a Snapshot) by its group name, e.g. '000012'."""
     with _open_h5(path) as h5:
@@ -96,7 +104,9 @@ def load_snapshot(path, group):
             data = dataset[()]
             columns = 1 if data.ndim == 1 else data.shape[1]
             components = int(dataset.attrs.get("components", columns))
-            if data.ndim == 2 and components < data.shape[1]:
+            if data.ndim == 2 and data.shape[1] == 9 and components in VOIGT_COLUMNS:
+                data = data[:, VOIGT_COLUMNS[components]]  # full tensor -> Voigt
+            elif data.ndim == 2 and components < data.shape[1]:
                 data = data[:, :components]  # drop the zero padding of 2D vectors
             arrays[name] = data
             unit = dataset.attrs.get("unit", None)

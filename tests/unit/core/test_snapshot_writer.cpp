@@ -251,23 +251,42 @@ TEST(CoreSnapshotWriter, XdmfDeclaresVectorsWithThreeComponentsAndTimes) {
         << xml;
 }
 
-TEST(CoreSnapshotWriter, NonVectorFieldsKeepTheirColumnsAsMatrix) {
+TEST(CoreSnapshotWriter, SymmetricTensorIsWrittenAsFullTensorParaViewShowsAsOne) {
     ScratchDirectory scratch;
     fsi::core::SnapshotWriter writer(scratch.path(), "solid");
     const Sample sample(2);
-    // A symmetric stress in Voigt order (xx, yy, xy in 2D; 6 components in 3D).
+    // A symmetric stress in Voigt order (2D xx, yy, xy; 3D xx, yy, zz, xy, yz, xz), every
+    // value distinct so that a component in the wrong place shows.
     const int voigt_components = kDim == 2 ? 3 : 6;
-    const std::vector<double> voigt(2 * voigt_components, 1.5);
+    std::vector<double> voigt;
+    for (int i = 0; i < 2; ++i) {
+        for (int c = 0; c < voigt_components; ++c) {
+            voigt.push_back(10.0 * (i + 1) + c + 1);
+        }
+    }
     const std::vector<FieldView> fields = {FieldView{"stress", voigt, voigt_components, "Pa"}};
     writer.write(0.0, 0, sample.ids, sample.positions, fields);
     const std::string xml = read_file(writer.xdmf_path());
-    EXPECT_NE(xml.find(kDim == 2 ? "Name=\"stress\" AttributeType=\"Matrix\""
-                                 : "Name=\"stress\" AttributeType=\"Tensor6\""),
+    EXPECT_NE(xml.find("Name=\"stress\" AttributeType=\"Tensor\""), std::string::npos) << xml;
+    EXPECT_NE(xml.find("<DataItem Dimensions=\"2 9\" NumberType=\"Float\" Precision=\"8\" "
+                       "Format=\"HDF\">solid.h5:/snapshots/000000/stress</DataItem>"),
               std::string::npos)
         << xml;
     H5Reader reader(writer.h5_path());
-    EXPECT_EQ(reader.shape("/snapshots/000000/stress"),
-              (std::vector<hsize_t>{2, hsize_t(voigt_components)}));
+    const std::string dataset = "/snapshots/000000/stress";
+    EXPECT_EQ(reader.shape(dataset), (std::vector<hsize_t>{2, 9}));
+    EXPECT_EQ(reader.attribute<int>(dataset, "components", H5T_NATIVE_INT), voigt_components);
+    // Row by row: xx, xy, xz, yx, yy, yz, zx, zy, zz (2D: no zz, yz, xz, written as 0).
+    std::vector<double> expected;
+    for (int i = 0; i < 2; ++i) {
+        const double* v = &voigt[static_cast<std::size_t>(i * voigt_components)];
+        if (kDim == 2) {
+            expected.insert(expected.end(), {v[0], v[2], 0.0, v[2], v[1], 0.0, 0.0, 0.0, 0.0});
+        } else {
+            expected.insert(expected.end(), {v[0], v[3], v[5], v[3], v[1], v[4], v[5], v[4], v[2]});
+        }
+    }
+    EXPECT_EQ(reader.read<double>(dataset, H5T_NATIVE_DOUBLE), expected);
 }
 
 TEST(CoreSnapshotWriter, HdfContentRoundTrips) {

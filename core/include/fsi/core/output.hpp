@@ -8,14 +8,20 @@
 //    attribute `components`. In 2D a 2-component field (a vector) is stored N x 3 with a zero
 //    third column, because ParaView (VTK) treats an array as a vector (active vectors,
 //    glyphs, Vector attribute of the XDMF 3 reader) only with 3 components; `components` = 2
-//    tells readers to drop the padding (scripts/fsiplot does). The root group has int attribute
+//    tells readers to drop the padding (scripts/fsiplot does). A symmetric tensor (3
+//    components in 2D, 6 in 3D, given in Voigt order: 2D xx, yy, xy; 3D xx, yy, zz, xy, yz,
+//    xz) is stored N x 9, the full 3 x 3 tensor row by row (xx, xy, xz, yx, yy, yz, zx, zy,
+//    zz; in 2D zz, yz, xz are 0, the model has none), so that ParaView shows it as a tensor;
+//    `components` = 3 / 6 tells readers it is one (scripts/fsiplot turns it back into the
+//    Voigt components). The root group has int attribute
 //    `dimension`; /topology/polyvertex_N (int64 0..N-1, one per distinct N) is the XDMF
 //    connectivity.
 //  - <dir>/<stem>.xmf : XDMF 3 sidecar describing every snapshot as a Polyvertex grid of a
 //    temporal collection; ParaView opens it as a time series. Rewritten (temp file + rename)
 //    after each snapshot. Attribute types by the components given: 1 Scalar, kDim Vector,
-//    6 / 9 in 3D Tensor6 / Tensor, anything else Matrix (ParaView then keeps the column
-//    count, e.g. a 2D Voigt stress xx, yy, xy stays 3 components).
+//    a symmetric tensor (3 in 2D, 6 in 3D) or 9 in 3D Tensor (9 values; not Tensor6, whose 6
+//    values ParaView's XDMF readers read in different orders), anything else Matrix
+//    (ParaView then keeps the column count).
 //  - <dir>/probes.csv : header `t,<probe>.<quantity>,...` (SI units), one row per probe
 //    interval, flushed row by row.
 //  - <dir>/config.resolved.toml : the configuration that ran (written by the solver).
