@@ -49,3 +49,28 @@ foreach(scene dam_break_elastic_plate antoci_gate elastic_gate breaking_baffle)
       REQUIRED_FILES "${PROJECT_BINARY_DIR}/coupler/coupler;${PROJECT_BINARY_DIR}/fluid_solver/fluid_solver;${PROJECT_BINARY_DIR}/solid_solver/solid_solver")
   endforeach()
 endforeach()
+
+# The plate's tip against the four published histories (tests/validation/fsi/plate_tip.py
+# --check: peak and its time within the published scatter of the published peaks, RMS from
+# their mean no larger than any of them is from the other three's). Short (label integration):
+# the coarse default to t = 0.3 s, past the latest published peak + its scatter (0.28 s).
+# Full (label slow): to t = 0.7 s, the span of the published histories. The full run may stop
+# early (a spray droplet leaving the open tank stops it at t = 0.465 s with the code of this
+# test's writing): its exit code is printed, and the check judges the span it covers (the peak
+# needs t >= 0.28 s).
+set(FSI_PLATE_TIP ${CMAKE_CURRENT_SOURCE_DIR}/validation/fsi/plate_tip.py)
+set(FSI_PLATE_RUN "/usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/run_case.py --build-dir ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR}/cases/dam_break_elastic_plate.toml --force --quiet --set case.output_interval=0.05")
+foreach(length short full)
+  set(_out ${CMAKE_CURRENT_BINARY_DIR}/fsi_validation/plate_tip_${length})
+  if(length STREQUAL "short")
+    add_test(NAME fsi_validation_plate_tip_short
+      COMMAND sh -c "${FSI_PLATE_RUN} --output ${_out} --set case.t_end=0.3 && /usr/bin/python3 ${FSI_PLATE_TIP} ${_out} --check")
+    set_tests_properties(fsi_validation_plate_tip_short PROPERTIES LABELS integration TIMEOUT 1200)
+  else()
+    add_test(NAME fsi_validation_plate_tip_full
+      COMMAND sh -c "${FSI_PLATE_RUN} --output ${_out} --set case.t_end=0.7; echo \"run_case.py exited with $?\"; /usr/bin/python3 ${FSI_PLATE_TIP} ${_out} --check")
+    set_tests_properties(fsi_validation_plate_tip_full PROPERTIES LABELS slow TIMEOUT 3600)
+  endif()
+  set_tests_properties(fsi_validation_plate_tip_${length} PROPERTIES
+    REQUIRED_FILES "${PROJECT_BINARY_DIR}/coupler/coupler;${PROJECT_BINARY_DIR}/fluid_solver/fluid_solver;${PROJECT_BINARY_DIR}/solid_solver/solid_solver")
+endforeach()
