@@ -18,6 +18,7 @@ option(FSI_BUILD_TESTS "Build the test suite" ON)
 option(FSI_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(FSI_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(FSI_BUILD_FEM "Build the finite-element solid fem_solid (needs deal.II, Debian libdeal.ii-dev)" ON)
+option(FSI_BUILD_FUZZ "Build the libFuzzer targets of tests/fuzz (clang only; the fuzz preset, scripts/fuzz.sh)" OFF)
 option(FSI_NATIVE "Optimise for this machine's CPU (-march=native: AVX2/AVX-512 where present); the binaries may not run on another CPU" OFF)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
@@ -45,6 +46,16 @@ if(FSI_SANITIZE)
   # std::function) when the sanitizers' instrumentation is on; they are not project bugs.
   target_compile_options(fsi_project_options INTERFACE -Wno-maybe-uninitialized)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+if(FSI_BUILD_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "FSI_BUILD_FUZZ needs clang (libFuzzer): cmake --preset fuzz uses clang-14")
+  endif()
+  # Every target: the fuzzer's coverage and the sanitizers reach into the libraries fuzzed.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
@@ -76,6 +87,9 @@ if(FSI_BUILD_FEM AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/fem_solid/CMakeLists.txt
 endif()
 if(FSI_BUILD_TESTS)
   add_subdirectory(tests)
+endif()
+if(FSI_BUILD_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()
 if(FSI_BUILD_BENCH)
   add_subdirectory(bench)

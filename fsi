@@ -7,12 +7,14 @@
 #   ./fsi plot OUTPUT_DIR            (PNG figures of a finished run)
 #   ./fsi conform --solid PATH --case CASE [...]   (conformance kit, conformance/README.md)
 #   ./fsi keys DIR [--force]         (CURVE keys for runs over tcp://, docs/coupling.md §5)
+#   ./fsi fuzz [--target case_file|messages|all] [--runs N] [--seed S] [--time SECONDS]
+#                                    (libFuzzer on the case-file reader and the message decoder, docs/fuzzing.md)
 #   ./fsi setup                      (install the Debian packages only)
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 cd "$ROOT"
 
-usage() { sed -n '2,10p' "$0" | sed 's/^# \{0,1\}//'; }
+usage() { sed -n '2,12p' "$0" | sed 's/^# \{0,1\}//'; }
 
 setup() { "$ROOT/scripts/install_deps.sh"; }
 
@@ -64,6 +66,7 @@ case "$cmd" in
     [ $# -ge 1 ] || { echo "fsi keys: missing the key directory (e.g. ./fsi keys keys/)" >&2; exit 2; }
     build release
     exec "$ROOT/build/release/coupler/fsi_keys" "$@" ;;
+  fuzz) exec "$ROOT/scripts/fuzz.sh" "$@" ;;
   plot)
     setup
     exec /usr/bin/python3 "$ROOT/scripts/plot_run.py" "$@" ;;

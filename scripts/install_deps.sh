@@ -9,6 +9,7 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev libtoml11-dev libcli11-dev
   libdeal.ii-dev
   iproute2
+  clang-14 libfuzzer-14-dev libomp-14-dev
   python3 python3-numpy python3-matplotlib python3-h5py
 )
 

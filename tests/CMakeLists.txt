@@ -29,7 +29,7 @@ endforeach()
 # (tests/<area>.cmake), so that parts of the project can be worked on independently.
 # Labels: integration (real processes), verification (analytic/convergence, bounded time),
 # slow (validation runs; excluded from the default test command).
-foreach(area core fluid solid coupling fsi stability fem conformance checkpoint network)
+foreach(area core fluid solid coupling fsi stability fem conformance checkpoint network fuzz)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}.cmake)
     include(${CMAKE_CURRENT_SOURCE_DIR}/${area}.cmake)
   endif()
