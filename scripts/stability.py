@@ -505,8 +505,11 @@ def coupling(args):
     reference = rows_from_csv(args.reference_csv, t_end) if args.reference_csv else None
     if args.from_csv:  # redraw a finished sweep
         rows = rows_from_csv(args.from_csv, t_end, reference)
+        failures = []
+        if args.check_map:
+            check_map(rows, reference, failures)
         draw_coupling_map(rows, args)
-        return []
+        return failures
     work = Path(args.workdir)
     work.mkdir(parents=True, exist_ok=True)
     points = [(r, w) for r in args.ratio for w in args.window]
@@ -585,6 +588,8 @@ def coupling(args):
                     last_step = int(group[last].attrs["step"])
                 verdict(last_step == step - 1, f"{side}.h5 ends with the last good state: step "
                         f"{last_step} = failing step {step} - 1", failures)
+    if args.check_map:
+        check_map(rows, reference, failures)
     if args.csv:
         with open(args.csv, "w", newline="") as f:
             writer = csv.writer(f)
@@ -599,6 +604,36 @@ def coupling(args):
     if args.png:
         draw_coupling_map(rows, args)
     return failures
+
+
+def check_map(rows, reference, failures):
+    """What the method guarantees of a whole map (--check-map), not the place of its limits:
+    - stability never lost with a heavier solid: stable at (ratio, window) means stable at every
+      larger ratio with the same window (the added-mass instability of explicit partitioned
+      coupling weakens as rho_s / rho_f grows; Causin, Gerbeau & Nobile 2005);
+    - no stable run stopped by the interface-energy check: its trigger is a physical bound (the
+      work on the solid cannot exceed the energy the fluid has, the interface creates none),
+      which a stable run keeps, so a stop there is a false alarm;
+    - with a reference sweep (the parallel scheme against the serial one): no point stable
+      that the reference has unstable: the parallel scheme is the serial one with the forces a
+      window late, a lag that only adds to the energy the interface creates."""
+    stable = {(r["ratio"], r["window"]): r["stable"] for r in rows}
+    for (ratio, window), ok in sorted(stable.items()):
+        if not ok:
+            continue
+        lost = [r for (r, w) in stable if w == window and r > ratio and not stable[(r, w)]]
+        verdict(not lost, f"window {window:g} s: stable at ratio {ratio:g} and at every larger "
+                f"one" + (f" (unstable at {', '.join(f'{r:g}' for r in lost)})" if lost else ""),
+                failures)
+    false_alarms = [r for r in rows if r["stable"] and r["energy_stop"]]
+    verdict(not false_alarms, f"no stable run stopped by the energy check ({len(false_alarms)} of "
+            f"{sum(r['stable'] for r in rows)})", failures)
+    if reference is not None:
+        ref = {(r["ratio"], r["window"]): r["stable"] for r in reference}
+        better = [k for k, ok in stable.items() if ok and k in ref and not ref[k]]
+        verdict(not better, "no point stable that the reference sweep has unstable" +
+                (": " + ", ".join(f"ratio {r:g} window {w:g} s" for r, w in better)
+                 if better else ""), failures)
 
 
 def draw_coupling_map(rows, args):
@@ -755,6 +790,8 @@ def main(argv):
     p.add_argument("--expect", nargs="*", metavar="RATIO:WINDOW:stable|stable_energy|unstable|energy|residual")
     p.add_argument("--png")
     p.add_argument("--csv")
+    p.add_argument("--check-map", action="store_true",
+                   help="assert what the method guarantees of the whole map (check_map)")
     p.add_argument("--reference-csv", help="table of a sweep whose smallest stable window at "
                    "each ratio is the reference tip displacement (default: this sweep)")
     p.add_argument("--from-csv", help="draw --png from the table of an earlier sweep, run nothing")

@@ -151,11 +151,16 @@ if(TARGET fluid_solver AND TARGET solid_solver AND TARGET coupler)
   # 4. The maps (label slow): density ratio 0.1 ... 10 x six windows, 0.2 s, serial and
   # parallel scheme; PNG and CSV (the figures of docs/stability.md). The parallel runs are
   # judged against the serial reference (its smallest stable window at each ratio).
+  # --check-map asserts what the method guarantees of a whole map, not where its limits lie
+  # (stability.py check_map): a stable point stays stable with a heavier solid (the
+  # added-mass instability weakens with rho_s / rho_f), no stable run is stopped by the
+  # interface-energy check (its trigger is a physical bound), and the parallel scheme (the
+  # serial one with forces a window late) is stable nowhere the serial one is not.
   set(_map_args --t-end 0.2 --ratio 0.1 0.25 0.5 1 2 5 10 --window 1.6e-4 8e-4 1.6e-3 3.2e-3 6.4e-3 1.28e-2)
   add_test(NAME stability_coupling_map_serial
-    COMMAND ${_coupling} --scheme serial --workdir ${FSI_STAB_OUT}/coupling_map_serial ${_map_args} --png ${FSI_STAB_OUT}/coupling_map_serial.png --csv ${FSI_STAB_OUT}/coupling_map_serial.csv)
+    COMMAND ${_coupling} --scheme serial --workdir ${FSI_STAB_OUT}/coupling_map_serial ${_map_args} --png ${FSI_STAB_OUT}/coupling_map_serial.png --csv ${FSI_STAB_OUT}/coupling_map_serial.csv --check-map --check)
   add_test(NAME stability_coupling_map_parallel
-    COMMAND ${_coupling} --scheme parallel --workdir ${FSI_STAB_OUT}/coupling_map_parallel ${_map_args} --reference-csv ${FSI_STAB_OUT}/coupling_map_serial.csv --png ${FSI_STAB_OUT}/coupling_map_parallel.png --csv ${FSI_STAB_OUT}/coupling_map_parallel.csv)
+    COMMAND ${_coupling} --scheme parallel --workdir ${FSI_STAB_OUT}/coupling_map_parallel ${_map_args} --reference-csv ${FSI_STAB_OUT}/coupling_map_serial.csv --png ${FSI_STAB_OUT}/coupling_map_parallel.png --csv ${FSI_STAB_OUT}/coupling_map_parallel.csv --check-map --check)
   set_tests_properties(stability_coupling_map_serial stability_coupling_map_parallel PROPERTIES
     LABELS "stability;slow" TIMEOUT 7200 ENVIRONMENT OMP_NUM_THREADS=1
     REQUIRED_FILES "${_coupled_bins}")

@@ -14,8 +14,9 @@ Scenarios:
     dam_break_parallel  the same case, parallel explicit scheme, 10 windows
 
 Checks: every process exits 0; the coupler ran the expected windows with the expected fluid
-substeps; the probe files reach t_end; the water pushes the plate (+x load of the order of the
-hydrostatic one, tip displaced to +x). Every wait has a deadline.
+substeps; the probe files reach t_end; the water pushes the plate: the tip moves to +x, at most
+twice its static deflection, and the load is hydrostatic within the fluid's hydrostatic accuracy
+less what the plate's motion can take (check_small_run). Every wait has a deadline.
 """
 
 import argparse
@@ -30,8 +31,21 @@ from pathlib import Path
 SMALL_CASE = "tests/data/fsi/plate_in_water.toml"
 DAM_BREAK_CASE = "cases/dam_break_elastic_plate.toml"
 SMALL_T_END = 0.05
-# Hydrostatic load of the 0.064 m deep water of plate_in_water.toml, rho g H^2 / 2 [N/m].
-HYDROSTATIC_LOAD = 0.5 * 1000.0 * 9.81 * 0.064 ** 2
+# plate_in_water.toml: water H = 0.064 m deep and W = 0.104 m wide against a plate 0.012 m
+# thick, E = 1 MPa, nu = 0, clamped below y = 0 with its free end at y = 0.08 m.
+DEPTH, WIDTH = 0.064, 0.104
+THICKNESS, FREE_LENGTH, YOUNGS = 0.012, 0.08, 1.0e6
+# Hydrostatic load rho g H^2 / 2 [N/m].
+HYDROSTATIC_LOAD = 0.5 * 1000.0 * 9.81 * DEPTH ** 2
+# The fluid's hydrostatic pressure is within 2 % of rho g H (fluid_hydrostatic_tank).
+HYDROSTATIC_ACCURACY = 0.02
+# Static tip deflection of a cantilever (Euler-Bernoulli, plane strain with nu = 0) under the
+# hydrostatic load rho g (H - y) on 0 < y < H: w = rho g / (6 EI) (L H^4 / 4 - H^5 / 20).
+EI = YOUNGS * THICKNESS ** 3 / 12.0
+STATIC_TIP = 1000.0 * 9.81 / (6.0 * EI) * (FREE_LENGTH * DEPTH ** 4 / 4.0 - DEPTH ** 5 / 20.0)
+# With 3 particles across (solid dx = 4 mm) the peridynamic plate is 2.3 times softer in
+# bending than beam theory (cases/dam_break_elastic_plate.toml, the plate's resolution study).
+PD_SOFTNESS = 2.3
 DEADLINE = 240.0  # [s] for one coupled run on a loaded two-core machine
 
 
@@ -119,19 +133,30 @@ def check_small_run(output, window, expect_substeps_per_window=None):
     solid = read_csv(output / "solid" / "probes.csv")
     load = [float(row["fluid_load.fx"]) for row in solid[len(solid) // 2:]]
     mean_load = sum(load) / len(load)
-    # Still water pushing the plate: the order of the hydrostatic load (the water moves).
-    if not 0.5 * HYDROSTATIC_LOAD < mean_load < 1.5 * HYDROSTATIC_LOAD:
-        raise Failure(f"mean fluid load {mean_load:.3f} N/m on the plate, hydrostatic "
-                      f"{HYDROSTATIC_LOAD:.3f} N/m")
     tip = float(solid[-1]["tip.ux"])
-    if not tip > 0.0:
-        raise Failure(f"tip displacement {tip} m: the water should push the plate to +x")
+    # The water pushes the plate to +x, and a suddenly applied, then constant, load moves an
+    # undamped elastic structure from rest at most twice as far as it would statically
+    # (dynamic amplification <= 2), here the beam's static deflection times the softness of the
+    # 3-particle peridynamic plate.
+    tip_bound = 2.0 * PD_SOFTNESS * STATIC_TIP
+    if not 0.0 < tip <= tip_bound:
+        raise Failure(f"tip displacement {tip:.4e} m outside (0, {tip_bound:.4e}] m (twice the "
+                      f"static {PD_SOFTNESS} x {STATIC_TIP:.4e} m)")
+    # Still water pushing the plate: the hydrostatic load within the fluid's hydrostatic
+    # accuracy, less what the plate's motion takes: moving away it can only unload the plate;
+    # the area it gives the water (at most tip x H) lowers the column by at most tip H / W, and
+    # the load (~ H^2) by at most 2 tip / W.
+    low = (1.0 - HYDROSTATIC_ACCURACY - 2.0 * tip / WIDTH) * HYDROSTATIC_LOAD
+    high = (1.0 + HYDROSTATIC_ACCURACY) * HYDROSTATIC_LOAD
+    if not low <= mean_load <= high:
+        raise Failure(f"mean fluid load {mean_load:.3f} N/m on the plate outside [{low:.3f}, "
+                      f"{high:.3f}] N/m (hydrostatic {HYDROSTATIC_LOAD:.3f} N/m)")
     # The coupler's record of the forces equals what the solid received (same window).
     for row in windows:
         if not math.isfinite(float(row["force_sum_x"])):
             raise Failure(f"non-finite force in window {row['window']}")
-    print(f"ok: {len(windows)} windows, mean load {mean_load:.3f} N/m "
-          f"(hydrostatic {HYDROSTATIC_LOAD:.3f}), tip u_x {tip:.3e} m")
+    print(f"ok: {len(windows)} windows, mean load {mean_load:.3f} N/m in [{low:.3f}, {high:.3f}] "
+          f"(hydrostatic {HYDROSTATIC_LOAD:.3f}), tip u_x {tip:.3e} m in (0, {tip_bound:.3e}]")
 
 
 def main():

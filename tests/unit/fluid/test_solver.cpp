@@ -137,8 +137,12 @@ TEST(FluidPairForces, ConserveLinearMomentumToRoundOff) {
 }
 
 TEST(FluidPairForces, ConserveAngularMomentumForPressureOnlyFlow) {
-    // With sigma = -p I and alpha = 0, f_IJ is parallel to M^-1 x_IJ, not to x_IJ, so the
-    // torque need not vanish exactly; this records that it is small, not zero.
+    // With sigma = -p I and alpha = 0 the pair force is f_IJ = -V_I V_J W_IJ (p_I M_I^-1 +
+    // p_J M_J^-1) x_IJ, not parallel to x_IJ, so one pair's torque x_IJ x f_IJ need not vanish.
+    // Their sum does: the p_I part summed over J is p_I V_I eps : (M_I^-1 sum_J V_J W_IJ x_IJ
+    // x_IJ^T) = p_I V_I eps : (M_I^-1 M_I) = p_I V_I eps : I = 0, as M_I is that sum (the same
+    // neighbours, weights and volumes), and likewise the p_J part. So the total torque is zero
+    // up to summation round-off (~N eps of the scale), as the linear momentum above.
     FluidParameters p = parameters();
     p.viscosity = 0.0;
     p.artificial_viscosity = 0.0;
@@ -152,7 +156,8 @@ TEST(FluidPairForces, ConserveAngularMomentumForPressureOnlyFlow) {
         torque += x(0) * f(1) - x(1) * f(0);
         scale += x.norm() * f.norm();
     }
-    EXPECT_LT(std::abs(torque), 0.05 * scale);
+    ASSERT_GT(scale, 0.0);
+    EXPECT_LT(std::abs(torque), 1e-13 * scale);
 }
 
 TEST(FluidExternalGhosts, ReactionsBalanceFluidMomentumChangeToRoundOff) {
