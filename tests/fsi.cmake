@@ -58,19 +58,24 @@ endforeach()
 # early (a spray droplet leaving the open tank stops it at t = 0.465 s with the code of this
 # test's writing): its exit code is printed, and the check judges the span it covers (the peak
 # needs t >= 0.28 s).
-set(FSI_PLATE_TIP ${CMAKE_CURRENT_SOURCE_DIR}/validation/fsi/plate_tip.py)
+# The published histories: ../shared/refdata beside the checkout, or -DFSI_REFDATA_DIR=DIR;
+# without them the tests are skipped (plate_tip.py exits 77), not failed.
+set(FSI_REFDATA_DIR ${PROJECT_SOURCE_DIR}/../shared/refdata CACHE PATH "Reference data folder (../shared/refdata)")
+set(FSI_PLATE_TIP "${CMAKE_CURRENT_SOURCE_DIR}/validation/fsi/plate_tip.py --refdata ${FSI_REFDATA_DIR}")
+set(FSI_PLATE_REFS "ls ${FSI_REFDATA_DIR}/walhorn_plate_tip_xdisp_*.csv >/dev/null 2>&1 || { echo SKIPPED: no published plate histories in ${FSI_REFDATA_DIR}; exit 77; }")
 set(FSI_PLATE_RUN "/usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/run_case.py --build-dir ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR}/cases/dam_break_elastic_plate.toml --force --quiet --set case.output_interval=0.05")
 foreach(length short full)
   set(_out ${CMAKE_CURRENT_BINARY_DIR}/fsi_validation/plate_tip_${length})
   if(length STREQUAL "short")
     add_test(NAME fsi_validation_plate_tip_short
-      COMMAND sh -c "${FSI_PLATE_RUN} --output ${_out} --set case.t_end=0.3 && /usr/bin/python3 ${FSI_PLATE_TIP} ${_out} --check")
+      COMMAND sh -c "${FSI_PLATE_REFS}; ${FSI_PLATE_RUN} --output ${_out} --set case.t_end=0.3 && /usr/bin/python3 ${FSI_PLATE_TIP} ${_out} --check")
     set_tests_properties(fsi_validation_plate_tip_short PROPERTIES LABELS integration TIMEOUT 1200)
   else()
     add_test(NAME fsi_validation_plate_tip_full
-      COMMAND sh -c "${FSI_PLATE_RUN} --output ${_out} --set case.t_end=0.7; echo \"run_case.py exited with $?\"; /usr/bin/python3 ${FSI_PLATE_TIP} ${_out} --check")
+      COMMAND sh -c "${FSI_PLATE_REFS}; ${FSI_PLATE_RUN} --output ${_out} --set case.t_end=0.7; echo \"run_case.py exited with $?\"; /usr/bin/python3 ${FSI_PLATE_TIP} ${_out} --check")
     set_tests_properties(fsi_validation_plate_tip_full PROPERTIES LABELS slow TIMEOUT 3600)
   endif()
   set_tests_properties(fsi_validation_plate_tip_${length} PROPERTIES
+    SKIP_RETURN_CODE 77
     REQUIRED_FILES "${PROJECT_BINARY_DIR}/coupler/coupler;${PROJECT_BINARY_DIR}/fluid_solver/fluid_solver;${PROJECT_BINARY_DIR}/solid_solver/solid_solver")
 endforeach()

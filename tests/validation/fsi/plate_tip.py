@@ -24,6 +24,8 @@ beside the same figure for each published history against the mean of the other 
     largest RMS difference of one published history from the mean of the other three over the
     same span: the run is no further from the published consensus than the codes that make it.
 The run must reach past the latest published peak time + 0.02 s, or the peak is not judged.
+Without the reference data (--refdata, default ../shared/refdata beside the checkout) --check
+exits 77, which CTest reports as skipped.
 """
 
 import argparse
@@ -41,6 +43,7 @@ REFDATA = Path(__file__).resolve().parents[3].parent / "shared" / "refdata"
 PEAK_SCATTER = 0.04  # relative spread of the published peaks (refdata README: about +-4 %)
 TIME_SCATTER = 0.02  # [s] spread of the published peak times (refdata README: about +-0.02 s)
 RMS_STEP = 1e-3  # [s] grid of the RMS comparison (the probe interval of the plate case)
+SKIPPED = 77  # exit code of --check without reference data (CTest SKIP_RETURN_CODE)
 
 
 def read_columns(path, x_key=None, y_key=None):
@@ -149,6 +152,9 @@ def main():
     parser.add_argument("--png", type=Path)
     parser.add_argument("--check", action="store_true",
                         help="exit 1 unless the first run meets the criteria of the module doc")
+    parser.add_argument("--refdata", type=Path, default=REFDATA,
+                        help="the reference data folder (default ../shared/refdata beside the "
+                             "checkout)")
     args = parser.parse_args()
     labels = args.labels or ["this run" if len(args.run_dirs) == 1 else d.name
                              for d in args.run_dirs]
@@ -157,10 +163,15 @@ def main():
     if args.time_logs and len(args.time_logs) != len(args.run_dirs):
         parser.error("give one time log per run directory")
     references = {ref.stem.replace("walhorn_plate_tip_xdisp_", ""): read_columns(ref)
-                  for ref in sorted(REFDATA.glob("walhorn_plate_tip_xdisp_*.csv"))}
+                  for ref in sorted(args.refdata.glob("walhorn_plate_tip_xdisp_*.csv"))}
     if len(references) != 4:
-        parser.error(f"expected the four published histories in {REFDATA}, found "
-                     f"{len(references)}")
+        message = (f"expected the four published histories walhorn_plate_tip_xdisp_*.csv in "
+                   f"{args.refdata}, found {len(references)}")
+        if args.check and not references:
+            # A checkout without the reference data beside it: nothing to judge against.
+            print(f"plate_tip: SKIPPED: {message} (give --refdata DIR)")
+            return SKIPPED
+        parser.error(message)
     fig, ax = plt.subplots(figsize=(7, 4))
     styles = ["k-", "b-", "r-", "g-", "m-"]
     runs = []
