@@ -1,6 +1,8 @@
 // The command line of every program that runs a case (command_line.hpp, config.hpp).
 
 #include "fsi/core/command_line.hpp"
+#include "fsi/core/config.hpp"
+#include "fsi/core/endpoint.hpp"
 
 #include <CLI/CLI.hpp>
 
@@ -85,6 +87,10 @@ CommandLine parse_program_command_line(int argc, const char* const* argv, std::s
                           " --help)");
     }
 
+    // Before anything is bound or connected: a too long ipc:// path is said as such, not as
+    // ZeroMQ's "File name too long" or a participant that waits for a coupler it never reaches.
+    check_ipc_path_length(options.coupler_endpoint, std::string(program) + ": --coupler");
+    check_ipc_path_length(line.bind_endpoint, std::string(program) + ": --bind");
     options.case_file = case_file;
     options.keys_dir = keys;
     options.restart = restart;

@@ -1,5 +1,6 @@
 #include "fsi/coupler/coupler_main.hpp"
 
+#include "fsi/core/endpoint.hpp"
 #include "fsi/core/output.hpp"
 #include "fsi/coupler/coupler.hpp"
 
