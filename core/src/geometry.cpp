@@ -204,9 +204,9 @@ std::vector<Vec> tank_wall_layers(const Vec& inner_lower, const Vec& inner_upper
         first[a] = -layers;
         last[a] = n[a] + layers;
     }
-    // The last axis is vertical: no layers above the tank unless it is closed.
+    // No layers above the tank unless it is closed.
     if (!closed_top) {
-        last[kDim - 1] = n[kDim - 1];
+        last[kVertical] = n[kVertical];
     }
     std::vector<Vec> points;
     for_each_index(first, last, [&](const Counts& i) {

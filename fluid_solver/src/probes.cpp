@@ -45,7 +45,7 @@ void FluidProbes::evaluate(const FluidSolver& solver, double dt,
     const double lowest = -std::numeric_limits<double>::infinity();
     for (const ProbeSpec& probe : probes_) {
         const Vec offset = probe.tank_frame ? tank_offset : Vec::Zero();
-        const double floor = tank_inner_.lower(core::kDim - 1) + offset(core::kDim - 1);
+        const double floor = tank_inner_.lower(core::kVertical) + offset(core::kVertical);
         switch (probe.type) {
         case ProbeType::wave_gauge:
         case ProbeType::column_height: {
@@ -54,7 +54,7 @@ void FluidProbes::evaluate(const FluidSolver& solver, double dt,
             double top = lowest;
             for (Index i = 0; i < n; ++i) {
                 if (std::abs(x[i](0) - xg) < band) {
-                    top = std::max(top, x[i](core::kDim - 1));
+                    top = std::max(top, x[i](core::kVertical));
                 }
             }
             values.push_back(top == lowest ? floor : top + 0.5 * dx);
@@ -63,7 +63,7 @@ void FluidProbes::evaluate(const FluidSolver& solver, double dt,
         case ProbeType::surge_front: {
             double front = lowest;
             for (Index i = 0; i < n; ++i) {
-                if (x[i](core::kDim - 1) < floor + 2.0 * dx) {
+                if (x[i](core::kVertical) < floor + 2.0 * dx) {
                     front = std::max(front, x[i](0));
                 }
             }
@@ -112,7 +112,7 @@ void FluidProbes::evaluate(const FluidSolver& solver, double dt,
                 continue;
             }
             depth = std::max(depth, lower(d) - x[i](d));
-            if (d < core::kDim - 1 || closed_top_) {
+            if (d != core::kVertical || closed_top_) {
                 depth = std::max(depth, x[i](d) - upper(d));
             }
         }

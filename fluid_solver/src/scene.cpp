@@ -121,7 +121,9 @@ FluidScene build_scene(const core::CaseConfig& config) {
     p.cfl = fluid.number_or("cfl", 0.25, core::in_range(1e-6, 1.0));
     p.viscous_number = fluid.number_or("viscous_number", 0.125, core::in_range(1e-6, 1.0));
     p.force_number = fluid.number_or("force_number", 0.25, core::in_range(1e-6, 1.0));
-    p.gravity = fluid.vector_or("gravity", Vec(0.0, -9.81));
+    Vec down = Vec::Zero();
+    down(core::kVertical) = -9.81;
+    p.gravity = fluid.vector_or("gravity", down);
     p.h_over_dx = fluid.number_or("h_over_dx", 1.2, core::in_range(0.5, 3.0));
     p.support_over_h = fluid.number_or("support_over_h", 3.0, core::in_range(1.5, 5.0));
     p.min_neighbours =
@@ -212,14 +214,15 @@ FluidScene build_scene(const core::CaseConfig& config) {
         }
         p.periodic_lower = lo(0);
         p.periodic_length = length;
+        constexpr int up = core::kVertical;
         Vec below_lo = lo;
-        below_lo(1) -= layers * p.dx;
+        below_lo(up) -= layers * p.dx;
         Vec below_hi = hi;
-        below_hi(1) = lo(1);
+        below_hi(up) = lo(up);
         Vec above_lo = lo;
-        above_lo(1) = hi(1);
+        above_lo(up) = hi(up);
         Vec above_hi = hi;
-        above_hi(1) += layers * p.dx;
+        above_hi(up) += layers * p.dx;
         scene.walls.position = core::fill_box(below_lo, below_hi, p.dx);
         const std::vector<Vec> top = core::fill_box(above_lo, above_hi, p.dx);
         scene.walls.position.insert(scene.walls.position.end(), top.begin(), top.end());
@@ -290,16 +293,16 @@ FluidScene build_scene(const core::CaseConfig& config) {
     }
     // The EOS needs c0 for the initial hydrostatic density; c0 may default to (2-7), which
     // needs the water depth: find the depth first.
-    double top = lo(1);
+    double top = lo(core::kVertical);
     for (const Block& b : blocks) {
-        top = std::max(top, b.upper(1));
+        top = std::max(top, b.upper(core::kVertical));
     }
-    scene.fluid_height = top - lo(1);
+    scene.fluid_height = top - lo(core::kVertical);
     const double g = p.gravity.norm();
     scene.expected_max_velocity =
         fluid.number_or("expected_max_velocity", std::sqrt(2.0 * g * scene.fluid_height),
                         core::non_negative("m/s"));
-    const double g_down = std::max(0.0, -p.gravity(core::kDim - 1));
+    const double g_down = std::max(0.0, -p.gravity(core::kVertical));
     const double p_max = p.rest_density * g_down * scene.fluid_height;
     const double c_min = minimum_sound_speed(p_max, p.rest_density, scene.expected_max_velocity);
     p.sound_speed = fluid.number_or("sound_speed", c_min, core::positive("m/s"));
@@ -336,7 +339,9 @@ FluidScene build_scene(const core::CaseConfig& config) {
         const std::vector<Vec> points = core::fill_box(lower, upper, p.dx);
         for (const Vec& x : points) {
             scene.fluid.position.push_back(x);
-            const double pressure = hydrostatic ? p.rest_density * g_down * (upper(1) - x(1)) : 0.0;
+            const double pressure = hydrostatic ? p.rest_density * g_down *
+                                                      (upper(core::kVertical) - x(core::kVertical))
+                                                : 0.0;
             scene.fluid.density.push_back(
                 tait_density(pressure, p.rest_density, p.sound_speed, p.gamma));
         }
@@ -363,8 +368,9 @@ FluidScene build_scene(const core::CaseConfig& config) {
     p.domain.upper = hi + Vec::Constant(wall + p.dx);
     if (!closed_top) {
         // Spray thrown above the walls stays inside up to this height above the tank top.
-        const double headroom = tank.number_or("headroom", hi(1) - lo(1), core::non_negative("m"));
-        p.domain.upper(core::kDim - 1) += headroom;
+        const double headroom = tank.number_or(
+            "headroom", hi(core::kVertical) - lo(core::kVertical), core::non_negative("m"));
+        p.domain.upper(core::kVertical) += headroom;
     } else if (tank.has("headroom")) {
         tank.fail("headroom", "a closed tank has no room above its top; remove the key");
     }

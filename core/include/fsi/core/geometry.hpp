@@ -27,8 +27,8 @@ std::vector<Vec> fill_polygon(std::span<const Vec> vertices, double dx, const Ve
 // Ghost particles of a rectangular tank whose fluid region is [inner_lower, inner_upper]:
 // `layers` layers of spacing dx outside the left, right and bottom walls (and the top wall
 // if closed_top), including the corners. Lattice aligned with fill_box(inner_lower, ...):
-// fluid and wall points together form one gap-free lattice with no point shared. The last
-// axis is vertical; with an open top the side walls end at inner_upper's height.
+// fluid and wall points together form one gap-free lattice with no point shared. With an open
+// top (along kVertical) the side walls end at inner_upper's height.
 std::vector<Vec> tank_wall_layers(const Vec& inner_lower, const Vec& inner_upper, double dx,
                                   int layers, bool closed_top);
 

@@ -14,6 +14,9 @@ namespace fsi::core {
 
 inline constexpr int kDim = FSI_DIM;
 static_assert(kDim == 2 || kDim == 3, "FSI_DIM must be 2 or 3");
+// The vertical axis (y in 2D, z in 3D): gravity's default, the water depth and the hydrostatic
+// pressure of a scene, the open top of a tank and the heights measured by the probes.
+inline constexpr int kVertical = kDim - 1;
 
 using Vec = Eigen::Matrix<double, kDim, 1>;
 using Mat = Eigen::Matrix<double, kDim, kDim>;
