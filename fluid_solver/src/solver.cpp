@@ -1011,7 +1011,7 @@ void FluidSolver::guard_walls(double t) {
                 x_[i](d) = 2.0 * lower(d) - x_[i](d);
                 v_[i](d) = wall_velocity(d);
                 ++guard_events_;
-            } else if ((d < core::kDim - 1 || params_.guard_top) && x_[i](d) > upper(d)) {
+            } else if ((d != core::kVertical || params_.guard_top) && x_[i](d) > upper(d)) {
                 guard_depth_ = std::max(guard_depth_, x_[i](d) - upper(d));
                 x_[i](d) = 2.0 * upper(d) - x_[i](d);
                 v_[i](d) = wall_velocity(d);
