@@ -12,7 +12,7 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 
-set(FSI_DIM 2 CACHE STRING "Spatial dimension of the particle code (compile-time; 2 is validated)")
+set(FSI_DIM 2 CACHE STRING "Spatial dimension of the particle code (compile-time; 2 is validated, 3 builds the particle codes: preset release-3d)")
 set_property(CACHE FSI_DIM PROPERTY STRINGS 2 3)
 option(FSI_BUILD_TESTS "Build the test suite" ON)
 option(FSI_BUILD_BENCH "Build the Google Benchmark programs" ON)
@@ -61,9 +61,16 @@ add_subdirectory(proto)
 add_subdirectory(coupling)
 add_subdirectory(fluid_solver)
 add_subdirectory(solid_solver)
-add_subdirectory(coupler)
 add_subdirectory(adapters)
-add_subdirectory(conformance)
+# The coupler's fake participants (a free rigid body rotating in the plane) and the
+# conformance kit (its body geometry and motions) are two-dimensional by construction: a 3D
+# build has the particle codes, their adapters and the coupling library only.
+if(FSI_DIM EQUAL 2)
+  add_subdirectory(coupler)
+  add_subdirectory(conformance)
+else()
+  message(STATUS "FSI_DIM = ${FSI_DIM}: coupler/ and conformance/ are two-dimensional, not built")
+endif()
 # The finite-element solid (deal.II, Debian libdeal.ii-dev): built where deal.II is found.
 if(FSI_BUILD_FEM AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/fem_solid/CMakeLists.txt)
   find_package(deal.II 9.4 QUIET HINTS ${DEAL_II_DIR} /usr/share/cmake/deal.II)

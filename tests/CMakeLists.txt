@@ -7,9 +7,13 @@ function(fsi_add_gtest name sources libraries label)
   add_executable(${name} ${sources})
   target_link_libraries(${name} PRIVATE ${libraries} GTest::gtest GTest::gtest_main fsi_project_options)
   target_compile_definitions(${name} PRIVATE FSI_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/unit) # test_vectors.hpp
   gtest_discover_tests(${name} PROPERTIES LABELS "${label}" DISCOVERY_TIMEOUT 120)
 endfunction()
 
+# Unit tests of coupler/ (linked with fsi_coupler by tests/coupling.cmake); coupler/ is
+# two-dimensional and not built in 3D.
+set(FSI_COUPLER_UNIT_TESTS coupling_test_coupler_settings coupling_test_interface_residual)
 foreach(area core fluid solid coupling)
   if(area STREQUAL "core")
     set(lib fsi_snapshots) # fsi_core and its HDF5 snapshot writer
@@ -20,6 +24,9 @@ foreach(area core fluid solid coupling)
   if(tests AND TARGET ${lib})
     foreach(test_source ${tests})
       get_filename_component(test_name ${test_source} NAME_WE)
+      if(NOT TARGET fsi_coupler AND ${area}_${test_name} IN_LIST FSI_COUPLER_UNIT_TESTS)
+        continue()
+      endif()
       fsi_add_gtest(${area}_${test_name} ${test_source} ${lib} unit)
     endforeach()
   endif()
@@ -29,7 +36,15 @@ endforeach()
 # (tests/<area>.cmake), so that parts of the project can be worked on independently.
 # Labels: integration (real processes), verification (analytic/convergence, bounded time),
 # slow (validation runs; excluded from the default test command).
-foreach(area core fluid solid coupling fsi stability fem conformance checkpoint network)
+# A 3D build (FSI_DIM = 3, preset release-3d) registers the unit tests above and the 3D
+# verification runs (tests/dim3.cmake, label dim3) only: the other areas' runs are 2D scenes,
+# and the coupler and the conformance kit are not built in 3D.
+if(FSI_DIM EQUAL 2)
+  set(FSI_TEST_AREAS core fluid solid coupling fsi stability fem conformance checkpoint network)
+else()
+  set(FSI_TEST_AREAS coupling dim3)
+endif()
+foreach(area ${FSI_TEST_AREAS})
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}.cmake)
     include(${CMAKE_CURRENT_SOURCE_DIR}/${area}.cmake)
   endif()

@@ -6,19 +6,21 @@ set(FSI_COUPLING_SCENARIOS
   silent_fluid silent_solid silent_coupler kill_coupler kill_fluid kill_solid sigint
   coupler_lost_by_hand
   run_script_errors)
-foreach(scenario ${FSI_COUPLING_SCENARIOS})
-  add_test(NAME coupling_integration_${scenario}
-    COMMAND /usr/bin/python3 ${FSI_COUPLING_DRIVER} ${scenario}
-      --build-dir ${PROJECT_BINARY_DIR}
-      --source-dir ${PROJECT_SOURCE_DIR}
-      --work-dir ${CMAKE_CURRENT_BINARY_DIR}/coupling_runs/${scenario})
-  set_tests_properties(coupling_integration_${scenario} PROPERTIES
-    LABELS integration TIMEOUT 90
-    REQUIRED_FILES "${PROJECT_BINARY_DIR}/coupler/coupler;${PROJECT_BINARY_DIR}/coupler/fake_fluid;${PROJECT_BINARY_DIR}/coupler/fake_solid")
-endforeach()
+if(TARGET coupler) # a 3D build has no coupler
+  foreach(scenario ${FSI_COUPLING_SCENARIOS})
+    add_test(NAME coupling_integration_${scenario}
+      COMMAND /usr/bin/python3 ${FSI_COUPLING_DRIVER} ${scenario}
+        --build-dir ${PROJECT_BINARY_DIR}
+        --source-dir ${PROJECT_SOURCE_DIR}
+        --work-dir ${CMAKE_CURRENT_BINARY_DIR}/coupling_runs/${scenario})
+    set_tests_properties(coupling_integration_${scenario} PROPERTIES
+      LABELS integration TIMEOUT 90
+      REQUIRED_FILES "${PROJECT_BINARY_DIR}/coupler/coupler;${PROJECT_BINARY_DIR}/coupler/fake_fluid;${PROJECT_BINARY_DIR}/coupler/fake_solid")
+  endforeach()
+endif()
 
 # Unit tests of the coupler library (the generic rule links fsi_coupling only).
-foreach(test coupling_test_coupler_settings coupling_test_interface_residual)
+foreach(test ${FSI_COUPLER_UNIT_TESTS})
   if(TARGET ${test})
     target_link_libraries(${test} PRIVATE fsi_coupler)
   endif()

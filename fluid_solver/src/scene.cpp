@@ -47,6 +47,14 @@ std::string vec_str(const Vec& v) {
     return s + "]";
 }
 
+// The point at `along_x` along x, `height` up and (3D) `across` along y.
+Vec tank_point(double along_x, double across, double height) {
+    Vec x = Vec::Constant(across);
+    x(0) = along_x;
+    x(core::kVertical) = height;
+    return x;
+}
+
 bool inside(const Box& box, const Vec& x) {
     return (x.array() > box.lower.array()).all() && (x.array() < box.upper.array()).all();
 }
@@ -169,9 +177,14 @@ FluidScene build_scene(const core::CaseConfig& config) {
         if (tank_height < height) {
             column->fail("tank_height", "the tank must be at least as high as the column");
         }
+        // In 3D the tank and the column span `depth` along y (default: the column's width).
+        double depth = 0.0;
+        if constexpr (core::kDim == 3) {
+            depth = column->number_or("depth", a, core::positive("m"));
+        }
         scene.tank_inner.lower = Vec::Zero();
-        scene.tank_inner.upper = Vec(length, tank_height);
-        column_upper = Vec(a, height);
+        scene.tank_inner.upper = tank_point(length, depth, tank_height);
+        column_upper = tank_point(a, depth, height);
         if (tank.has("lower") || tank.has("upper") || fluid.has("block")) {
             column->fail("width", "with [fluid.column] the tank corners and the water block are "
                                   "derived; remove fluid.tank.lower/upper and [[fluid.block]]");
@@ -205,6 +218,11 @@ FluidScene build_scene(const core::CaseConfig& config) {
         // Channel: walls below and above only, periodic in x.
         if (!closed_top) {
             tank.fail("periodic_x", "a periodic channel needs closed_top = true");
+        }
+        if constexpr (core::kDim == 3) {
+            // Its sides across would be neither walls nor periodic.
+            tank.fail("periodic_x", "a periodic channel is two-dimensional (this build has "
+                                    "FSI_DIM = 3)");
         }
         const double length = hi(0) - lo(0);
         if (length < 2.0 * support) {
