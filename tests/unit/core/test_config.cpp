@@ -3,6 +3,7 @@
 // defaults and overrides, and the resolved configuration re-parses to the same values.
 
 #include "fsi/core/config.hpp"
+#include "test_vectors.hpp"
 
 #include <gtest/gtest.h>
 
@@ -17,7 +18,10 @@ namespace {
 using fsi::core::CaseConfig;
 using fsi::core::ConfigError;
 using fsi::core::ConfigTable;
+using fsi::core::kDim;
 using fsi::core::Vec;
+using fsi::testing::toml_vec;
+using fsi::testing::vec;
 
 // The message of the ConfigError thrown by `action` (a test failure if none is thrown).
 std::string error_of(const std::function<void()>& action) {
@@ -39,7 +43,7 @@ void expect_contains(const std::string& message, std::initializer_list<std::stri
     }
 }
 
-const char* const kFluidCase = R"(# line 1
+const std::string kFluidCase = R"(# line 1
 [case]
 name = "dam"
 t_end = 2
@@ -49,7 +53,8 @@ output_interval = 0.01
 density = 1000.0
 eos = "tait"
 steps = 20
-gravity = [0.0, -9.81]
+gravity = )" + toml_vec("0.0", "-9.81") +
+                               R"(
 filter = true
 levels = [0.1, 0.2, 0.3]
 
@@ -136,7 +141,7 @@ TEST(CoreConfig, DefaultsAreReturnedWhenAbsentAndValidatedWhenPresent) {
     EXPECT_FALSE(fluid.boolean_or("shifting", false));
     EXPECT_EQ(fluid.string_or("label", "water"), "water");
     EXPECT_EQ(fluid.choice_or("eos", "tait", {"tait", "linear"}), "tait");
-    EXPECT_EQ(fluid.vector_or("origin", Vec(1.0, 2.0)), Vec(1.0, 2.0));
+    EXPECT_EQ(fluid.vector_or("origin", vec(1.0, 2.0)), vec(1.0, 2.0));
     EXPECT_TRUE(fluid.has("viscosity")); // recorded in the document
     const std::string message =
         error_of([&] { fluid.number_or("density", 1000.0, fsi::core::positive()); });
@@ -168,14 +173,14 @@ TEST(CoreConfig, AllKeysReadPassesTheUnusedKeyCheck) {
 TEST(CoreConfig, OverridesReplaceFileValuesWithTomlTypes) {
     const CaseConfig config =
         parse(kFluidCase, {"fluid.density=998", "fluid.filter=false", "fluid.eos=linear",
-                           "case.name=\"my run\"", "fluid.gravity=[0, -1.5]",
+                           "case.name=\"my run\"", "fluid.gravity=" + toml_vec("0", "-1.5"),
                            "fluid.probe[1].x=0.75", " fluid.steps = 5 "});
     const ConfigTable fluid = config.root().table("fluid");
     EXPECT_EQ(fluid.number("density", fsi::core::positive()), 998.0);
     EXPECT_FALSE(fluid.boolean("filter"));
     EXPECT_EQ(fluid.choice("eos", {"tait", "linear"}), "linear"); // bare word -> string
     EXPECT_EQ(config.root().table("case").string("name"), "my run");
-    EXPECT_EQ(fluid.vector("gravity"), Vec(0.0, -1.5));
+    EXPECT_EQ(fluid.vector("gravity"), vec(0.0, -1.5));
     EXPECT_EQ(fluid.tables("probe")[1].number("x", fsi::core::any_number()), 0.75);
     EXPECT_EQ(fluid.integer("steps", 1, 100), 5);
 }
@@ -226,7 +231,7 @@ TEST(CoreConfig, ResolvedTomlReparsesToTheSameValues) {
         parse(kFluidCase, {"fluid.density=998.5", "fluid.probe[0].x=0.1", "extra.flag=true"});
     const ConfigTable fluid = config.root().table("fluid");
     fluid.number_or("viscosity", 1.0 / 3.0, fsi::core::positive());
-    fluid.vector_or("origin", Vec(1e-300, -2.5));
+    fluid.vector_or("origin", vec(1e-300, -2.5));
     fluid.string_or("label", "tab\t\"quoted\" #");
     fluid.tables("probe")[1].integer_or("layers", 4, 1, 10);
     const std::string resolved = config.resolved_toml();
@@ -235,7 +240,7 @@ TEST(CoreConfig, ResolvedTomlReparsesToTheSameValues) {
     const ConfigTable fluid2 = again.root().table("fluid");
     EXPECT_EQ(fluid2.number("density", fsi::core::positive()), 998.5);
     EXPECT_EQ(fluid2.number("viscosity", fsi::core::positive()), 1.0 / 3.0); // bit-exact
-    EXPECT_EQ(fluid2.vector("origin"), Vec(1e-300, -2.5));
+    EXPECT_EQ(fluid2.vector("origin"), vec(1e-300, -2.5));
     EXPECT_EQ(fluid2.string("label"), "tab\t\"quoted\" #");
     EXPECT_EQ(fluid2.numbers("levels", fsi::core::positive()),
               (std::vector<double>{0.1, 0.2, 0.3}));
@@ -353,13 +358,14 @@ TEST(CoreConfig, RangeBoundsAreDescribedAndEnforced) {
 }
 
 TEST(CoreConfig, NotANumberAndInfinityAreRejected) {
-    const CaseConfig config = parse("a = nan\nb = inf\nc = [1.0, nan]\n");
+    const CaseConfig config = parse("a = nan\nb = inf\nc = " + toml_vec("1.0", "nan") + "\n");
     expect_contains(error_of([&] { config.root().number("a", fsi::core::any_number()); }),
                     {"case.toml:1: a = nan: expected a finite number"});
     expect_contains(error_of([&] { config.root().number("b", fsi::core::positive()); }),
                     {"case.toml:2: b = inf: expected a finite number > 0"});
     expect_contains(error_of([&] { config.root().vector("c"); }),
-                    {"case.toml:3: c = [1.0, nan]: expected an array of 2 finite numbers"});
+                    {"case.toml:3: c = " + toml_vec("1.0", "nan") + ": expected an array of " +
+                     std::to_string(kDim) + " finite numbers"});
 }
 
 TEST(CoreConfig, IntegerOutOfRangeIsRejected) {
@@ -388,12 +394,16 @@ TEST(CoreConfig, ChoiceNotAllowedListsTheAlternatives) {
 }
 
 TEST(CoreConfig, VectorOfWrongLengthIsRejected) {
-    const CaseConfig config = parse("[[solid.probe]]\nposition = [1.0, 0.0, 2.0]\n"
-                                    "[[solid.probe]]\nposition = [1.0, \"a\"]\n");
+    // One component too many; a string in place of the second component.
+    const std::string too_long = kDim == 2 ? "[1.0, 0.0, 2.0]" : "[1.0, 0.0, 2.0, 3.0]";
+    const CaseConfig config =
+        parse("[[solid.probe]]\nposition = " + too_long + "\n" +
+              "[[solid.probe]]\nposition = " + toml_vec("1.0", "\"a\"") + "\n");
     const auto probes = config.root().table("solid").tables("probe");
     expect_contains(error_of([&] { probes[0].vector("position"); }),
-                    {"case.toml:2: solid.probe[0].position = [1.0, 0.0, 2.0]: expected an array "
-                     "of 2 finite numbers, found an array of length 3"});
+                    {"case.toml:2: solid.probe[0].position = " + too_long +
+                     ": expected an array of " + std::to_string(kDim) +
+                     " finite numbers, found an array of length " + std::to_string(kDim + 1)});
     expect_contains(error_of([&] { probes[1].vector("position"); }),
                     {"case.toml:4: solid.probe[1].position", "found a string at index 1"});
 }

@@ -185,14 +185,12 @@ TEST(CoreGeometryTankWalls, WallsDoNotOverlapFluidAndCornersAreFilled) {
 
 TEST(CoreGeometryTankWalls, FourLayersCoverTheKernelSupportOfEveryFluidParticle) {
     // Support 3h = 3.6 dx: with >= 4 layers every fluid particle of a closed tank sees the full
-    // neighbourhood of an infinite lattice (36 neighbours in 2D), i.e. the support is never
+    // neighbourhood of an infinite lattice (36 neighbours in 2D, 178 in 3D: the counts of
+    // CoreCellList.InteriorLatticePointHasExpectedNeighbourCount), i.e. the support is never
     // truncated by the walls.
-    if constexpr (kDim != 2) {
-        GTEST_SKIP() << "2D neighbour count";
-    }
     const double dx = 0.02;
-    const Vec lower = vec(0.0, 0.0);
-    const Vec upper = vec(0.4, 0.3);
+    const Vec lower = vec(0.0, 0.0, 0.0);
+    const Vec upper = vec(0.4, 0.3, 0.2);
     const auto fluid = fill_box(lower, upper, dx);
     const auto walls = tank_wall_layers(lower, upper, dx, 4, true);
     Box domain;
@@ -207,7 +205,8 @@ TEST(CoreGeometryTankWalls, FourLayersCoverTheKernelSupportOfEveryFluidParticle)
     cells.build(walls);
     cells.query(fluid, radius, false, fluid_wall);
     for (Index i = 0; i < static_cast<Index>(fluid.size()); ++i) {
-        EXPECT_EQ(fluid_fluid.count(i) + fluid_wall.count(i), 36) << "fluid particle " << i;
+        EXPECT_EQ(fluid_fluid.count(i) + fluid_wall.count(i), kDim == 2 ? 36 : 178)
+            << "fluid particle " << i;
     }
 }
 

@@ -84,13 +84,17 @@ TEST(CoreGaussianKernel, IntegratesToOneOverItsSupport) {
 }
 
 TEST(CoreGaussianKernel, PaperNormalisationForSupportThreeH) {
-    if constexpr (kDim != 2) {
-        GTEST_SKIP() << "(2-18) is the 2D constant";
-    }
     // (2-18): alpha_2 = 1 / (h^2 pi (1 - 10 exp(-9))); w(0) = alpha_2 (1 - exp(-9)).
+    // 3D, the same condition in closed form: the Gaussian over the ball of radius 3h is
+    // pi^(3/2) h^3 (erf(3) - 6 exp(-9) / sqrt(pi)), the constant exp(-9) over it
+    // 36 pi h^3 exp(-9), so alpha_3 = 1 / (pi^(3/2) h^3 (erf(3) - 42 exp(-9) / sqrt(pi))).
     const double h = 0.0048;
     const GaussianKernel w(h);
-    const double alpha = 1.0 / (h * h * std::numbers::pi * (1.0 - 10.0 * std::exp(-9.0)));
+    const double pi = std::numbers::pi;
+    const double alpha = kDim == 2
+                             ? 1.0 / (h * h * pi * (1.0 - 10.0 * std::exp(-9.0)))
+                             : 1.0 / (std::pow(pi, 1.5) * h * h * h *
+                                      (std::erf(3.0) - 42.0 * std::exp(-9.0) / std::sqrt(pi)));
     EXPECT_NEAR(w.value(0.0), alpha * (1.0 - std::exp(-9.0)), 1e-12 * alpha);
     EXPECT_DOUBLE_EQ(w.support_radius(), 3.0 * h);
 }

@@ -158,19 +158,20 @@ TEST(CoreCellList, StrictRadiusExcludesPairAtExactlyTheRadius) {
 }
 
 TEST(CoreCellList, InteriorLatticePointHasExpectedNeighbourCount) {
-    // 2D, radius 3.6 dx (the fluid's 3h with h = 1.2 dx): lattice offsets with i^2 + j^2 <
+    // Radius 3.6 dx (the fluid's 3h with h = 1.2 dx). 2D: lattice offsets with i^2 + j^2 <
     // 12.96 are the 7 x 7 block minus the 12 with i^2 + j^2 in {13, 18}, minus the origin: 36.
-    if constexpr (kDim != 2) {
-        GTEST_SKIP() << "2D count";
-    }
-    const double dx = 1.0 / 40.0;
-    const auto points = lattice(40, dx);
+    // 3D: the offsets with i^2 + j^2 + k^2 <= 12 are r_3(n) summed over n = 0 ... 12
+    // (1 + 6 + 12 + 8 + 6 + 24 + 24 + 0 + 12 + 30 + 24 + 24 + 8 = 179), minus the origin: 178.
+    const int n = kDim == 2 ? 40 : 20;
+    const double dx = 1.0 / n;
+    const auto points = lattice(n, dx);
     CellList cells(unit_box(), 3.6 * dx);
     cells.build(points);
     NeighbourList list;
     cells.self_query(3.6 * dx, list);
-    const Index centre = 20 + 40 * 20;
-    EXPECT_EQ(list.count(centre), 36);
+    const Index half = n / 2;
+    const Index centre = kDim == 2 ? half + n * half : half + n * (half + n * half);
+    EXPECT_EQ(list.count(centre), kDim == 2 ? 36 : 178);
 }
 
 TEST(CoreCellList, CoincidentParticlesAreNeighbours) {

@@ -13,13 +13,16 @@
 
 using namespace fsi::fluid;
 using fsi::core::GaussianKernel;
+using fsi::core::kDim;
+using fsi::core::kVertical;
 using fsi::core::Vec;
 
 namespace {
 constexpr double kDx = 0.01;
 constexpr double kH = 1.2 * kDx;
 constexpr double kRho0 = 1000.0;
-// Hydrostatic column at c0 = 20 m/s: d rho / dy = -rho0 g / c0^2 [kg/m^4].
+constexpr double kVolume = kDim == 2 ? kDx * kDx : kDx * kDx * kDx;
+// Hydrostatic column at c0 = 20 m/s: d rho / dz = -rho0 g / c0^2 [kg/m^4] (z: the vertical).
 constexpr double kSlope = -kRho0 * 9.81 / (20.0 * 20.0);
 // A linear field is reproduced up to round-off of sums of ~100 terms of size rho0.
 constexpr double kRoundOff = 1e-10;
@@ -30,8 +33,9 @@ struct Point {
     double volume;
 };
 
-// Square lattice of spacing dx over [-n dx, n dx] x [-n dx, top], every point moved by a
-// deterministic pseudo-random jitter of up to +-jitter dx, volumes varied by +-10 %.
+// Square (cubic) lattice of spacing dx over [-n dx, n dx]^(d-1) x [-n dx, top] (the last
+// axis vertical), every point moved by a deterministic pseudo-random jitter of up to
+// +-jitter dx, volumes varied by +-10 %.
 std::vector<Point> lattice(int n, double top, double jitter) {
     std::vector<Point> points;
     unsigned state = 12345u;
@@ -39,19 +43,38 @@ std::vector<Point> lattice(int n, double top, double jitter) {
         state = state * 1664525u + 1013904223u;
         return static_cast<double>(state >> 8) / static_cast<double>(1u << 23) - 1.0;
     };
+    const int lateral = kDim == 3 ? n : 0;
     for (int j = -n; j <= n; ++j) {
-        for (int i = -n; i <= n; ++i) {
-            const Vec x(i * kDx, j * kDx);
-            if (x.y() > top + 1e-12) {
-                continue;
+        for (int k = -lateral; k <= lateral; ++k) {
+            for (int i = -n; i <= n; ++i) {
+                Vec x = Vec::Zero();
+                x[0] = i * kDx;
+                x[kVertical] = j * kDx;
+                if constexpr (kDim == 3) {
+                    x[1] = k * kDx;
+                }
+                if (x[kVertical] > top + 1e-12) {
+                    continue;
+                }
+                const bool centre = i == 0 && j == 0 && k == 0;
+                Vec shift = Vec::Zero();
+                if (!centre) {
+                    for (int a = kDim - 1; a >= 0; --a) { // the last component drawn first
+                        shift[a] = uniform() * (jitter * kDx);
+                    }
+                }
+                points.push_back({x + shift, kVolume * (1.0 + 0.1 * uniform())});
             }
-            const bool centre = i == 0 && j == 0;
-            const Vec shift =
-                centre ? Vec(Vec::Zero()) : Vec(Vec(uniform(), uniform()) * (jitter * kDx));
-            points.push_back({x + shift, kDx * kDx * (1.0 + 0.1 * uniform())});
         }
     }
     return points;
+}
+
+// The hydrostatic density gradient as a vector: kSlope along the vertical.
+Vec vertical_slope() {
+    Vec k = Vec::Zero();
+    k[kVertical] = kSlope;
+    return k;
 }
 
 // Filter sums of the particle at the origin over the points, with m_J = rho(x_J) V_J.
@@ -69,7 +92,7 @@ DensityFilterSums sums_at_origin(const std::vector<Point>& points,
 }
 
 double hydrostatic(const Vec& x) {
-    return kRho0 + kSlope * (x.y() - 0.05);
+    return kRho0 + kSlope * (x[kVertical] - 0.05);
 }
 } // namespace
 
@@ -103,14 +126,16 @@ TEST(FluidDensityFilter, MlsKeepsTheHydrostaticProfileUnderAFreeSurfaceWhereShep
 
 TEST(FluidDensityFilter, MlsReproducesALinearFieldInAnyDirection) {
     const auto points = lattice(4, 1 * kDx, 0.3);
-    const auto field = [](const Vec& x) { return kRho0 + 3.0e3 * x.x() - 1.5e3 * x.y(); };
+    const auto field = [](const Vec& x) {
+        return kRho0 + 3.0e3 * x.x() - 1.5e3 * x.y() + (kDim == 3 ? 2.0e3 * x[kDim - 1] : 0.0);
+    };
     const auto sums = sums_at_origin(points, field);
     EXPECT_NEAR(sums.mls(kRcondMin), kRho0, kRoundOff * kRho0);
 }
 
 TEST(FluidDensityFilter, MlsFallsBackToShepardForASplashParticle) {
-    // The particle and one neighbour: A has rank 2 < 3.
-    const std::vector<Point> points{{Vec::Zero(), kDx * kDx}, {Vec(kDx, 0.0), kDx * kDx}};
+    // The particle and one neighbour: A has rank 2 < d + 1.
+    const std::vector<Point> points{{Vec::Zero(), kVolume}, {kDx * Vec::UnitX(), kVolume}};
     const auto sums = sums_at_origin(points, hydrostatic);
     bool fell_back = false;
     const double rho = sums.mls(kRcondMin, &fell_back);
@@ -123,7 +148,7 @@ TEST(FluidDensityFilter, MlsFallsBackToShepardForASplashParticle) {
 TEST(FluidDensityFilter, HydrostaticShepardKeepsTheProfileUnderAFreeSurface) {
     const auto points = lattice(4, 0.0, 0.2);
     const auto sums = sums_at_origin(points, hydrostatic);
-    EXPECT_NEAR(sums.shepard_hydrostatic(Vec(0.0, kSlope)), hydrostatic(Vec::Zero()),
+    EXPECT_NEAR(sums.shepard_hydrostatic(vertical_slope()), hydrostatic(Vec::Zero()),
                 kRoundOff * kRho0);
 }
 
@@ -139,12 +164,12 @@ TEST(FluidDensityFilter, HydrostaticShepardStaysWithinTheNeighboursRange) {
     double high = -1e300;
     for (const Point& p : points) {
         if (p.x.norm() <= kernel.support_radius()) {
-            const double shifted = noisy(p.x) - kSlope * p.x.y();
+            const double shifted = noisy(p.x) - kSlope * p.x[kVertical];
             low = std::min(low, shifted);
             high = std::max(high, shifted);
         }
     }
-    const double rho = sums_at_origin(points, noisy).shepard_hydrostatic(Vec(0.0, kSlope));
+    const double rho = sums_at_origin(points, noisy).shepard_hydrostatic(vertical_slope());
     EXPECT_GE(rho, low);
     EXPECT_LE(rho, high);
     EXPECT_LT(high - low, 1.5); // the noise spans about +-0.5 kg/m^3: the check is not empty

@@ -2,6 +2,7 @@
 // into the CSR rows with their weights) equal a fresh brute-force search at every step, and the
 // weights equal the kernel's std::exp value to round-off.
 #include "fsi/fluid/solver.hpp"
+#include "test_vectors.hpp"
 
 #include <gtest/gtest.h>
 
@@ -12,26 +13,26 @@
 using namespace fsi::fluid;
 using fsi::core::Box;
 using fsi::core::Index;
+using fsi::core::kDim;
 using fsi::core::Vec;
+using fsi::testing::vec_from;
 
 namespace {
 
 constexpr double kDx = 0.01;
 
-// n x n jittered lattice with random velocities (up to 3 m/s): pairs cross the support radius
+// n^d jittered lattice with random velocities (up to 3 m/s): pairs cross the support radius
 // within a few steps, so the filter keeps a changing subset of the candidates.
 FluidInit random_patch(int n) {
     std::mt19937 rng(11);
     std::uniform_real_distribution<double> u(-1.0, 1.0);
     FluidInit init;
-    for (int j = 0; j < n; ++j) {
-        for (int i = 0; i < n; ++i) {
-            const Vec x((i + 0.5 + 0.2 * u(rng)) * kDx, (j + 0.5 + 0.2 * u(rng)) * kDx);
-            init.position.push_back(x);
-            init.velocity.push_back(Vec(3.0 * u(rng), 3.0 * u(rng)));
-            init.density.push_back(1000.0 * (1.0 + 0.01 * u(rng)));
-        }
-    }
+    fsi::testing::for_each_cell(n, [&](const auto& cell) {
+        init.position.push_back(
+            vec_from([&](int a) { return (cell[a] + 0.5 + 0.2 * u(rng)) * kDx; }));
+        init.velocity.push_back(vec_from([&](int) { return 3.0 * u(rng); }));
+        init.density.push_back(1000.0 * (1.0 + 0.01 * u(rng)));
+    });
     return init;
 }
 
@@ -41,8 +42,9 @@ TEST(FluidNeighbourFilter, ListsEqualAFreshSearchAndWeightsTheKernel) {
     FluidParameters p;
     p.dx = kDx;
     p.sound_speed = 20.0;
-    p.domain = Box{Vec(-1.0, -1.0), Vec(2.0, 2.0)};
-    FluidSolver solver(p, random_patch(24), WallInit{}, WallMotion{});
+    p.domain = Box{Vec::Constant(-1.0), Vec::Constant(2.0)};
+    // 576 particles in 2D, 1000 in 3D (the brute-force reference is quadratic).
+    FluidSolver solver(p, random_patch(kDim == 2 ? 24 : 10), WallInit{}, WallMotion{});
     const auto& kernel = solver.kernel();
     const double support2 = kernel.support_radius() * kernel.support_radius();
     // exp_vectorisable against std::exp and r2 / h^2 as a product: a few ulps of the peak.

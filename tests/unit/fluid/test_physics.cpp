@@ -2,14 +2,18 @@
 #include "fsi/fluid/physics.hpp"
 
 #include "fsi/core/kernel.hpp"
+#include "test_vectors.hpp"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 
 using namespace fsi::fluid;
+using fsi::core::kDim;
 using fsi::core::Mat;
 using fsi::core::Vec;
+using fsi::testing::mat;
+using fsi::testing::vec;
 
 namespace {
 constexpr double kRho0 = 1000.0;
@@ -49,8 +53,8 @@ TEST(FluidEos, InverseClampsBelowTheTensionFloor) {
 
 TEST(FluidArtificialViscosity, ActsOnlyOnApproachingPairsAndIsSymmetric) {
     const double h = 0.012;
-    const Vec x = Vec(0.01, 0.003);
-    const Vec approaching = Vec(-1.0, 0.2);
+    const Vec x = vec(0.01, 0.003);
+    const Vec approaching = vec(-1.0, 0.2);
     const double pi = artificial_viscosity_pi(approaching, x, h);
     EXPECT_LT(pi, 0.0);
     EXPECT_EQ(artificial_viscosity_pi(-approaching, -x, h), pi);
@@ -59,40 +63,43 @@ TEST(FluidArtificialViscosity, ActsOnlyOnApproachingPairsAndIsSymmetric) {
 }
 
 TEST(FluidStrainRate, IsSymmetricWithOneThirdTraceRemoved) {
-    Mat grad;
-    grad << 1.0, 2.0, -3.0, 4.0;
+    const Mat grad = mat(1.0, 2.0, -3.0, 4.0); // 3D: no motion along z
     const Mat e = strain_rate(grad);
     EXPECT_DOUBLE_EQ(e(0, 1), e(1, 0));
     EXPECT_DOUBLE_EQ(e(0, 1), -0.5);
     EXPECT_DOUBLE_EQ(e(0, 0), 1.0 - 5.0 / 3.0);
     EXPECT_DOUBLE_EQ(e(1, 1), 4.0 - 5.0 / 3.0);
+    if constexpr (kDim == 3) {
+        EXPECT_DOUBLE_EQ(e(2, 2), -5.0 / 3.0);
+        EXPECT_EQ(e(0, 2), 0.0);
+    }
     // Rigid rotation gives no strain rate.
-    Mat rotation;
-    rotation << 0.0, -1.0, 1.0, 0.0;
+    const Mat rotation = mat(0.0, -1.0, 1.0, 0.0);
     EXPECT_EQ(strain_rate(rotation).norm(), 0.0);
 }
 
 TEST(FluidStress, IsPressurePlusViscousPart) {
-    Mat e;
-    e << 0.1, 0.2, 0.2, -0.3;
+    const Mat e = mat(0.1, 0.2, 0.2, -0.3, 0.2); // traceless in 3D too
     const Mat s = newtonian_stress(5.0, 2.0, e);
     EXPECT_DOUBLE_EQ(s(0, 0), -5.0 + 0.4);
     EXPECT_DOUBLE_EQ(s(0, 1), 0.8);
     EXPECT_DOUBLE_EQ(s(1, 1), -5.0 - 1.2);
+    if constexpr (kDim == 3) {
+        EXPECT_DOUBLE_EQ(s(2, 2), -5.0 + 0.8);
+        EXPECT_EQ(s(1, 2), 0.0);
+    }
 }
 
 TEST(FluidShapeTensor, WellConditionedTensorIsInvertedExactly) {
-    Mat m;
-    m << 2.0, 0.5, 0.5, 1.0;
+    const Mat m = mat(2.0, 0.5, 0.5, 1.0, 1.5);
     const ShapeInverse inv = invert_shape_tensor(m, 30, 5, 0.05, 1.0);
     EXPECT_FALSE(inv.fallback);
-    // 2x2 inverse: a few ulps
+    // 2x2 (3x3) inverse: a few ulps
     EXPECT_LT((inv.inverse * m - Mat::Identity()).norm(), 1e-14);
 }
 
 TEST(FluidShapeTensor, IllConditionedOrSparseTensorFallsBackToIsotropicValue) {
-    Mat line;
-    line << 1.0, 0.0, 0.0, 1e-4; // a filament: rcond 1e-4
+    const Mat line = mat(1.0, 0.0, 0.0, 1e-4, 1.0); // a filament (a sheet in 3D): rcond 1e-4
     const ShapeInverse a = invert_shape_tensor(line, 30, 5, 0.05, 0.5);
     EXPECT_TRUE(a.fallback);
     EXPECT_EQ(a.inverse, Mat::Identity() / 0.5);
@@ -104,19 +111,19 @@ TEST(FluidShapeTensor, IllConditionedOrSparseTensorFallsBackToIsotropicValue) {
 
 TEST(FluidWallPressure, IncreasesHydrostaticallyIntoAFloor) {
     // One fluid neighbour at height 0.1 above the ghost, pressure 100 Pa, rho 1000, g = -9.81.
-    const Vec g(0.0, -9.81);
+    const Vec g = vec(0.0, -9.81);
     const double w = 0.7;
-    const Vec xsf(0.0, 0.1);
+    const Vec xsf = vec(0.0, 0.1);
     const double p = wall_pressure(100.0 * w, 1000.0 * w * xsf, w, g, Vec::Zero());
     EXPECT_NEAR(p, 100.0 + 1000.0 * 9.81 * 0.1, 1e-9);
     // An upward wall acceleration adds to the effective gravity.
-    const double pa = wall_pressure(100.0 * w, 1000.0 * w * xsf, w, g, Vec(0.0, 2.0));
+    const double pa = wall_pressure(100.0 * w, 1000.0 * w * xsf, w, g, vec(0.0, 2.0));
     EXPECT_NEAR(pa, 100.0 + 1000.0 * 11.81 * 0.1, 1e-9);
     EXPECT_EQ(wall_pressure(0.0, Vec::Zero(), 0.0, g, Vec::Zero()), 0.0);
 }
 
 TEST(FluidNoSlip, MirrorsTheFluidVelocityAboutTheWallVelocity) {
-    const Vec v = no_slip_velocity(Vec(1.0, 0.0), Vec(0.5, 0.25));
+    const Vec v = no_slip_velocity(vec(1.0, 0.0), vec(0.5, 0.25));
     EXPECT_DOUBLE_EQ(v(0), 1.5);
     EXPECT_DOUBLE_EQ(v(1), -0.25);
 }
@@ -178,11 +185,9 @@ TEST(FluidArtificialStress, WeightIsOneAtTheSpacingAndGrowsAsAPairClosesIn) {
 }
 
 TEST(FluidArtificialStress, PairForcesAreRepulsiveAndAntisymmetric) {
-    Mat minv_i;
-    minv_i << 2.0e4, 3.0e3, 3.0e3, 1.5e4;
-    Mat minv_j;
-    minv_j << 1.7e4, -2.0e3, -2.0e3, 2.2e4;
-    const Vec x_ij(0.004, 0.0013);
+    const Mat minv_i = mat(2.0e4, 3.0e3, 3.0e3, 1.5e4, 1.8e4);
+    const Mat minv_j = mat(1.7e4, -2.0e3, -2.0e3, 2.2e4, 1.9e4);
+    const Vec x_ij = vec(0.004, 0.0013, 0.0007);
     const double w = 3.1e3;
     const double phi_n = 1.7;
     const Vec f_ij =
@@ -219,7 +224,7 @@ TEST(FluidArtificialStress, StretchedPairAttractsAtTheSpacingAndRepelsWhenClose)
     const double v = dx * dx;
     const Mat minv = Mat::Identity() / (0.5 * h * h); // m0 -> h^2 / 2 (physics.hpp)
     const auto radial_force = [&](double r) {         // on I, along x_IJ (> 0: attraction)
-        const Vec x_ij(r, 0.0);
+        const Vec x_ij = vec(r, 0.0);
         const double w = kernel.value(r);
         const Vec pressure = v * v * w * ((-p) * minv + (-p) * minv) * x_ij;
         const Vec stress = ulph_artificial_stress_force(

@@ -5,16 +5,36 @@
 
 #include <gtest/gtest.h>
 
+#include <regex>
 #include <string>
 
 namespace fsi::fluid {
 namespace {
 
+using core::kDim;
+using core::kVertical;
 using core::Vec;
 
-// A 0.2 x 0.2 m tank, dx = 0.01 m, with water on the left and room for a wall on the right.
+// The cases below are written in the plane, [x, z] with z up. In 3D every box of them spans
+// the tank's width across, y from 0 to 0.2 m: lower = [x, z] becomes [x, 0.0, z], upper =
+// [x, z] becomes [x, 0.2, z].
+std::string in_this_dimension(const std::string& text) {
+    if constexpr (kDim == 2) {
+        return text;
+    }
+    const std::regex lower(R"(lower = \[([^,\]]+), ([^\]]+)\])");
+    const std::regex upper(R"(upper = \[([^,\]]+), ([^\]]+)\])");
+    return std::regex_replace(std::regex_replace(text, lower, "lower = [$1, 0.0, $2]"), upper,
+                              "upper = [$1, 0.2, $2]");
+}
+
+// Lattice points of a box across (1 in 2D, 0.2 m / dx = 20 in 3D).
+constexpr std::size_t kAcross = kDim == 2 ? 1 : 20;
+
+// A 0.2 x 0.2 m tank (0.2 m across in 3D), dx = 0.01 m, with water on the left and room for a
+// wall on the right.
 std::string tank_case(const std::string& extra) {
-    return R"(
+    return in_this_dimension(R"(
 [case]
 name = "scene"
 kind = "fluid"
@@ -31,7 +51,7 @@ wall_layers = 4
 [[fluid.block]]
 lower = [0.0, 0.0]
 upper = [0.08, 0.1]
-)" + extra;
+)" + extra);
 }
 
 FluidScene build(const std::string& text) {
@@ -60,10 +80,13 @@ std::string with_tank_keys(const std::string& keys) {
 TEST(FluidScene, OpenTopDomainReachesTheHeadroomAboveTheTank) {
     // Default: one tank height (0.2 m) above the top; wall 4 dx + dx margin = 0.05 m.
     const FluidScene plain = build(tank_case(""));
-    EXPECT_NEAR(plain.parameters.domain.upper(1), 0.2 + 0.05 + 0.2, 1e-12);
+    EXPECT_NEAR(plain.parameters.domain.upper(kVertical), 0.2 + 0.05 + 0.2, 1e-12);
     const FluidScene tall = build(with_tank_keys("headroom = 1.5\n"));
-    EXPECT_NEAR(tall.parameters.domain.upper(1), 0.2 + 0.05 + 1.5, 1e-12);
-    EXPECT_EQ(tall.parameters.domain.lower(1), plain.parameters.domain.lower(1));
+    EXPECT_NEAR(tall.parameters.domain.upper(kVertical), 0.2 + 0.05 + 1.5, 1e-12);
+    EXPECT_EQ(tall.parameters.domain.lower(kVertical), plain.parameters.domain.lower(kVertical));
+    for (int d = 0; d < kVertical; ++d) { // no headroom sideways
+        EXPECT_NEAR(tall.parameters.domain.upper(d), 0.2 + 0.05, 1e-12);
+    }
 }
 
 TEST(FluidScene, HeadroomOfAClosedTankIsRefusedNamingTheKey) {
@@ -77,22 +100,23 @@ TEST(FluidScene, HeadroomOfAClosedTankIsRefusedNamingTheKey) {
 TEST(FluidScene, InternalWallAddsItsGhostsInsideTheTankOnly) {
     const FluidScene plain = build(tank_case(""));
     // A wall 4 dx thick from the floor to above the tank top: the part above the open top
-    // (y > 0.2) and below the floor is dropped, the rest is 4 x 15 lattice points.
+    // (z > 0.2) and below the floor is dropped, the rest is 4 x 15 lattice points (x 20 across
+    // in 3D).
     const FluidScene walled = build(tank_case(R"(
 [[fluid.wall]]
 lower = [0.1, -0.05]
 upper = [0.14, 0.15]
 )"));
     ASSERT_EQ(walled.internal_walls.size(), 1u);
-    EXPECT_EQ(walled.walls.position.size(), plain.walls.position.size() + 4u * 15u);
+    EXPECT_EQ(walled.walls.position.size(), plain.walls.position.size() + 4u * 15u * kAcross);
     EXPECT_EQ(walled.walls.no_slip.size(), walled.walls.position.size());
     EXPECT_EQ(walled.fluid.position.size(), plain.fluid.position.size());
     for (std::size_t k = plain.walls.position.size(); k < walled.walls.position.size(); ++k) {
         const Vec& x = walled.walls.position[k];
         EXPECT_GT(x(0), 0.1);
         EXPECT_LT(x(0), 0.14);
-        EXPECT_GT(x(1), 0.0);
-        EXPECT_LT(x(1), 0.15);
+        EXPECT_GT(x(kVertical), 0.0);
+        EXPECT_LT(x(kVertical), 0.15);
     }
 }
 

@@ -2,6 +2,7 @@
 #include "fsi/fluid/solver.hpp"
 
 #include "fsi/core/error.hpp"
+#include "test_vectors.hpp"
 
 #include <gtest/gtest.h>
 
@@ -12,12 +13,17 @@
 using namespace fsi::fluid;
 using fsi::core::Box;
 using fsi::core::Index;
+using fsi::core::kDim;
+using fsi::core::kVertical;
 using fsi::core::Mat;
 using fsi::core::Vec;
+using fsi::testing::vec;
+using fsi::testing::vertical;
 
 namespace {
 
 constexpr double kDx = 0.01;
+constexpr double kVolume = kDim == 2 ? kDx * kDx : kDx * kDx * kDx;
 
 FluidParameters parameters() {
     FluidParameters p;
@@ -26,23 +32,43 @@ FluidParameters parameters() {
     p.sound_speed = 20.0;
     p.viscosity = 1e-2;
     p.artificial_viscosity = 0.1;
-    p.gravity = Vec(0.0, -9.81);
+    p.gravity = vertical(-9.81);
     p.density_filter_interval = 0;
-    p.domain = Box{Vec(-1.0, -1.0), Vec(2.0, 2.0)};
+    p.domain = Box{Vec::Constant(-1.0), Vec::Constant(2.0)};
     return p;
 }
 
-// nx x ny cell-centred lattice from the origin, each point moved by up to jitter * dx.
+// nx x ny cell-centred lattice from the origin, nx along x and ny up (in 3D nx x nx x ny, nx
+// across too), each point moved by up to jitter * dx.
 std::vector<Vec> lattice(int nx, int ny, double jitter, unsigned seed, Vec origin = Vec::Zero()) {
     std::mt19937 rng(seed);
     std::uniform_real_distribution<double> u(-jitter * kDx, jitter * kDx);
     std::vector<Vec> x;
-    for (int j = 0; j < ny; ++j) {
-        for (int i = 0; i < nx; ++i) {
-            x.push_back(origin + Vec((i + 0.5) * kDx + u(rng), (j + 0.5) * kDx + u(rng)));
+    const int across = kDim == 3 ? nx : 1;
+    for (int k = 0; k < across; ++k) {
+        for (int j = 0; j < ny; ++j) {
+            for (int i = 0; i < nx; ++i) {
+                Vec offset = Vec::Zero();
+                offset[kVertical] = (j + 0.5) * kDx + u(rng);
+                offset[0] = (i + 0.5) * kDx + u(rng);
+                if constexpr (kDim == 3) {
+                    offset[1] = (k + 0.5) * kDx + u(rng);
+                }
+                x.push_back(origin + offset);
+            }
         }
     }
     return x;
+}
+
+// Every horizontal coordinate of x inside (lo + margin, hi - margin).
+bool horizontally_inside(const Vec& x, double lo, double hi, double margin) {
+    for (int d = 0; d < kVertical; ++d) {
+        if (!(x(d) > lo + margin && x(d) < hi - margin)) {
+            return false;
+        }
+    }
+    return true;
 }
 
 // Random velocities and densities (within 1 % of rho0) for a non-trivial state.
@@ -52,14 +78,14 @@ FluidInit disordered_fluid(int nx, int ny, unsigned seed) {
     std::mt19937 rng(seed + 1);
     std::uniform_real_distribution<double> u(-1.0, 1.0);
     for (std::size_t k = 0; k < init.position.size(); ++k) {
-        init.velocity.push_back(Vec(u(rng), u(rng)));
+        init.velocity.push_back(fsi::testing::vec_from([&](int) { return u(rng); }));
         init.density.push_back(1000.0 * (1.0 + 0.01 * u(rng)));
     }
     return init;
 }
 
 bool interior(const Vec& x, double lo, double hi, double margin) {
-    return x(0) > lo + margin && x(0) < hi - margin && x(1) > lo + margin && x(1) < hi - margin;
+    return (x.array() > lo + margin).all() && (x.array() < hi - margin).all();
 }
 
 } // namespace
@@ -67,7 +93,7 @@ bool interior(const Vec& x, double lo, double hi, double margin) {
 TEST(FluidOperators, GradientOfLinearFieldIsExactOnJitteredLattice) {
     FluidSolver solver(parameters(), disordered_fluid(24, 24, 7), WallInit{}, WallMotion{});
     solver.evaluate_rates();
-    const Vec a(3.0, -2.0);
+    const Vec a = vec(3.0, -2.0, 1.5);
     std::vector<double> f;
     for (const Vec& x : solver.positions()) {
         f.push_back(a.dot(x) + 5.0);
@@ -77,7 +103,8 @@ TEST(FluidOperators, GradientOfLinearFieldIsExactOnJitteredLattice) {
     const double margin = solver.parameters().support_radius() + kDx;
     for (Index i = 0; i < solver.fluid_count(); ++i) {
         if (interior(solver.positions()[i], 0.0, 24 * kDx, margin)) {
-            // M^-1 M a = a up to the round-off of summing ~40 terms and a 2x2 inverse
+            // M^-1 M a = a up to the round-off of summing ~40 (~180) terms and a 2x2 (3x3)
+            // inverse
             EXPECT_LT((grad[i] - a).norm(), 1e-11 * a.norm());
             ++checked;
         }
@@ -89,11 +116,14 @@ TEST(FluidOperators, GradientOfLinearFieldIsExactOnJitteredLattice) {
 TEST(FluidOperators, DivergenceOfLinearFieldIsExactOnJitteredLattice) {
     FluidSolver solver(parameters(), disordered_fluid(24, 24, 11), WallInit{}, WallMotion{});
     solver.evaluate_rates();
-    Mat A;
-    A << 1.5, -0.5, 2.0, 0.25;
+    Mat A = fsi::testing::mat(1.5, -0.5, 2.0, 0.25, -0.75);
+    if constexpr (kDim == 3) {
+        A(0, 2) = 0.5;
+        A(2, 1) = -1.0;
+    }
     std::vector<Vec> f;
     for (const Vec& x : solver.positions()) {
-        f.push_back(A * x + Vec(1.0, 2.0));
+        f.push_back(A * x + vec(1.0, 2.0, 3.0));
     }
     const std::vector<double> div = solver.divergence(f, {});
     const double margin = solver.parameters().support_radius() + kDx;
@@ -111,7 +141,7 @@ TEST(FluidOperators, DivergenceOfLinearFieldIsExactOnJitteredLattice) {
 TEST(FluidOperators, UniformFlowHasNoDensityRateInTheInterior) {
     FluidInit init;
     init.position = lattice(20, 20, 0.25, 3);
-    init.velocity.assign(init.position.size(), Vec(0.7, -0.3));
+    init.velocity.assign(init.position.size(), vec(0.7, -0.3, 0.2));
     FluidSolver solver(parameters(), init, WallInit{}, WallMotion{});
     solver.evaluate_rates();
     for (Index i = 0; i < solver.fluid_count(); ++i) {
@@ -138,32 +168,33 @@ TEST(FluidPairForces, ConserveLinearMomentumToRoundOff) {
 
 TEST(FluidPairForces, ConserveAngularMomentumForPressureOnlyFlow) {
     // With sigma = -p I and alpha = 0, f_IJ is parallel to M^-1 x_IJ, not to x_IJ, so the
-    // torque need not vanish exactly; this records that it is small, not zero.
+    // torque need not vanish exactly; this records that it is small, not zero (in 3D the
+    // torque is a vector: its norm).
     FluidParameters p = parameters();
     p.viscosity = 0.0;
     p.artificial_viscosity = 0.0;
     FluidSolver solver(p, disordered_fluid(16, 16, 9), WallInit{}, WallMotion{});
     solver.evaluate_rates();
-    double torque = 0.0;
+    Eigen::Vector3d torque = Eigen::Vector3d::Zero();
     double scale = 0.0;
     for (Index i = 0; i < solver.fluid_count(); ++i) {
         const Vec x = solver.positions()[i];
         const Vec f = solver.masses()[i] * (solver.accelerations()[i] - p.gravity);
-        torque += x(0) * f(1) - x(1) * f(0);
+        torque += fsi::testing::cross3(x, f);
         scale += x.norm() * f.norm();
     }
-    EXPECT_LT(std::abs(torque), 0.05 * scale);
+    EXPECT_LT(torque.norm(), 0.05 * scale);
 }
 
 TEST(FluidExternalGhosts, ReactionsBalanceFluidMomentumChangeToRoundOff) {
     FluidParameters p = parameters();
     FluidSolver solver(p, disordered_fluid(16, 12, 21), WallInit{}, WallMotion{});
     // A patch of moving external ghosts below the fluid (the solid's interface band).
-    const std::vector<Vec> ghosts = lattice(16, 4, 0.1, 4, Vec(0.0, -4 * kDx));
-    const std::vector<double> volumes(ghosts.size(), kDx * kDx);
+    const std::vector<Vec> ghosts = lattice(16, 4, 0.1, 4, vertical(-4 * kDx));
+    const std::vector<double> volumes(ghosts.size(), kVolume);
     solver.add_external_ghosts(ghosts, volumes, true);
-    std::vector<Vec> velocity(ghosts.size(), Vec(0.2, 0.5));
-    std::vector<Vec> acceleration(ghosts.size(), Vec(0.0, 3.0));
+    std::vector<Vec> velocity(ghosts.size(), vec(0.2, 0.5, -0.1));
+    std::vector<Vec> acceleration(ghosts.size(), vertical(3.0));
     solver.set_external_state(0.0, ghosts, velocity, acceleration);
 
     solver.evaluate_rates();
@@ -210,25 +241,29 @@ TEST(FluidWalls, GhostPressureReproducesHydrostatics) {
     FluidInit init;
     init.position = lattice(nx, ny, 0.0, 1);
     for (const Vec& x : init.position) {
-        const double pressure = p.rest_density * 9.81 * (depth - x(1));
+        const double pressure = p.rest_density * 9.81 * (depth - x(kVertical));
         init.density.push_back(tait_density(pressure, p.rest_density, p.sound_speed, p.gamma));
     }
     WallInit walls;
-    walls.position = lattice(nx + 8, 4, 0.0, 1, Vec(-4 * kDx, -4 * kDx));
+    walls.position = lattice(nx + 8, 4, 0.0, 1, Vec::Constant(-4 * kDx));
     FluidSolver solver(p, init, walls, WallMotion{});
     solver.evaluate_rates();
     int checked = 0;
     const double margin = p.support_radius() + kDx;
     for (Index s = 0; s < solver.ghost_count(); ++s) {
         const Vec x = solver.ghost_positions()[s];
-        if (x(0) < margin || x(0) > nx * kDx - margin) {
+        bool beyond = false;
+        for (int d = 0; d < kVertical; ++d) {
+            beyond = beyond || x(d) < margin || x(d) > nx * kDx - margin;
+        }
+        if (beyond) {
             continue; // the fluid block ends there
         }
-        if (x(1) < 0.5 * kDx - p.support_radius()) {
+        if (x(kVertical) < 0.5 * kDx - p.support_radius()) {
             EXPECT_EQ(solver.ghost_pressures()[s], 0.0); // no fluid neighbour: p = 0
             continue;
         }
-        const double expected = p.rest_density * 9.81 * (depth - x(1));
+        const double expected = p.rest_density * 9.81 * (depth - x(kVertical));
         // density varies by p/c0^2 ~ 0.5 %; its effect on the extrapolation is ~1e-4
         EXPECT_NEAR(solver.ghost_pressures()[s], expected, 1e-3 * expected);
         ++checked;
@@ -247,17 +282,17 @@ TEST(FluidWalls, HydrostaticColumnIsNearlyInEquilibriumAtStart) {
     FluidInit init;
     init.position = lattice(nx, ny, 0.0, 1);
     for (const Vec& x : init.position) {
-        const double pressure = p.rest_density * 9.81 * (depth - x(1));
+        const double pressure = p.rest_density * 9.81 * (depth - x(kVertical));
         init.density.push_back(tait_density(pressure, p.rest_density, p.sound_speed, p.gamma));
     }
     WallInit walls;
-    walls.position = lattice(nx + 8, 4, 0.0, 1, Vec(-4 * kDx, -4 * kDx));
+    walls.position = lattice(nx + 8, 4, 0.0, 1, Vec::Constant(-4 * kDx));
     FluidSolver solver(p, init, walls, WallMotion{});
     solver.evaluate_rates();
     const double margin = p.support_radius() + kDx;
     for (Index i = 0; i < solver.fluid_count(); ++i) {
         const Vec x = solver.positions()[i];
-        if (x(0) > margin && x(0) < nx * kDx - margin && x(1) < depth - margin) {
+        if (horizontally_inside(x, 0.0, nx * kDx, margin) && x(kVertical) < depth - margin) {
             // lattice value of M, uniform spacing: the balance is exact up to the EOS
             // nonlinearity; 5 % of g
             EXPECT_LT(solver.accelerations()[i].norm(), 0.05 * 9.81) << "particle " << i;
@@ -283,7 +318,7 @@ TEST(FluidRobustness, UnstableStepNamesTheParticleAndRestoresTheState) {
     FluidParameters p = parameters();
     FluidInit init = disordered_fluid(10, 10, 17);
     // Particle 0 (checked first) is shot out of the domain within half a step.
-    init.velocity[0] = Vec(-1e6, 0.0);
+    init.velocity[0] = vec(-1e6, 0.0);
     FluidSolver solver(p, init, WallInit{}, WallMotion{});
     const std::vector<Vec> before(solver.positions().begin(), solver.positions().end());
     try {
@@ -307,8 +342,8 @@ namespace {
 // the inverse EOS; a stiff c0 keeps the density variation ~1e-7, so volumes are uniform to that
 // level). No gravity, viscosity or artificial viscosity: dv/dt is the pressure term alone.
 struct LinearPressureLattice {
-    static constexpr int kSide = 36;
-    Vec gradient = Vec(3000.0, -2000.0); // [Pa/m]
+    static constexpr int kSide = kDim == 2 ? 36 : 24;
+    Vec gradient = vec(3000.0, -2000.0, 1000.0); // [Pa/m]
     FluidParameters parameters;
     FluidInit init;
     explicit LinearPressureLattice(PressureGradient form) {
@@ -359,12 +394,15 @@ TEST(FluidPressureGradient, SphFormGivesTheLatticeSumTimesTheGradient) {
     const auto& kernel = solver.kernel();
     const double radius = scene.parameters.support_radius();
     Mat lattice_sum = Mat::Zero();
-    for (int a = -5; a <= 5; ++a) {
-        for (int b = -5; b <= 5; ++b) {
-            const Vec x(a * kDx, b * kDx);
-            const double r = x.norm();
-            if (r > 0.0 && r < radius) {
-                lattice_sum += (kDx * kDx * -kernel.derivative(r) / r) * (x * x.transpose());
+    const int reach_z = kDim == 3 ? 5 : 0;
+    for (int c = -reach_z; c <= reach_z; ++c) {
+        for (int a = -5; a <= 5; ++a) {
+            for (int b = -5; b <= 5; ++b) {
+                const Vec x = vec(a * kDx, b * kDx, c * kDx);
+                const double r = x.norm();
+                if (r > 0.0 && r < radius) {
+                    lattice_sum += (kVolume * -kernel.derivative(r) / r) * (x * x.transpose());
+                }
             }
         }
     }
@@ -392,8 +430,8 @@ TEST(FluidPressureGradient, SphFormConservesLinearMomentumWithGhosts) {
     FluidParameters p = parameters();
     p.pressure_gradient = PressureGradient::sph;
     FluidSolver solver(p, disordered_fluid(16, 12, 23), WallInit{}, WallMotion{});
-    const std::vector<Vec> ghosts = lattice(16, 4, 0.1, 4, Vec(0.0, -4 * kDx));
-    solver.add_external_ghosts(ghosts, std::vector<double>(ghosts.size(), kDx * kDx), false);
+    const std::vector<Vec> ghosts = lattice(16, 4, 0.1, 4, vertical(-4 * kDx));
+    solver.add_external_ghosts(ghosts, std::vector<double>(ghosts.size(), kVolume), false);
     solver.set_external_state(0.0, ghosts, std::vector<Vec>(ghosts.size(), Vec::Zero()),
                               std::vector<Vec>(ghosts.size(), Vec::Zero()));
     solver.evaluate_rates();
@@ -415,12 +453,12 @@ TEST(FluidPressureGradient, SphFormConservesLinearMomentumWithGhosts) {
 TEST(FluidWallGuard, MirrorsAParticleBeyondAFaceAndRecordsItsDepth) {
     FluidParameters p = parameters();
     p.guard_walls = true;
-    p.guard_box = Box{Vec(0.0, 0.0), Vec(1.0, 1.0)};
+    p.guard_box = Box{Vec::Zero(), Vec::Constant(1.0)};
     FluidInit init;
     init.position = lattice(10, 10, 0.0, 1);
-    init.position[0] = Vec(2e-4, 0.5 * kDx);
+    init.position[0] = vec(2e-4, 0.5 * kDx, 0.5 * kDx);
     init.velocity.assign(init.position.size(), Vec::Zero());
-    init.velocity[0] = Vec(-5.0, 0.0); // crosses the face x = 0 within the step
+    init.velocity[0] = vec(-5.0, 0.0); // crosses the face x = 0 within the step
     init.density.assign(init.position.size(), p.rest_density);
     FluidSolver solver(p, init, WallInit{}, WallMotion{});
     solver.step(1e-4);

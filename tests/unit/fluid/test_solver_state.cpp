@@ -4,6 +4,7 @@
 #include "fsi/core/checkpoint_file.hpp"
 #include "fsi/core/error.hpp"
 #include "fsi/fluid/solver.hpp"
+#include "test_vectors.hpp"
 
 #include <gtest/gtest.h>
 
@@ -12,15 +13,20 @@
 #include <random>
 #include <span>
 #include <string>
+#include <unistd.h>
 
 using namespace fsi::fluid;
 using fsi::core::Box;
 using fsi::core::Index;
+using fsi::core::kDim;
+using fsi::core::kVertical;
 using fsi::core::Vec;
+using fsi::testing::vec;
 
 namespace {
 
 constexpr double kDx = 0.01;
+constexpr int kLayers = kDim == 2 ? 1 : 3; // points across (along y) in 3D
 
 FluidParameters parameters() {
     FluidParameters p;
@@ -28,21 +34,30 @@ FluidParameters parameters() {
     p.sound_speed = 20.0;
     p.viscosity = 1e-2;
     p.artificial_viscosity = 0.1;
-    p.gravity = Vec(0.0, -9.81);
+    p.gravity = fsi::testing::vertical(-9.81);
     p.density_filter_interval = 7; // filter and sort cadences cross the checkpoint
     p.sort_interval = 5;
     p.ghost_shape = GhostShape::own_kind; // wall shape tensors computed once, at the start
-    p.domain = Box{Vec(-1.0, -1.0), Vec(2.0, 2.0)};
+    p.domain = Box{Vec::Constant(-1.0), Vec::Constant(2.0)};
     return p;
 }
 
+// nx points along x by ny up (by kLayers across in 3D), jittered.
 std::vector<Vec> lattice(int nx, int ny, Vec origin, double jitter, unsigned seed) {
     std::mt19937 rng(seed);
     std::uniform_real_distribution<double> u(-jitter * kDx, jitter * kDx);
     std::vector<Vec> x;
-    for (int j = 0; j < ny; ++j) {
-        for (int i = 0; i < nx; ++i) {
-            x.push_back(origin + Vec((i + 0.5) * kDx + u(rng), (j + 0.5) * kDx + u(rng)));
+    for (int k = 0; k < kLayers; ++k) {
+        for (int j = 0; j < ny; ++j) {
+            for (int i = 0; i < nx; ++i) {
+                Vec offset = Vec::Zero();
+                offset[kVertical] = (j + 0.5) * kDx + u(rng);
+                offset[0] = (i + 0.5) * kDx + u(rng);
+                if constexpr (kDim == 3) {
+                    offset[1] = (k + 0.5) * kDx + u(rng);
+                }
+                x.push_back(origin + offset);
+            }
         }
     }
     return x;
@@ -62,19 +77,19 @@ Scene setup() {
     std::mt19937 rng(4);
     std::uniform_real_distribution<double> u(-0.3, 0.3);
     for (std::size_t k = 0; k < s.fluid.position.size(); ++k) {
-        s.fluid.velocity.push_back(Vec(u(rng), u(rng)));
+        s.fluid.velocity.push_back(fsi::testing::vec_from([&](int) { return u(rng); }));
     }
-    s.walls.position = lattice(28, 4, Vec(-4 * kDx, -4 * kDx), 0.0, 1);
-    s.band = lattice(2, 6, Vec(0.25, 0.0), 0.0, 1);
-    s.band_volumes.assign(s.band.size(), kDx * kDx);
+    s.walls.position = lattice(28, 4, Vec::Constant(-4 * kDx), 0.0, 1);
+    s.band = lattice(2, 6, vec(0.25, 0.0), 0.0, 1);
+    s.band_volumes.assign(s.band.size(), kDim == 2 ? kDx * kDx : kDx * kDx * kDx);
     return s;
 }
 
 FluidSolver make_solver(const Scene& s) {
     FluidSolver solver(parameters(), s.fluid, s.walls, WallMotion{});
     solver.add_external_ghosts(s.band, s.band_volumes, true);
-    const std::vector<Vec> velocity(s.band.size(), Vec(0.05, 0.0));
-    const std::vector<Vec> acceleration(s.band.size(), Vec(0.0, 0.0));
+    const std::vector<Vec> velocity(s.band.size(), vec(0.05, 0.0));
+    const std::vector<Vec> acceleration(s.band.size(), Vec::Zero());
     solver.set_external_state(0.0, s.band, velocity, acceleration);
     return solver;
 }
@@ -104,7 +119,9 @@ void expect_same_state(const FluidSolver& a, const FluidSolver& b) {
 }
 
 std::filesystem::path scratch(const std::string& name) {
-    const auto dir = std::filesystem::temp_directory_path() / "fsi_test_solver_state";
+    // One directory per process: a 2D and a 3D build may run their tests at the same time.
+    const auto dir = std::filesystem::temp_directory_path() /
+                     ("fsi_test_solver_state_" + std::to_string(::getpid()));
     std::filesystem::create_directories(dir);
     return dir / name;
 }

@@ -1,6 +1,7 @@
 // Periodic spatial sorting of the fluid arrays (FluidParameters::sort_interval): the particles
 // keep their ids and their motion, and the result does not depend on the thread count.
 #include "fsi/fluid/solver.hpp"
+#include "test_vectors.hpp"
 
 #include <gtest/gtest.h>
 
@@ -15,8 +16,10 @@
 using namespace fsi::fluid;
 using fsi::core::Box;
 using fsi::core::Index;
+using fsi::core::kDim;
 using fsi::core::ParticleId;
 using fsi::core::Vec;
+using fsi::testing::vec_from;
 
 namespace {
 
@@ -29,26 +32,27 @@ FluidParameters parameters(int sort_interval) {
     p.viscosity = 1e-2;
     p.artificial_viscosity = 0.1;
     p.density_filter_interval = 7;
-    p.domain = Box{Vec(-1.0, -1.0), Vec(2.0, 2.0)};
+    p.domain = Box{Vec::Constant(-1.0), Vec::Constant(2.0)};
     p.sort_interval = sort_interval;
     return p;
 }
 
-// n x n jittered lattice in row-major order with a swirling velocity (particles cross cells
-// of the neighbour grid within a few dozen steps) and densities within 1 % of rho0.
+// n^d jittered lattice in row-major order with a swirling velocity about the z axis (particles
+// cross cells of the neighbour grid within a few dozen steps) and densities within 1 % of rho0.
 FluidInit swirling_patch(int n, unsigned seed) {
     std::mt19937 rng(seed);
     std::uniform_real_distribution<double> u(-1.0, 1.0);
     FluidInit init;
     const double centre = 0.5 * n * kDx;
-    for (int j = 0; j < n; ++j) {
-        for (int i = 0; i < n; ++i) {
-            const Vec x((i + 0.5 + 0.2 * u(rng)) * kDx, (j + 0.5 + 0.2 * u(rng)) * kDx);
-            init.position.push_back(x);
-            init.velocity.push_back(Vec(-(x(1) - centre), x(0) - centre) * 20.0);
-            init.density.push_back(1000.0 * (1.0 + 0.01 * u(rng)));
-        }
-    }
+    fsi::testing::for_each_cell(n, [&](const auto& cell) {
+        const Vec x = vec_from([&](int a) { return (cell[a] + 0.5 + 0.2 * u(rng)) * kDx; });
+        init.position.push_back(x);
+        Vec swirl = Vec::Zero();
+        swirl[0] = -(x(1) - centre);
+        swirl[1] = x(0) - centre;
+        init.velocity.push_back(swirl * 20.0);
+        init.density.push_back(1000.0 * (1.0 + 0.01 * u(rng)));
+    });
     return init;
 }
 
@@ -61,7 +65,7 @@ void run(FluidSolver& solver, int steps) {
 } // namespace
 
 TEST(FluidSpatialSort, ReordersTheArraysAndKeepsEveryParticleAndItsMotion) {
-    const FluidInit init = swirling_patch(30, 3);
+    const FluidInit init = swirling_patch(kDim == 2 ? 30 : 12, 3);
     FluidSolver sorted(parameters(5), init, WallInit{}, WallMotion{});
     FluidSolver unsorted(parameters(0), init, WallInit{}, WallMotion{});
     run(sorted, 40);
@@ -113,8 +117,9 @@ TEST(FluidSpatialSort, ReordersTheArraysAndKeepsEveryParticleAndItsMotion) {
 
 TEST(FluidSpatialSort, OneAndTwoThreadsGiveTheSameBits) {
 #ifdef _OPENMP
-    // 4900 points: above the solver's serial threshold, so the loops do run in parallel.
-    const FluidInit init = swirling_patch(70, 5);
+    // 4900 points (4913 in 3D): above the solver's serial threshold, so the loops do run in
+    // parallel.
+    const FluidInit init = swirling_patch(kDim == 2 ? 70 : 17, 5);
     const int threads = omp_get_max_threads();
     omp_set_num_threads(1);
     FluidSolver one(parameters(4), init, WallInit{}, WallMotion{});

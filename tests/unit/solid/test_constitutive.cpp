@@ -2,6 +2,7 @@
 #include "fsi/solid/constitutive.hpp"
 
 #include "fsi/core/error.hpp"
+#include "test_vectors.hpp"
 
 #include <gtest/gtest.h>
 
@@ -43,6 +44,21 @@ TEST(SolidElasticConstants, PlaneStressUsesReducedLambda) {
     EXPECT_NEAR(strain.mu, E / 2.6, kRoundOff * E);
     EXPECT_NEAR(strain.lambda, E * nu / (1.3 * 0.4), kRoundOff * E);
     EXPECT_NEAR(stress.mu, strain.mu, kRoundOff * E);
+    if constexpr (kDim == 3) {
+        // A 3D build ignores `plane`: the 3D constants, under uniaxial stress sigma_xx / eps_xx
+        // = E with the Poisson contraction along y and z.
+        EXPECT_EQ(stress.lambda, strain.lambda);
+        Mat F = Mat::Identity();
+        const double eps = 1e-4;
+        F(0, 0) += eps;
+        F(1, 1) -= nu * eps;
+        F(2, 2) -= nu * eps;
+        const Mat sigma = linear_elastic_stress(F, stress);
+        EXPECT_NEAR(sigma(0, 0), E * eps, 1e-9 * E * eps);
+        EXPECT_NEAR(sigma(1, 1), 0.0, 1e-9 * E * eps);
+        EXPECT_NEAR(sigma(2, 2), 0.0, 1e-9 * E * eps);
+        return;
+    }
     // lambda* = E nu / (1 - nu^2): sigma_xx / eps_xx under uniaxial stress is then E.
     EXPECT_NEAR(stress.lambda, E * nu / (1.0 - nu * nu), kRoundOff * E);
     Mat F = Mat::Identity();
@@ -116,8 +132,7 @@ TEST(SolidSaintVenantKirchhoff, SmallStrainLimitMatchesLinear) {
 
 TEST(SolidCauchy, RoundTripOfPiolaRelation) {
     const Mat F = sample_gradient();
-    Mat sigma;
-    sigma << 3.0, 1.0, 1.0, -2.0;
+    const Mat sigma = fsi::testing::mat(3.0, 1.0, 1.0, -2.0, 0.5);
     const Mat P = F.determinant() * sigma * F.inverse().transpose(); // (2-35)
     EXPECT_LT((cauchy_from_piola(P, F) - sigma).norm(), kRoundOff * sigma.norm());
 }
@@ -150,7 +165,9 @@ TEST(SolidDruckerPrager, ReturnLandsOnYieldSurface) {
         e.topLeftCorner<kDim, kDim>() = 0.5 * (F + F.transpose()) - Mat::Identity();
         return Mat3(e - u.plastic_strain);
     }();
-    sigma(2, 2) = c.lambda * eps_e.trace() + 2.0 * c.mu * eps_e(2, 2);
+    if constexpr (kDim == 2) { // the out-of-plane stress of plane strain (3D: in u.stress)
+        sigma(2, 2) = c.lambda * eps_e.trace() + 2.0 * c.mu * eps_e(2, 2);
+    }
     // On the surface to round-off of stresses ~1e8 Pa.
     EXPECT_NEAR(drucker_prager_yield(sigma, dp), 0.0, 1e-6 * dp.k);
     EXPECT_GT(u.equivalent_plastic_increment, 0.0);

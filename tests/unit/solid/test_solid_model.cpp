@@ -4,7 +4,9 @@
 
 #include "fsi/core/error.hpp"
 #include "fsi/core/geometry.hpp"
+#include "test_vectors.hpp"
 
+#include <Eigen/Geometry>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -13,9 +15,20 @@
 
 using namespace fsi::solid;
 using fsi::core::Index;
+using fsi::testing::vec;
 
 namespace {
 constexpr double kDx = 0.01;
+constexpr double kVolume = kDim == 2 ? kDx * kDx : kDx * kDx * kDx;
+// The blocks are plates in the plane; in 3D they are kThickness thick along z.
+constexpr double kThickness = 0.05;
+// A point load of a 2D test [N/m] is, in 3D, that load on a particle of one layer: times dx [N].
+constexpr double kPerLayer = kDim == 2 ? 1.0 : kDx;
+// Force scale of a particle under a stress sigma: sigma dx [N/m] in 2D, sigma dx^2 [N] in 3D.
+constexpr double kForceArea = kDim == 2 ? kDx : kDx * kDx;
+// Side of the blocks whose bulk (beyond 2 horizons from every face) is tested: a 0.2 m cube in
+// 3D (8000 particles).
+constexpr double kBulkSide = kDim == 2 ? 0.3 : 0.2;
 
 SolidParameters concrete(MaterialModel model = MaterialModel::linear_elastic) {
     SolidParameters p;
@@ -29,21 +42,41 @@ SolidParameters concrete(MaterialModel model = MaterialModel::linear_elastic) {
     return p;
 }
 
-SolidModel block(const SolidParameters& p, double length = 0.2, double depth = 0.1) {
-    std::vector<Vec> x = fsi::core::fill_box(Vec(0.0, 0.0), Vec(length, depth), kDx);
-    std::vector<double> v(x.size(), kDx * kDx);
+SolidModel block(const SolidParameters& p, double length = 0.2, double depth = 0.1,
+                 double thickness = kThickness) {
+    std::vector<Vec> x = fsi::core::fill_box(Vec::Zero(), vec(length, depth, thickness), kDx);
+    std::vector<double> v(x.size(), kVolume);
     return SolidModel(std::move(x), std::move(v), kDx, p);
 }
 
-// Distance of x to the boundary of the box [0, L] x [0, D].
-double distance_to_edge(const Vec& x, double length, double depth) {
-    return std::min({x[0], length - x[0], x[1], depth - x[1]});
+// Distance of x to the boundary of the box [0, L] x [0, D] (x [0, T] in 3D).
+double distance_to_edge(const Vec& x, double length, double depth, double thickness = kThickness) {
+    const double in_plane = std::min({x[0], length - x[0], x[1], depth - x[1]});
+    return kDim == 2 ? in_plane : std::min({in_plane, x[kDim - 1], thickness - x[kDim - 1]});
 }
 
 Mat gradient_sample() {
-    Mat A;
-    A << 2e-4, -1e-4, 3e-4, 1e-4;
+    Mat A = fsi::testing::mat(2e-4, -1e-4, 3e-4, 1e-4, -2e-4);
+    if constexpr (kDim == 3) {
+        A(0, 2) = 1.5e-4;
+        A(2, 0) = -0.5e-4;
+        A(1, 2) = 2.5e-4;
+    }
     return A;
+}
+
+// A rotation by `angle`: about z in 2D, about the axis (1, 2, 3) in 3D.
+Mat rotation(double angle) {
+    Mat R;
+    if constexpr (kDim == 2) {
+        R << std::cos(angle), -std::sin(angle), std::sin(angle), std::cos(angle);
+    } else {
+        const Eigen::Matrix3d r3 =
+            Eigen::AngleAxisd(angle, Eigen::Vector3d(1.0, 2.0, 3.0).normalized())
+                .toRotationMatrix();
+        R = r3.topLeftCorner<kDim, kDim>();
+    }
+    return R;
 }
 } // namespace
 
@@ -52,12 +85,12 @@ TEST(SolidKinematics, LinearFieldGivesExactDeformationGradient) {
     const Mat A = gradient_sample();
     std::vector<Vec> u(model.size());
     for (Index i = 0; i < model.size(); ++i) {
-        u[i] = A * model.reference_positions()[i] + Vec(1e-3, -2e-3);
+        u[i] = A * model.reference_positions()[i] + vec(1e-3, -2e-3, 0.5e-3);
     }
     model.set_displacements(u);
     model.update_internal_forces();
     // Every particle, boundary ones included: K and F use the same bonds. Round-off of sums
-    // of ~30 terms of size 1.
+    // of ~30 (~120) terms of size 1.
     constexpr double kRoundOff = 1e-12;
     for (Index i = 0; i < model.size(); ++i) {
         EXPECT_LT((model.deformation_gradients()[i] - (Mat::Identity() + A)).norm(), kRoundOff)
@@ -69,7 +102,7 @@ TEST(SolidModel, LinearFieldGivesZeroInteriorForce) {
     for (double stabilisation : {0.0, 1.0}) {
         SolidParameters p = concrete();
         p.stabilisation = stabilisation;
-        SolidModel model = block(p, 0.3, 0.3);
+        SolidModel model = block(p, kBulkSide, kBulkSide, kBulkSide);
         const Mat A = gradient_sample();
         std::vector<Vec> u(model.size());
         for (Index i = 0; i < model.size(); ++i) {
@@ -77,13 +110,15 @@ TEST(SolidModel, LinearFieldGivesZeroInteriorForce) {
         }
         model.set_displacements(u);
         model.update_internal_forces();
-        // Scale of one bond's force contribution: stress * V * (sum omega V xi) / K ~ sigma dx.
+        // Scale of one bond's force contribution: stress * V * (sum omega V xi) / K ~ sigma dx
+        // (sigma dx^2 in 3D).
         const double sigma = model.cauchy_stresses()[0].norm();
-        const double scale = sigma * kDx;
+        const double scale = sigma * kForceArea;
         double max_boundary = 0.0;
         int interior = 0;
         for (Index i = 0; i < model.size(); ++i) {
-            const double d = distance_to_edge(model.reference_positions()[i], 0.3, 0.3);
+            const double d =
+                distance_to_edge(model.reference_positions()[i], kBulkSide, kBulkSide, kBulkSide);
             const double f = model.internal_forces()[i].norm();
             if (d > 2.0 * p.horizon) {
                 ++interior;
@@ -106,7 +141,7 @@ TEST(SolidModel, PairForcesConserveLinearMomentum) {
     std::uniform_real_distribution<double> noise(-1e-4, 1e-4);
     std::vector<Vec> u(model.size());
     for (Vec& ui : u) {
-        ui = Vec(noise(rng), noise(rng));
+        ui = fsi::testing::vec_from([&](int) { return noise(rng); });
     }
     model.set_displacements(u);
     model.update_internal_forces();
@@ -117,7 +152,7 @@ TEST(SolidModel, PairForcesConserveLinearMomentum) {
         magnitude += f.norm();
     }
     ASSERT_GT(magnitude, 0.0);
-    // Pairwise antisymmetric terms cancel to the round-off of the sum (n ~ 200 terms).
+    // Pairwise antisymmetric terms cancel to the round-off of the sum (n ~ 200 (1000) terms).
     EXPECT_LT(total.norm(), 1e-12 * magnitude);
 }
 
@@ -126,12 +161,11 @@ TEST(SolidModel, RigidRotationGivesZeroStressWithSaintVenantKirchhoff) {
     p.stabilisation = 1.0;
     SolidModel model = block(p);
     const double angle = 0.6; // 34 degrees: far outside the small-strain range
-    Mat R;
-    R << std::cos(angle), -std::sin(angle), std::sin(angle), std::cos(angle);
+    const Mat R = rotation(angle);
     std::vector<Vec> u(model.size());
     for (Index i = 0; i < model.size(); ++i) {
         const Vec& X = model.reference_positions()[i];
-        u[i] = R * X - X + Vec(0.3, 0.1);
+        u[i] = R * X - X + vec(0.3, 0.1, -0.2);
     }
     model.set_displacements(u);
     model.update_internal_forces();
@@ -152,19 +186,20 @@ double hourglass_after_point_load(double stabilisation, int steps) {
     SolidParameters p = concrete();
     p.influence = Influence::constant;
     p.stabilisation = stabilisation;
-    std::vector<Vec> x = fsi::core::fill_box(Vec(0.0, 0.0), Vec(0.3, 0.1), kDx);
-    std::vector<double> v(x.size(), kDx * kDx);
+    std::vector<Vec> x = fsi::core::fill_box(Vec::Zero(), vec(0.3, 0.1, kThickness), kDx);
+    std::vector<double> v(x.size(), kVolume);
     SolidModel model(x, v, kDx, p);
-    const std::vector<Index> clamp = fsi::core::select_in_box(x, Vec(-1.0, -1.0), Vec(0.03, 1.0));
+    const std::vector<Index> clamp =
+        fsi::core::select_in_box(x, Vec::Constant(-1.0), vec(0.03, 1.0, 1.0));
     model.add_velocity_region(clamp, Vec::Zero(), 0.0);
     Index tip = 0;
     for (Index i = 0; i < model.size(); ++i) {
-        if ((x[i] - Vec(0.295, 0.095)).norm() < 1e-9) {
+        if ((x[i] - vec(0.295, 0.095, 0.005)).norm() < 1e-9) {
             tip = i;
         }
     }
     const std::vector<Index> loaded{tip};
-    const std::vector<Vec> force{Vec(0.0, -2e5)};
+    const std::vector<Vec> force{vec(0.0, -2e5 * kPerLayer)};
     model.add_load(loaded, force, 0.0);
     const double dt = 0.5 * model.stable_time_step();
     for (int s = 0; s < steps; ++s) {
@@ -194,7 +229,7 @@ TEST(SolidModel, OverstretchedBondsBreakSymmetricallyAndIsolatedPointIsReleased)
     // Pull one interior particle far out: every bond of it exceeds s0.
     const Index moved = model.size() / 2 + 5;
     std::vector<Vec> u(model.size(), Vec::Zero());
-    u[moved] = Vec(0.05, 0.05);
+    u[moved] = vec(0.05, 0.05, 0.05);
     model.set_displacements(u);
     model.update_internal_forces();
     const BondFamily& bonds = model.bonds();
@@ -222,8 +257,11 @@ TEST(SolidModel, OverstretchedBondsBreakSymmetricallyAndIsolatedPointIsReleased)
 }
 
 TEST(SolidModel, NotchBreaksOnlyBondsCrossingIt) {
+    if constexpr (kDim != 2) {
+        GTEST_SKIP() << "pre-notches are segments, implemented for 2D builds only";
+    }
     SolidModel model = block(concrete(), 0.1, 0.1);
-    const std::size_t broken = model.add_notch(Vec(-0.01, 0.05), Vec(0.032, 0.05));
+    const std::size_t broken = model.add_notch(vec(-0.01, 0.05), vec(0.032, 0.05));
     EXPECT_GT(broken, 0u);
     const BondFamily& bonds = model.bonds();
     const auto X = model.reference_positions();
@@ -246,7 +284,7 @@ TEST(SolidModel, CheckpointRestoreRepeatsStepsBitForBit) {
     p.damping = 100.0;
     SolidModel model = block(p);
     const std::vector<Index> loaded{5, 6, 7};
-    const std::vector<Vec> forces(3, Vec(1e4, -3e4));
+    const std::vector<Vec> forces(3, kPerLayer * vec(1e4, -3e4, 2e4));
     model.add_load(loaded, forces, 1e-4);
     const double dt = 0.5 * model.stable_time_step();
     for (int s = 0; s < 20; ++s) {
@@ -272,7 +310,7 @@ TEST(SolidModel, UnstableStepIsUndoneBeforeItsErrorIsThrown) {
     SolidParameters p = concrete();
     SolidModel model = block(p);
     const std::vector<Index> loaded{5, 6, 7};
-    const std::vector<Vec> forces(3, Vec(1e4, -3e4));
+    const std::vector<Vec> forces(3, kPerLayer * vec(1e4, -3e4, 2e4));
     model.add_load(loaded, forces, 0.0);
     const double dt = 3.0 * model.stable_time_step();
     SolidModel::State before;
@@ -301,7 +339,7 @@ TEST(SolidModel, UndampedRunConservesEnergy) {
     std::vector<Vec> v(model.size());
     for (Index i = 0; i < model.size(); ++i) {
         const Vec& X = model.reference_positions()[i];
-        v[i] = Vec(0.0, 0.5 * std::sin(3.14159 * X[0] / 0.2)); // bending-like velocity field
+        v[i] = vec(0.0, 0.5 * std::sin(3.14159 * X[0] / 0.2)); // bending-like velocity field
     }
     model.set_initial_velocities(v);
     const double e0 = model.energies().kinetic;
@@ -333,13 +371,13 @@ TEST(SolidModel, DruckerPragerStressStaysOnYieldSurfaceUnderLargeShear) {
     p.cohesion = 2e6;
     p.friction_angle = 30.0 * 3.14159265358979 / 180.0;
     p.dilatancy_angle = 0.0;
-    SolidModel model = block(p, 0.3, 0.3);
+    SolidModel model = block(p, kBulkSide, kBulkSide, kBulkSide);
     const DruckerPragerParameters dp =
         drucker_prager_parameters(p.cohesion, p.friction_angle, p.dilatancy_angle);
     std::vector<Vec> u(model.size());
     for (Index i = 0; i < model.size(); ++i) {
         const Vec& X = model.reference_positions()[i];
-        u[i] = Vec(1e-3 * X[1], 0.0); // simple shear gamma = 1e-3: far beyond yield
+        u[i] = vec(1e-3 * X[1], 0.0); // simple shear gamma = 1e-3: far beyond yield
     }
     model.set_displacements(u);
     model.update_internal_forces();
@@ -350,7 +388,9 @@ TEST(SolidModel, DruckerPragerStressStaysOnYieldSurfaceUnderLargeShear) {
         EXPECT_LT(std::abs(s(0, 1)), 0.5 * c.mu * 1e-3) << i;
         Mat3 s3 = Mat3::Zero();
         s3.topLeftCorner<kDim, kDim>() = s;
-        s3(2, 2) = c.lambda * s.trace() / (2.0 * (c.lambda + c.mu)); // eps_zz^e = 0
+        if constexpr (kDim == 2) {
+            s3(2, 2) = c.lambda * s.trace() / (2.0 * (c.lambda + c.mu)); // eps_zz^e = 0
+        }
         EXPECT_LT(drucker_prager_yield(s3, dp), 1e-6 * dp.k + 0.05 * dp.k) << i;
     }
 }
@@ -358,7 +398,7 @@ TEST(SolidModel, DruckerPragerStressStaysOnYieldSurfaceUnderLargeShear) {
 TEST(SolidModel, PrescribedDisplacementFollowsItsRampExactly) {
     SolidModel model = block(concrete());
     const std::vector<Index> held{0, 1, 2};
-    const std::vector<Vec> target(3, Vec(1e-4, -2e-4));
+    const std::vector<Vec> target(3, vec(1e-4, -2e-4, 3e-4));
     const double ramp = 1e-4;
     model.add_displacement_region(held, target, ramp);
     const double dt = 0.5 * model.stable_time_step();
@@ -378,7 +418,8 @@ TEST(SolidModel, MirrorClampKeepsAntisymmetricPartners) {
     std::vector<Index> clamped, partners;
     for (Index i = 0; i < model.size(); ++i) {
         if (X[i][0] < 0.02) {
-            const Vec image(0.04 - X[i][0], X[i][1]);
+            Vec image = X[i];
+            image[0] = 0.04 - X[i][0];
             for (Index j = 0; j < model.size(); ++j) {
                 if ((X[j] - image).norm() < 1e-9) {
                     clamped.push_back(i);
@@ -387,10 +428,10 @@ TEST(SolidModel, MirrorClampKeepsAntisymmetricPartners) {
             }
         }
     }
-    ASSERT_EQ(clamped.size(), 20u);
+    ASSERT_EQ(clamped.size(), kDim == 2 ? 20u : 100u); // 2 columns x 10 rows (x 5 layers)
     model.add_mirror_region(clamped, partners);
     const std::vector<Index> loaded{model.size() - 1};
-    const std::vector<Vec> force{Vec(0.0, -1e5)};
+    const std::vector<Vec> force{vec(0.0, -1e5 * kPerLayer)};
     model.add_load(loaded, force, 0.0);
     for (int s = 0; s < 50; ++s) {
         model.step(0.5 * model.stable_time_step());
@@ -405,12 +446,14 @@ TEST(SolidKinematics, SecondOrderFitGivesExactGradientOfQuadraticField) {
     SolidParameters p = concrete();
     p.kinematics = Kinematics::second_order;
     SolidModel model = block(p);
-    // u = (a x^2 + b x y, c y^2 + d x y): grad u = [[2 a x + b y, b x], [d y, 2 c y + d x]].
-    const double a = 1e-3, b = -2e-3, c = 5e-4, d = 1.5e-3;
+    // u = (a x^2 + b x y, c y^2 + d x y): grad u = [[2 a x + b y, b x], [d y, 2 c y + d x]];
+    // in 3D also u_z = e y z: (grad u)_zy = e z, (grad u)_zz = e y.
+    const double a = 1e-3, b = -2e-3, c = 5e-4, d = 1.5e-3, e = -1e-3;
     std::vector<Vec> u(model.size());
     for (Index i = 0; i < model.size(); ++i) {
         const Vec& X = model.reference_positions()[i];
-        u[i] = Vec(a * X[0] * X[0] + b * X[0] * X[1], c * X[1] * X[1] + d * X[0] * X[1]);
+        u[i] = vec(a * X[0] * X[0] + b * X[0] * X[1], c * X[1] * X[1] + d * X[0] * X[1],
+                   e * X[1] * X[kDim - 1]);
     }
     model.set_displacements(u);
     model.update_internal_forces();
@@ -421,7 +464,11 @@ TEST(SolidKinematics, SecondOrderFitGivesExactGradientOfQuadraticField) {
         expected(0, 1) += b * X[0];
         expected(1, 0) += d * X[1];
         expected(1, 1) += 2 * c * X[1] + d * X[0];
-        // Round-off of the 5x5 fit (condition ~1e3) on gradients of size 1e-3.
+        if constexpr (kDim == 3) {
+            expected(2, 1) += e * X[2];
+            expected(2, 2) += e * X[1];
+        }
+        // Round-off of the 5x5 (9x9) fit (condition ~1e3) on gradients of size 1e-3.
         EXPECT_LT((model.deformation_gradients()[i] - expected).norm(), 1e-12) << i;
     }
     // The first-order fit is off by O(delta * |H|) near the surfaces: the test can fail.
@@ -440,7 +487,7 @@ TEST(SolidModel, SecondOrderPairForcesConserveMomentumAndVanishForLinearFields) 
     SolidParameters p = concrete();
     p.kinematics = Kinematics::second_order;
     p.stabilisation = 1.0;
-    SolidModel model = block(p, 0.3, 0.3);
+    SolidModel model = block(p, kBulkSide, kBulkSide, kBulkSide);
     const Mat A = gradient_sample();
     std::vector<Vec> u(model.size());
     for (Index i = 0; i < model.size(); ++i) {
@@ -448,14 +495,15 @@ TEST(SolidModel, SecondOrderPairForcesConserveMomentumAndVanishForLinearFields) 
     }
     model.set_displacements(u);
     model.update_internal_forces();
-    const double scale = model.cauchy_stresses()[0].norm() * kDx;
+    const double scale = model.cauchy_stresses()[0].norm() * kForceArea;
     Vec total = Vec::Zero();
     double magnitude = 0.0;
     for (Index i = 0; i < model.size(); ++i) {
         const Vec& f = model.internal_forces()[i];
         total += f;
         magnitude += f.norm();
-        if (distance_to_edge(model.reference_positions()[i], 0.3, 0.3) > 2.0 * p.horizon) {
+        if (distance_to_edge(model.reference_positions()[i], kBulkSide, kBulkSide, kBulkSide) >
+            2.0 * p.horizon) {
             EXPECT_LT(f.norm(), 1e-9 * scale) << i;
         }
     }
@@ -468,13 +516,13 @@ namespace {
 // u = A X everywhere: a linear field gives zero internal force on every particle whose
 // neighbours all have complete families, i.e. farther than 2 delta from the free surface.
 SolidModel patch_block(const SolidParameters& p, const Mat& A) {
-    constexpr double kSide = 0.3;
-    SolidModel model = block(p, kSide, kSide);
+    constexpr double kSide = kBulkSide;
+    SolidModel model = block(p, kSide, kSide, kSide);
     const auto X = model.reference_positions();
     std::vector<Index> edge;
     std::vector<Vec> target;
     for (Index i = 0; i < model.size(); ++i) {
-        if (distance_to_edge(X[i], kSide, kSide) < 2.0 * p.horizon) {
+        if (distance_to_edge(X[i], kSide, kSide, kSide) < 2.0 * p.horizon) {
             edge.push_back(i);
             target.push_back(A * X[i]);
         }
@@ -548,10 +596,10 @@ TEST(SolidModel, RollerPrescribesOnlyItsComponent) {
         }
     }
     // Rollers on the bottom row: v_y = -0.01 m/s prescribed, the x entry (0.3 m/s) ignored.
-    model.add_velocity_region(bottom, Vec(0.3, -0.01), 0.0, {false, true});
+    model.add_velocity_region(bottom, vec(0.3, -0.01), 0.0, {false, true});
     // A force along x on one roller moves it along x, which a full clamp would forbid.
     const std::vector<Index> pushed{bottom.front()};
-    const std::vector<Vec> force{Vec(1e4, 0.0)};
+    const std::vector<Vec> force{vec(1e4 * kPerLayer, 0.0)};
     model.add_load(pushed, force, 0.0);
     const double dt = 0.5 * model.stable_time_step();
     for (int s = 0; s < 40; ++s) {

@@ -4,6 +4,7 @@
 #include "fsi/core/error.hpp"
 #include "fsi/core/geometry.hpp"
 #include "fsi/solid/solid_model.hpp"
+#include "test_vectors.hpp"
 
 #include <gtest/gtest.h>
 
@@ -11,6 +12,7 @@
 #include <filesystem>
 #include <span>
 #include <string>
+#include <unistd.h>
 
 using namespace fsi::solid;
 using fsi::core::Index;
@@ -31,8 +33,10 @@ SolidModel plate(double length = 0.2) {
     p.stabilisation = 1.0;
     p.damping = 5.0;
     p.critical_stretch = 0.02; // some bonds break before the checkpoint
-    std::vector<Vec> x = fsi::core::fill_box(Vec(0.0, 0.0), Vec(length, 0.05), kDx);
-    std::vector<double> v(x.size(), kDx * kDx);
+    // A plate in the plane; in 3D as thick (0.05 m) as it is high.
+    std::vector<Vec> x =
+        fsi::core::fill_box(Vec::Zero(), fsi::testing::vec(length, 0.05, 0.05), kDx);
+    std::vector<double> v(x.size(), kDim == 2 ? kDx * kDx : kDx * kDx * kDx);
     SolidModel model(std::move(x), std::move(v), kDx, p);
     std::vector<Index> clamped;
     for (Index i = 0; i < model.size(); ++i) {
@@ -44,14 +48,18 @@ SolidModel plate(double length = 0.2) {
     return model;
 }
 
+// scale: the force per tip particle [N/m] (2D); in 3D the same load per layer, scale dx [N].
 void push(SolidModel& model, double scale) {
+    if constexpr (kDim == 3) {
+        scale *= kDx;
+    }
     std::vector<Index> tip;
     for (Index i = 0; i < model.size(); ++i) {
         if (model.reference_positions()[i][0] > 0.18) {
             tip.push_back(i);
         }
     }
-    model.set_external_forces(tip, std::vector<Vec>(tip.size(), Vec(0.0, scale)));
+    model.set_external_forces(tip, std::vector<Vec>(tip.size(), fsi::testing::vec(0.0, scale)));
 }
 
 template <class T>
@@ -78,11 +86,17 @@ void expect_same_state(const SolidModel& a, const SolidModel& b) {
 TEST(SolidModelState, RoundTripIsBitIdenticalAndContinuesIdentically) {
     SolidModel original = plate();
     push(original, 40.0);
-    const double dt = 0.5 * original.stable_time_step();
+    // In 3D a tenth of the stable step: the damaged plate (second-order kinematics, bonds
+    // failing) turns unstable near t = 0.027 - 0.029 s whatever the step (measured at 0.5 and 0.25
+    // of it; first-order or without failure it does not), and 400 steps of 0.1 reach t = 0.016 s
+    // with 212 bonds broken at the checkpoint.
+    const double dt = (kDim == 2 ? 0.5 : 0.1) * original.stable_time_step();
     for (int s = 0; s < 300; ++s) {
         original.step(dt);
     }
-    const auto dir = std::filesystem::temp_directory_path() / "fsi_test_solid_state";
+    // One directory per process: a 2D and a 3D build may run their tests at the same time.
+    const auto dir = std::filesystem::temp_directory_path() /
+                     ("fsi_test_solid_state_" + std::to_string(::getpid()));
     std::filesystem::create_directories(dir);
     const auto file = dir / "solid.h5";
     {
