@@ -4,6 +4,7 @@
 #include "fsi/core/geometry.hpp"
 #include "fsi/core/neighbour_search.hpp"
 #include "fsi/core/output.hpp"
+#include "fsi/solid/face_load.hpp"
 
 #include <array>
 #include <chrono>
@@ -252,9 +253,11 @@ void read_loads(const core::ConfigTable& solid, SolidModel& model) {
         // Optionally keep only the outermost layer of the selection on one face (a load
         // "on the end face" independent of dx).
         const std::string face =
-            load.choice_or("outer_face", "none", {"none", "+x", "-x", "+y", "-y"});
+            kDim == 2 ? load.choice_or("outer_face", "none", {"none", "+x", "-x", "+y", "-y"})
+                      : load.choice_or("outer_face", "none",
+                                       {"none", "+x", "-x", "+y", "-y", "+z", "-z"});
         if (face != "none") {
-            const int axis = (face[1] == 'x') ? 0 : 1;
+            const int axis = face[1] - 'x';
             const double sign = face[0] == '+' ? 1.0 : -1.0;
             double extreme = -std::numeric_limits<double>::infinity();
             for (Index i : selected) {
@@ -298,32 +301,11 @@ void read_loads(const core::ConfigTable& solid, SolidModel& model) {
             if (face == "none") {
                 load.fail("at_face", "needs outer_face (\"+x\", \"-x\", \"+y\" or \"-y\")");
             }
-            if constexpr (kDim == 2) {
-                const int axis = (face[1] == 'x') ? 0 : 1;
-                const int tangent = 1 - axis;
-                const double r = (face[0] == '+' ? 1.0 : -1.0) * 0.5 * model.dx();
-                double moment = 0.0; // z component of sum r e_axis x f_k
-                double mean = 0.0;
-                for (std::size_t k = 0; k < selected.size(); ++k) {
-                    moment += axis == 0 ? r * forces[k][1] : -r * forces[k][0];
-                    mean += X[selected[k]][tangent];
-                }
-                mean /= static_cast<double>(selected.size());
-                double second = 0.0;
-                for (Index i : selected) {
-                    second += (X[i][tangent] - mean) * (X[i][tangent] - mean);
-                }
-                if (!(second > 0.0)) {
-                    load.fail("at_face", "the loaded face has a single particle");
-                }
-                // Moment of normal forces alpha (t - mean): -alpha sum (t - mean)^2 for a face
-                // normal to x (forces along x at height y), +alpha sum for a face normal to y.
-                const double alpha = (axis == 0 ? -moment : moment) / second;
-                for (std::size_t k = 0; k < selected.size(); ++k) {
-                    forces[k][axis] += alpha * (X[selected[k]][tangent] - mean);
-                }
-            } else {
-                load.fail("at_face", "is implemented in 2D only");
+            const int axis = face[1] - 'x';
+            const double r = (face[0] == '+' ? 1.0 : -1.0) * 0.5 * model.dx();
+            if (!add_face_couple(X, selected, axis, r, forces)) {
+                load.fail("at_face", kDim == 2 ? "the loaded face has a single particle"
+                                               : "the loaded face has a single particle or row");
             }
         }
         model.add_load(selected, forces, ramp);
