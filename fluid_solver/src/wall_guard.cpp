@@ -28,7 +28,7 @@ void WallGuard::apply(FluidParticles& particles, const FluidParameters& paramete
                 x(d) = 2.0 * lower(d) - x(d);
                 v(d) = wall_velocity(d);
                 ++events;
-            } else if ((d < core::kDim - 1 || parameters.guard_top) && x(d) > upper(d)) {
+            } else if ((d != core::kVertical || parameters.guard_top) && x(d) > upper(d)) {
                 depth = std::max(depth, x(d) - upper(d));
                 x(d) = 2.0 * upper(d) - x(d);
                 v(d) = wall_velocity(d);
