@@ -1,5 +1,6 @@
 #include "fsi/coupling/participant.hpp"
 
+#include "fsi/core/endpoint.hpp"
 #include "fsi/core/log.hpp"
 #include "fsi/coupling/curve_keys.hpp"
 #include "fsi/coupling/link_session.hpp"
@@ -247,6 +248,9 @@ Participant::Participant(ParticipantOptions options) : impl_(std::make_unique<Im
     impl_->name =
         std::string(to_string(impl_->options.role)) + " '" + impl_->options.solver_name + "'";
     impl_->timeout = impl_->options.connect_timeout;
+    // A too long ipc:// path is said as such before any socket is touched (an outside solver
+    // that links this library without the programs' command line gets the same message).
+    core::check_ipc_path_length(impl_->options.endpoint, impl_->name + ": coupler endpoint");
     impl_->socket.set(zmq::sockopt::linger, kLingerMilliseconds);
     impl_->monitor.set(zmq::sockopt::linger, 0);
     const std::string monitor_endpoint = "inproc://fsi-participant-monitor-" +

@@ -3,6 +3,7 @@
 
 #include "fsi/core/endpoint.hpp"
 #include "fsi/core/error.hpp"
+#include "fsi/coupling/participant.hpp"
 
 #include <gtest/gtest.h>
 #include <zmq.hpp>
@@ -37,6 +38,23 @@ TEST(CouplingIpcPathLimit, ZeroMqBindsAPathOfTheLimitAndRefusesOneByteMore) {
                      fsi::core::ConfigError);
     }
     std::filesystem::remove_all(directory);
+}
+
+TEST(CouplingIpcPathLimit, ParticipantRefusesALongPathBeforeConnecting) {
+    fsi::coupling::ParticipantOptions options;
+    options.endpoint = "ipc:///tmp/" + std::string(120, 'p') + ".ipc";
+    options.solver_name = "outside_solid";
+    options.role = fsi::coupling::Role::solid;
+    try {
+        fsi::coupling::Participant participant(options);
+        FAIL() << "a 129-byte ipc:// path was accepted";
+    } catch (const fsi::core::ConfigError& e) {
+        const std::string what = e.what();
+        EXPECT_EQ(
+            what.rfind("solid 'outside_solid': coupler endpoint '" + options.endpoint + "'", 0), 0u)
+            << what;
+        EXPECT_NE(what.find("129 bytes long"), std::string::npos) << what;
+    }
 }
 
 } // namespace
