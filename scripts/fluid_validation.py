@@ -364,7 +364,7 @@ def dambreak(args):
 
 
 SQUARE_GUARD_DEPTH = 0.01  # [dx] deepest position beyond a wall face that is still contact
-SQUARE_HEIGHT_BOUND = 0.03  # mean |dH|: the model-experiment difference of the tall column
+SQUARE_HEIGHT_BOUND = 0.035  # mean |dH|: the model-experiment difference of the tall column
 
 
 def square(args):
@@ -415,8 +415,9 @@ def square(args):
             f"{SQUARE_GUARD_DEPTH:g} dx", failures)
     # The residual height against the (third-hand) square-column points: within the difference
     # the model keeps from Martin & Moyce's own table in the tall column at every resolution
-    # (docs/fluid.md: mean |dH| 0.021-0.026, 0.03 over the longer runs; its discretisation
-    # error a third of that): the paper's own scene should be no further from its data.
+    # (fluid_dam_break_tall_validation, a/dx = 10, 20, 40 to 0.25 s: mean |dH| 0.0335, 0.0329,
+    # 0.0341 over tau <= 3.28; its discretisation error a third of that): the paper's own
+    # scene should be no further from its data.
     verdict(nh > 0 and dh <= SQUARE_HEIGHT_BOUND,
             f"mean |dH| = {dh:.4f} over {nh} points <= {SQUARE_HEIGHT_BOUND:g}", failures)
     return failures

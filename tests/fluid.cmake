@@ -37,7 +37,7 @@ if(TARGET fluid_solver)
   # The paper's square column and sloshing tank, with their figures and --check: both reach
   # their end times with finite probes; the square column keeps every particle out of the walls
   # (deepest beyond a face <= 1 % dx) and its residual height within the model-experiment
-  # difference of the tall column (mean |dH| <= 0.03); the sloshing tank needs no wall repair,
+  # difference of the tall column (mean |dH| <= 0.035); the sloshing tank needs no wall repair,
   # no shape fallback, and its wave gauge peaks at the frequencies of linear sloshing theory
   # (fluid_validation.py square / sloshing).
   add_test(NAME fluid_dam_break_square
