@@ -6,4 +6,4 @@ add_library(fsi_coupler STATIC ${FSI_COUPLER_SOURCES})
 target_include_directories(fsi_coupler PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(fsi_coupler
   PUBLIC fsi_coupling fsi_core fsi_project_options
-  PRIVATE cppzmq CLI11::CLI11 Threads::Threads fsi_snapshots) # fsi_snapshots: checkpoint files
+  PRIVATE cppzmq Threads::Threads fsi_snapshots) # fsi_snapshots: checkpoint files
