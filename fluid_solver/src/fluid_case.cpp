@@ -102,18 +102,9 @@ InternalWall read_internal_wall(const core::ConfigTable& wall, const Box& tank, 
     return result;
 }
 
-} // namespace
-
-FluidCase build_fluid_case(const core::CaseConfig& config) {
-    const core::ConfigTable root = config.root();
-    const core::CaseHeader header = core::read_case_header(root);
-    FluidCase scene;
-    scene.name = header.name;
-    scene.t_end = header.t_end;
-    scene.output_interval = header.output_interval;
-    scene.probe_interval = header.probe_interval;
-
-    const core::ConfigTable fluid = root.table("fluid");
+// [fluid]'s parameters other than the geometry, the water and the viscosity; returns whether
+// the water starts hydrostatic (initial_pressure).
+bool read_parameters(const core::ConfigTable& fluid, FluidCase& scene) {
     FluidParameters& p = scene.parameters;
     p.dx = fluid.number("dx", core::positive("m"));
     p.rest_density = fluid.number_or("density", 1000.0, core::positive("kg/m^3"));
@@ -156,13 +147,23 @@ FluidCase build_fluid_case(const core::CaseConfig& config) {
     p.clamp_negative_pressure = fluid.boolean_or("clamp_negative_pressure", false);
     p.clamp_negative_wall_pressure = fluid.boolean_or("clamp_negative_wall_pressure", true);
     scene.fixed_time_step = fluid.number_or("time_step", 0.0, core::non_negative("s"));
-    const bool hydrostatic = fluid.choice_or("initial_pressure", "hydrostatic",
-                                             {"hydrostatic", "zero"}) == "hydrostatic";
+    return fluid.choice_or("initial_pressure", "hydrostatic", {"hydrostatic", "zero"}) ==
+           "hydrostatic";
+}
 
-    // Tank: given directly, or derived from a [fluid.column] (dam break of width a).
-    const core::ConfigTable tank = fluid.table("tank");
-    const std::optional<core::ConfigTable> column = fluid.optional_table("column");
-    Vec column_upper = Vec::Zero();
+// What the later steps need of the tank.
+struct TankLayout {
+    int layers = 4;
+    bool closed_top = false;
+    Vec column_upper = Vec::Zero(); // [fluid.column]: the column's upper corner
+};
+
+// Tank: given directly, or derived from a [fluid.column] (dam break of width a); its walls.
+TankLayout read_tank(const core::ConfigTable& fluid, const core::ConfigTable& tank,
+                     const std::optional<core::ConfigTable>& column, FluidCase& scene) {
+    FluidParameters& p = scene.parameters;
+    TankLayout layout;
+    Vec& column_upper = layout.column_upper;
     if (column) {
         const double a = column->number("width", core::positive("m"));
         const double height = column->number_or("height", 2.0 * a, core::positive("m"));
@@ -199,7 +200,8 @@ FluidCase build_fluid_case(const core::CaseConfig& config) {
                                    " m wide in every direction (fluid.dx = " + str(p.dx) + ")");
         }
     }
-    const int layers = static_cast<int>(tank.integer_or("wall_layers", 4, 1, 20));
+    layout.layers = static_cast<int>(tank.integer_or("wall_layers", 4, 1, 20));
+    const int layers = layout.layers;
     const double support = p.support_radius();
     if (layers * p.dx < support - 0.5 * p.dx) {
         core::log_warning(
@@ -209,7 +211,8 @@ FluidCase build_fluid_case(const core::CaseConfig& config) {
                          " layers");
     }
     const bool no_slip = tank.choice_or("slip", "free", {"free", "no"}) == "no";
-    const bool closed_top = tank.boolean_or("closed_top", false);
+    layout.closed_top = tank.boolean_or("closed_top", false);
+    const bool closed_top = layout.closed_top;
     scene.closed_top = closed_top;
     p.periodic_x = tank.boolean_or("periodic_x", false);
     const Vec& lo = scene.tank_inner.lower;
@@ -248,7 +251,12 @@ FluidCase build_fluid_case(const core::CaseConfig& config) {
         scene.walls.position = core::tank_wall_layers(lo, hi, p.dx, layers, closed_top);
     }
     scene.walls.no_slip.assign(scene.walls.position.size(), no_slip ? 1 : 0);
+    return layout;
+}
 
+void read_internal_walls(const core::ConfigTable& fluid, FluidCase& scene) {
+    const FluidParameters& p = scene.parameters;
+    const double support = p.support_radius();
     // Internal rigid walls: boxes of fixed ghosts on the fluid lattice, treated exactly as
     // the tank walls (same ghost kind, pressure and slip condition).
     const std::vector<core::ConfigTable> wall_tables = fluid.tables("wall");
@@ -271,7 +279,10 @@ FluidCase build_fluid_case(const core::CaseConfig& config) {
             }
         }
     }
+}
 
+void read_motion(const core::ConfigTable& tank, FluidCase& scene) {
+    const FluidParameters& p = scene.parameters;
     // Motion.
     if (const auto motion = tank.optional_table("motion")) {
         const std::string type = motion->choice_or("type", "none", {"none", "sinusoid"});
@@ -290,7 +301,15 @@ FluidCase build_fluid_case(const core::CaseConfig& config) {
         }
     }
     scene.walls.moving = scene.motion.moving;
+}
 
+// The water: blocks (or the column), its depth, the sound speed that depends on it, the
+// particles with their initial density.
+void read_water(const core::ConfigTable& fluid, const std::optional<core::ConfigTable>& column,
+                const Vec& column_upper, bool hydrostatic, FluidCase& scene) {
+    FluidParameters& p = scene.parameters;
+    const Vec& lo = scene.tank_inner.lower;
+    const Vec& hi = scene.tank_inner.upper;
     // Water blocks.
     struct Block {
         Vec lower, upper;
@@ -364,7 +383,11 @@ FluidCase build_fluid_case(const core::CaseConfig& config) {
                 tait_density(pressure, p.rest_density, p.sound_speed, p.gamma));
         }
     }
+}
 
+void read_viscosity(const core::ConfigTable& fluid, FluidCase& scene) {
+    FluidParameters& p = scene.parameters;
+    const double g = p.gravity.norm();
     // Viscosity: mu directly, or from a Reynolds number with stated reference scales.
     if (fluid.has("reynolds")) {
         if (fluid.has("viscosity")) {
@@ -379,7 +402,14 @@ FluidCase build_fluid_case(const core::CaseConfig& config) {
     } else {
         p.viscosity = fluid.number_or("viscosity", 1e-3, core::non_negative("Pa s"));
     }
+}
 
+void set_domain(const core::ConfigTable& tank, const TankLayout& layout, FluidCase& scene) {
+    FluidParameters& p = scene.parameters;
+    const int layers = layout.layers;
+    const bool closed_top = layout.closed_top;
+    const Vec& lo = scene.tank_inner.lower;
+    const Vec& hi = scene.tank_inner.upper;
     // Domain: the tank with its walls, its motion range, and room above an open top.
     const double wall = layers * p.dx;
     p.domain.lower = lo - Vec::Constant(wall + p.dx);
@@ -406,7 +436,11 @@ FluidCase build_fluid_case(const core::CaseConfig& config) {
     p.guard_walls = tank.boolean_or("wall_guard", true);
     p.guard_box = scene.tank_inner;
     p.guard_top = closed_top;
+}
 
+void check_fixed_time_step(const core::ConfigTable& fluid, const FluidCase& scene) {
+    const FluidParameters& p = scene.parameters;
+    const double g = p.gravity.norm();
     // Fixed time step: refuse one above the stable limit of the initial state.
     if (scene.fixed_time_step > 0.0) {
         const TimeStepLimits limits = fluid::stable_time_step(
@@ -420,7 +454,30 @@ FluidCase build_fluid_case(const core::CaseConfig& config) {
                                         " s)");
         }
     }
+}
 
+} // namespace
+
+FluidCase build_fluid_case(const core::CaseConfig& config) {
+    const core::ConfigTable root = config.root();
+    const core::CaseHeader header = core::read_case_header(root);
+    FluidCase scene;
+    scene.name = header.name;
+    scene.t_end = header.t_end;
+    scene.output_interval = header.output_interval;
+    scene.probe_interval = header.probe_interval;
+
+    const core::ConfigTable fluid = root.table("fluid");
+    const bool hydrostatic = read_parameters(fluid, scene);
+    const core::ConfigTable tank = fluid.table("tank");
+    const std::optional<core::ConfigTable> column = fluid.optional_table("column");
+    const TankLayout layout = read_tank(fluid, tank, column, scene);
+    read_internal_walls(fluid, scene);
+    read_motion(tank, scene);
+    read_water(fluid, column, layout.column_upper, hydrostatic, scene);
+    read_viscosity(fluid, scene);
+    set_domain(tank, layout, scene);
+    check_fixed_time_step(fluid, scene);
     for (const core::ConfigTable& probe : fluid.tables("probe")) {
         scene.probes.push_back(read_probe(probe));
     }
