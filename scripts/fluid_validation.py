@@ -70,9 +70,10 @@ def hydrostatic(args):
     cfg = load_config(run)
     fluid = cfg["fluid"]
     rho0 = fluid.get("density", 1000.0)
-    g = abs(fluid.get("gravity", [0.0, -9.81])[1])
+    up = len(fluid["tank"]["lower"]) - 1  # the vertical: y in 2D, z in 3D
+    g = abs(fluid.get("gravity", [0.0] * up + [-9.81])[up])
     blocks = fluid["block"]
-    depth = max(b["upper"][1] for b in blocks) - fluid["tank"]["lower"][1]
+    depth = max(b["upper"][up] for b in blocks) - fluid["tank"]["lower"][up]
     probes = load_probes(run)
     t = probes["t"]
     late = t >= 0.5 * t[-1]
@@ -89,7 +90,11 @@ def hydrostatic(args):
     penetration = probes["diagnostics.wall_penetration"].max()
     guard = probes["diagnostics.wall_guard_events"].max()
     failures = []
-    print(f"hydrostatic: H = {depth} m, rho g H = {p_ref:.2f} Pa")
+    print(f"hydrostatic: H = {depth} m, rho g H = {p_ref:.2f} Pa ({up + 1}D)")
+    if "mid.pressure" in probes:
+        p_mid = probes["mid.pressure"][late].mean()
+        print(f"info: half-depth pressure {p_mid:.2f} Pa = "
+              f"{100 * (p_mid / (0.5 * p_ref) - 1):+.2f} % of rho g H / 2 (not a criterion)")
     verdict(abs(p_bottom / p_ref - 1) < 0.02,
             f"bottom pressure (mean over t >= {0.5 * t[-1]:.2f} s) {p_bottom:.2f} Pa = "
             f"{100 * (p_bottom / p_ref - 1):+.2f} % of rho g H (limit 2 %)", failures)
