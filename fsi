@@ -2,8 +2,8 @@
 # fsi - one entry point: installs what is missing, builds incrementally, then acts.
 #
 #   ./fsi run CASE.toml [--output DIR] [--set key=value]... [--force] [--quiet]
-#   ./fsi test [--preset release|asan] [--slow] [-- extra ctest args]
-#   ./fsi build [--preset release|debug|asan]
+#   ./fsi test [--preset release|asan|release-3d] [--slow] [--no-3d] [-- extra ctest args]
+#   ./fsi build [--preset release|debug|asan|release-3d]
 #   ./fsi plot OUTPUT_DIR            (PNG figures of a finished run)
 #   ./fsi conform --solid PATH --case CASE [...]   (conformance kit, conformance/README.md)
 #   ./fsi keys DIR [--force]         (CURVE keys for runs over tcp://, docs/coupling.md §5)
@@ -34,24 +34,37 @@ case "$cmd" in
     while [ $# -gt 0 ]; do case "$1" in --preset) preset="$2"; shift 2 ;; *) echo "fsi build: unknown option $1" >&2; exit 2 ;; esac; done
     build "$preset" ;;
   test)
-    preset=release; slow=0; extra=()
+    # The default set (preset release, CI) is the 2D suite and then the 3D build's unit tests
+    # and 3D verification (preset release-3d, labels unit and dim3); --no-3d leaves the 3D part
+    # out, --preset release-3d runs it alone.
+    preset=release; slow=0; with_3d=1; extra=()
     while [ $# -gt 0 ]; do
       case "$1" in
         --preset) preset="$2"; shift 2 ;;
         --slow) slow=1; shift ;;
+        --no-3d) with_3d=0; shift ;;
         --) shift; extra=("$@"); break ;;
         *) echo "fsi test: unknown option $1" >&2; exit 2 ;;
       esac
     done
     build "$preset"
     jobs="$(nproc 2>/dev/null || echo 2)"
+    status=0
     if [ "$slow" = 1 ]; then
-      ctest --test-dir "build/$preset" --output-on-failure -L slow "${extra[@]}"
+      ctest --test-dir "build/$preset" --output-on-failure -L slow "${extra[@]}" || status=$?
     elif [ "$preset" = asan ]; then
-      ctest --test-dir "build/$preset" --output-on-failure -j "$jobs" -L unit "${extra[@]}"
+      ctest --test-dir "build/$preset" --output-on-failure -j "$jobs" -L unit "${extra[@]}" || status=$?
+    elif [ "$preset" = release-3d ]; then
+      ctest --test-dir "build/$preset" --output-on-failure -j "$jobs" -L 'unit|dim3' "${extra[@]}" || status=$?
     else
-      ctest --test-dir "build/$preset" --output-on-failure -j "$jobs" -LE slow "${extra[@]}"
-    fi ;;
+      ctest --test-dir "build/$preset" --output-on-failure -j "$jobs" -LE slow "${extra[@]}" || status=$?
+    fi
+    if [ "$preset" = release ] && [ "$slow" = 0 ] && [ "$with_3d" = 1 ]; then
+      echo "fsi test: the 3D build (preset release-3d): unit tests and 3D verification"
+      build release-3d
+      ctest --test-dir build/release-3d --output-on-failure -j "$jobs" -L 'unit|dim3' "${extra[@]}" || status=1
+    fi
+    exit "$status" ;;
   run)
     [ $# -ge 1 ] || { echo "fsi run: missing case file (e.g. ./fsi run cases/dam_break_tall.toml)" >&2; exit 2; }
     build release
