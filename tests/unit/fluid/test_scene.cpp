@@ -187,5 +187,41 @@ upper = [0.14, 0.1]
     EXPECT_EQ(scene.internal_walls.size(), 2u);
 }
 
+// [fluid.column]: the water block in the tank's corner, 4 a x 1.5 (2 a) (x depth across in
+// 3D); `depth` is a 3D key, refused in 2D.
+TEST(FluidScene, ColumnFillsTheCornerOfItsTankAcrossTheDepth) {
+    const std::string head = R"(
+[case]
+name = "column"
+kind = "fluid"
+t_end = 0.1
+output_interval = 0.01
+probe_interval = 0.01
+[fluid]
+dx = 0.01
+sound_speed = 20.0
+[fluid.tank]
+wall_layers = 4
+[fluid.column]
+width = 0.05
+)";
+    const std::string depth = "depth = 0.04\n";
+    if constexpr (kDim == 2) {
+        EXPECT_NE(error_of(head + depth).find("depth"), std::string::npos);
+    }
+    const FluidScene scene = build(kDim == 2 ? head : head + depth);
+    EXPECT_NEAR(scene.tank_inner.upper(0), 0.2, 1e-12);
+    EXPECT_NEAR(scene.tank_inner.upper(kVertical), 0.15, 1e-12);
+    if constexpr (kDim == 3) {
+        EXPECT_NEAR(scene.tank_inner.upper(1), 0.04, 1e-12);
+    }
+    EXPECT_EQ(scene.fluid.position.size(), 5u * 10u * (kDim == 2 ? 1u : 4u));
+    for (const Vec& x : scene.fluid.position) {
+        EXPECT_LT(x(0), 0.05);
+        EXPECT_LT(x(kVertical), 0.1);
+    }
+    EXPECT_NEAR(scene.fluid_height, 0.1, 1e-12);
+}
+
 } // namespace
 } // namespace fsi::fluid
