@@ -18,14 +18,19 @@ endfunction()
 fsi_program(fluid_solver fluid_solver fsi_fluid_adapter)
 fsi_program(solid_solver solid_solver fsi_solid_adapter)
 
-# The coupler, the fake participants of the tests and the CURVE key maker (coupler/).
-fsi_program(coupler coupler fsi_coupler)
-fsi_program(fake_fluid coupler fsi_coupler)
-fsi_program(fake_solid coupler fsi_coupler)
+# The coupler, the fake participants of the tests and the CURVE key maker (coupler/). A 3D
+# build has no coupler library (its fake participants are planar; top-level CMakeLists.txt).
+if(TARGET fsi_coupler)
+  fsi_program(coupler coupler fsi_coupler)
+  fsi_program(fake_fluid coupler fsi_coupler)
+  fsi_program(fake_solid coupler fsi_coupler)
+endif()
 fsi_program(fsi_keys coupler fsi_coupling)
 
-# The conformance kit (conformance/).
-fsi_program(fsi_conform conformance fsi_conformance)
+# The conformance kit (conformance/), two-dimensional like the coupler.
+if(TARGET fsi_conformance)
+  fsi_program(fsi_conform conformance fsi_conformance)
+endif()
 
 # The finite-element solid (fem_solid/), where deal.II was found. Only the shared libraries
 # actually used are recorded (the test fem_solid_one_hdf5 checks that exactly one HDF5 is

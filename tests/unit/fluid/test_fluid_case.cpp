@@ -189,7 +189,7 @@ upper = [0.14, 0.1]
 
 // [fluid.column]: the water block in the tank's corner, 4 a x 1.5 (2 a) (x depth across in
 // 3D); `depth` is a 3D key, refused in 2D.
-TEST(FluidScene, ColumnFillsTheCornerOfItsTankAcrossTheDepth) {
+TEST(FluidCase, ColumnFillsTheCornerOfItsTankAcrossTheDepth) {
     const std::string head = R"(
 [case]
 name = "column"
@@ -209,7 +209,7 @@ width = 0.05
     if constexpr (kDim == 2) {
         EXPECT_NE(error_of(head + depth).find("depth"), std::string::npos);
     }
-    const FluidScene scene = build(kDim == 2 ? head : head + depth);
+    const FluidCase scene = build(kDim == 2 ? head : head + depth);
     EXPECT_NEAR(scene.tank_inner.upper(0), 0.2, 1e-12);
     EXPECT_NEAR(scene.tank_inner.upper(kVertical), 0.15, 1e-12);
     if constexpr (kDim == 3) {

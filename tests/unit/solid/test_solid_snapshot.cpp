@@ -4,6 +4,7 @@
 #include "fsi/core/geometry.hpp"
 #include "fsi/core/output.hpp"
 #include "fsi/solid/solid_snapshot.hpp"
+#include "test_vectors.hpp"
 
 #include <gtest/gtest.h>
 
@@ -14,6 +15,7 @@
 #endif
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <string>
 #include <unistd.h>
@@ -72,11 +74,12 @@ std::vector<double> read_field(const fs::path& file, const std::string& name) {
     return values;
 }
 
-// A 5 x 4 lattice block, displaced by a known field so that every row differs.
+// A 5 x 4 (x 3 in 3D) lattice block, displaced by a known field so that every row differs.
 SolidModel displaced_block() {
     const double dx = 0.01;
-    std::vector<Vec> points = fsi::core::fill_box(Vec::Zero(), Vec(0.05, 0.04), dx);
-    std::vector<double> volumes(points.size(), dx * dx);
+    std::vector<Vec> points =
+        fsi::core::fill_box(Vec::Zero(), fsi::testing::vec(0.05, 0.04, 0.03), dx);
+    std::vector<double> volumes(points.size(), std::pow(dx, kDim));
     fsi::solid::SolidParameters parameters;
     parameters.density = 1000.0;
     parameters.youngs_modulus = 1e6;
