@@ -104,9 +104,9 @@ void WindowAverage::average(std::span<Vec> out) const {
 
 TimeLoop::TimeLoop(std::string component, double t_begin, double t_end, double output_interval,
                    double probe_interval, bool quiet)
-    : component_(std::move(component)), t_end_(t_end), t_(t_begin),
-      snapshots_(t_begin, output_interval), probes_(t_begin, probe_interval),
-      last_output_t_(t_begin), last_probe_t_(t_begin), progress_(component_, t_end, quiet) {}
+    : t_(t_begin), snapshots_(t_begin, output_interval), probes_(t_begin, probe_interval),
+      last_output_t_(t_begin), last_probe_t_(t_begin),
+      progress_(std::move(component), t_end, quiet) {}
 
 void TimeLoop::start(Steppable& solver) {
     solver.write_output(t_);

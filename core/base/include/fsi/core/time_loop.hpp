@@ -138,8 +138,6 @@ class TimeLoop {
     void restore(const LoopState& state);
 
   private:
-    std::string component_;
-    double t_end_;
     double t_;
     std::int64_t steps_ = 0;
     Cadence snapshots_;
