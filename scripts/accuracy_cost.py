@@ -19,7 +19,7 @@ each through scripts/run_case.py under `/usr/bin/time -v`, OMP_NUM_THREADS=--thr
 Cost = wall time (default) or user + system CPU time of all processes of the run (--cost cpu,
 the steadier figure on a shared machine).
 
-Groups (default: all but fine): dam, cantilever, plate, window, models_fluid, models_solid,
+Groups (default: all but fine): dam, cantilever, plate, window, models_fluid, models_solid, fast,
 band; "fine" adds the long runs (tall column a/dx = 40, cantilever dx = 0.005, plate at fluid
 dx = 3 and 2 mm, band 0.001 m) of the groups given. A run NAME is done when RUNS/NAME.time
 (the `/usr/bin/time -v` report) says "Exit status: 0", or, for a coupled run that stopped by
@@ -98,6 +98,12 @@ RUNS = {
                         "density filter off"),
     "dam_n20_filter100": ("models_fluid", tall(20, **{"fluid.density_filter_interval": 100}),
                           "density filter every 100 steps"),
+    # The cheaper time integrator (one rate evaluation per step instead of two), at the
+    # resolutions of the dam group: drawn on the dam chart as a second line.
+    "dam_n10_verlet": ("fast", tall(10, **{"fluid.integrator": "verlet"}), ""),
+    "dam_n20_verlet": ("fast", tall(20, **{"fluid.integrator": "verlet"}),
+                       "velocity Verlet (1 evaluation per step)"),
+    "dam_n30_verlet": ("fast", tall(30, **{"fluid.integrator": "verlet"}), ""),
     "cant_dx0.04": ("cantilever", cantilever(0.04), ""),
     "cant_dx0.02": ("cantilever", cantilever(0.02), "default"),
     "cant_dx0.01": ("cantilever", cantilever(0.01), ""),
@@ -111,6 +117,8 @@ RUNS = {
     "plate_default": ("plate", plate(), "default"),
     "plate_dx0.003": ("plate", plate(**{"fluid.dx": 0.003}), ""),
     "plate_dx0.002": ("plate", plate(**{"fluid.dx": 0.002}), ""),
+    "plate_verlet": ("fast", plate(**{"fluid.integrator": "verlet"}),
+                     "fluid velocity Verlet (1 evaluation per step)"),
     "plate_w1e-4": ("window", plate(**{"coupling.window": 1e-4}), "window 1e-4 s"),
     "plate_w2e-4": ("window", plate(**{"coupling.window": 2e-4}), "window 2e-4 s"),
     "plate_w8e-4": ("window", plate(**{"coupling.window": 8e-4}), "window 8e-4 s"),
@@ -122,10 +130,12 @@ RUNS = {
     "plate_band0.001": ("band", plate(**{"solid.coupling.band_width": 0.001}),
                         "exchanged band 0.001 m (surface row)"),
 }
-GROUPS = ("dam", "cantilever", "plate", "window", "models_fluid", "models_solid", "band")
+GROUPS = ("dam", "cantilever", "plate", "window", "models_fluid", "models_solid", "band",
+          "fast")
 # Runs a group needs besides its own (the baseline it is compared with).
 GROUP_NEEDS = {"models_fluid": ["dam_n20"], "models_solid": ["cant_dx0.02"],
-               "window": ["plate_default"], "band": ["plate_default"]}
+               "window": ["plate_default"], "band": ["plate_default"],
+               "fast": ["dam_n10", "dam_n20", "dam_n30", "plate_default"]}
 # Runs done only when asked for by name or group "fine" (long on two shared cores).
 FINE = {"plate_dx0.003", "plate_dx0.002", "cant_dx0.005", "dam_n40", "plate_band0.001"}
 
@@ -317,7 +327,17 @@ def figures(results, out, cost="wall"):
         loglog_chart(ax, [(r["resolution"], r["wall"], r["error"], "o") for r in dam], xlabel,
                      ylabel="mean |Z - Z_MM| over T <= 3",
                      title="Tall dam break (t <= 0.25 s): front error vs cost")
-        ax.plot([r["wall"] for r in dam], [r["error"] for r in dam], "-", color="C0", lw=0.8)
+        ax.plot([r["wall"] for r in dam], [r["error"] for r in dam], "-", color="C0", lw=0.8,
+                label="predictor-corrector (default)")
+        verlet = [by[n] for n in ("dam_n10_verlet", "dam_n20_verlet", "dam_n30_verlet")
+                  if n in by]
+        if verlet:
+            for r in verlet:
+                ax.loglog(r["wall"], max(r["error"], 1e-6), "s", color="C2", ms=7)
+                ax.annotate(r["resolution"], (r["wall"], max(r["error"], 1e-6)),
+                            textcoords="offset points", xytext=(5, -10), fontsize=8, color="C2")
+            ax.plot([r["wall"] for r in verlet], [r["error"] for r in verlet], "-", color="C2",
+                    lw=0.8, label="velocity Verlet (integrator = verlet)")
         ax.axhline(DAM_FRONT_TOLERANCE, color="r", lw=0.8, ls="--", label="tolerance")
         ax.legend(fontsize=8)
         fig.savefig(out / "accuracy_cost_dam_break.png", dpi=110)
@@ -417,7 +437,8 @@ def figures(results, out, cost="wall"):
         written.append("coupling_overhead.png")
 
     models = [r for r in results if r["label"] and r["group"] in
-              ("models_fluid", "models_solid", "band", "window", "dam", "cantilever", "plate")]
+              ("models_fluid", "models_solid", "band", "window", "dam", "cantilever", "plate",
+               "fast")]
     scenes = [(s, [r for r in models if r["scene"] == s]) for s in ("dam", "cantilever", "plate")]
     scenes = [(s, rows) for s, rows in scenes if len(rows) > 1]
     if scenes:

@@ -10,6 +10,11 @@ if(TARGET fluid_solver)
   add_test(NAME fluid_hydrostatic_tank
     COMMAND sh -c "$<TARGET_FILE:fluid_solver> --case ${PROJECT_SOURCE_DIR}/cases/hydrostatic_tank.toml --output ${FSI_FLUID_OUT}/hydrostatic --force --quiet --set fluid.dx=0.0125 && ${FSI_FLUID_PY} hydrostatic ${FSI_FLUID_OUT}/hydrostatic --check")
   set_tests_properties(fluid_hydrostatic_tank PROPERTIES LABELS verification TIMEOUT 600)
+  # The same still water and criteria with the one-evaluation time integrator
+  # (fluid.integrator = "verlet"): it must hold the hydrostatic state as the default does.
+  add_test(NAME fluid_hydrostatic_tank_verlet
+    COMMAND sh -c "$<TARGET_FILE:fluid_solver> --case ${PROJECT_SOURCE_DIR}/cases/hydrostatic_tank.toml --output ${FSI_FLUID_OUT}/hydrostatic_verlet --force --quiet --set fluid.dx=0.0125 --set fluid.integrator=verlet && ${FSI_FLUID_PY} hydrostatic ${FSI_FLUID_OUT}/hydrostatic_verlet --check")
+  set_tests_properties(fluid_hydrostatic_tank_verlet PROPERTIES LABELS verification TIMEOUT 600)
 
   # A user error names the key and the value and exits with code 2.
   add_test(NAME fluid_bad_case_is_reported
@@ -22,6 +27,10 @@ if(TARGET fluid_solver)
   add_test(NAME fluid_poiseuille_convergence
     COMMAND sh -c "for dx in 0.1 0.05 0.025; do $<TARGET_FILE:fluid_solver> --case ${PROJECT_SOURCE_DIR}/cases/poiseuille.toml --output ${FSI_FLUID_OUT}/poiseuille_$dx --force --quiet --set fluid.dx=$dx || exit 1; done; ${FSI_FLUID_PY} poiseuille ${FSI_FLUID_OUT}/poiseuille_0.1 ${FSI_FLUID_OUT}/poiseuille_0.05 ${FSI_FLUID_OUT}/poiseuille_0.025 --check")
   set_tests_properties(fluid_poiseuille_convergence PROPERTIES LABELS slow TIMEOUT 3600)
+  # The same order with the one-evaluation time integrator (the spatial error dominates).
+  add_test(NAME fluid_poiseuille_convergence_verlet
+    COMMAND sh -c "for dx in 0.1 0.05 0.025; do $<TARGET_FILE:fluid_solver> --case ${PROJECT_SOURCE_DIR}/cases/poiseuille.toml --output ${FSI_FLUID_OUT}/poiseuille_verlet_$dx --force --quiet --set fluid.dx=$dx --set fluid.integrator=verlet || exit 1; done; ${FSI_FLUID_PY} poiseuille ${FSI_FLUID_OUT}/poiseuille_verlet_0.1 ${FSI_FLUID_OUT}/poiseuille_verlet_0.05 ${FSI_FLUID_OUT}/poiseuille_verlet_0.025 --check")
+  set_tests_properties(fluid_poiseuille_convergence_verlet PROPERTIES LABELS slow TIMEOUT 3600)
 
   # Tall column against Martin & Moyce at a/dx = 10, 20, 40 (snapshots every 2 ms for the depth
   # fronts): the tip front's self-convergence shrinks with every refinement and every

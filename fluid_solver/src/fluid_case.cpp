@@ -141,6 +141,10 @@ bool read_parameters(const core::ConfigTable& fluid, FluidCase& scene) {
     p.pressure_gradient = fluid.choice_or("pressure_gradient", "ulph", {"ulph", "sph"}) == "ulph"
                               ? PressureGradient::ulph
                               : PressureGradient::sph;
+    p.integrator = fluid.choice_or("integrator", "predictor_corrector",
+                                   {"predictor_corrector", "verlet"}) == "verlet"
+                       ? TimeIntegrator::velocity_verlet
+                       : TimeIntegrator::predictor_corrector;
     p.artificial_stress = fluid.number_or("artificial_stress", 0.0, core::in_range(0.0, 1.0));
     p.artificial_stress_exponent =
         static_cast<int>(fluid.integer_or("artificial_stress_exponent", 4, 1, 8));

@@ -92,10 +92,12 @@ void FluidModel::update_points(double t) {
 
 void FluidModel::evaluate_rates() {
     evaluate_at(time_);
+    rates_current_ = true;
 }
 
 void FluidModel::evaluate_at(double t) {
     update_points(t);
+    ++evaluations_;
     fallbacks_ = scheme_.evaluate(particles_, ghosts_, points_, fields_, parallel_);
 }
 
@@ -103,6 +105,7 @@ void FluidModel::apply_density_filter() {
     update_points(time_);
     filter_densities(particles_, fields_, points_, params_, kernel_, parallel_);
     apply_equation_of_state(particles_, params_, parallel_);
+    rates_current_ = false;
 }
 
 TimeStepLimits FluidModel::stable_time_step() const {
@@ -131,6 +134,7 @@ void FluidModel::set_fluid_state(std::span<const Vec> positions, std::span<const
         particles_.rho[i] = densities[i];
     }
     apply_equation_of_state(particles_, params_, parallel_);
+    rates_current_ = false;
 }
 
 std::vector<Vec> FluidModel::gradient(std::span<const double> f_fluid,

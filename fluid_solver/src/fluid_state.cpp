@@ -34,6 +34,8 @@ template <class Archive> void FluidModel::archive_state(Archive& a) {
     a("fluid.sorts", sort_.sorts);
     a("fluid.external_time", ghosts_.external_time);
     a("fluid.blocked_pairs", thin_.blocked_pairs);
+    a("fluid.rates_current", rates_current_);
+    a("fluid.evaluations", evaluations_);
     // Fluid particles, in storage order.
     a("fluid.x", particles_.x);
     a("fluid.v", particles_.v);

@@ -1,5 +1,6 @@
-// The time integrator of the fluid model: the predictor-corrector scheme (2-47), the checks
-// that stop a run, and the nets a case switches on, in the order of one step.
+// The time integrators of the fluid model -- the predictor-corrector scheme (2-47) and velocity
+// Verlet -- the checks that stop a run, and the nets a case switches on, in the order of one
+// step.
 #include "fsi/core/error.hpp"
 #include "fsi/fluid/fluid_model.hpp"
 
@@ -32,6 +33,74 @@ void FluidModel::corrector(double dt) {
     }
 }
 
+// The checks after a stage: NaN/Inf, a particle outside the domain, a density collapse.
+void FluidModel::check_stage(double t) const {
+    const Index failure = find_failure(particles_, params_, parallel_);
+    if (failure >= 0) {
+        throw core::SimulationError(describe_failure(particles_, params_, failure, t, step_ + 1));
+    }
+}
+
+// The nets a case switches on, after the positions of the step are final. Returns whether one
+// of them moved a particle.
+bool FluidModel::apply_guards(double t) {
+    const std::int64_t events = wall_guard_.events + solid_guard_.events;
+    if (params_.guard_solid && ghosts_.external_count() > 0) {
+        ghosts_.update_kinematics(t, motion_);
+        solid_guard_.apply(particles_, ghosts_, points_, parallel_);
+    }
+    wall_guard_.apply(particles_, params_, motion_, t);
+    return wall_guard_.events + solid_guard_.events != events;
+}
+
+// Predictor-corrector (2-47): rates at n, half a step, rates at n + 1/2, the whole step.
+void FluidModel::predictor_corrector_stages(double dt) {
+    evaluate_at(time_);
+    predictor(dt);
+    wrap_periodic(particles_, params_);
+    apply_equation_of_state(particles_, params_, parallel_);
+    check_stage(time_ + 0.5 * dt);
+    evaluate_at(time_ + 0.5 * dt);
+    corrector(dt);
+    wrap_periodic(particles_, params_);
+    apply_guards(time_ + dt);
+}
+
+// Velocity Verlet with one rate evaluation per step. With the rates a_n, D_n of the state at
+// the step start (the evaluation that ended the previous step):
+//   x_{n+1} = x_n + dt v_n + dt^2 a_n / 2                       (exact for a constant a)
+//   rates a_{n+1}, D_{n+1} at x_{n+1} with the predicted v* = v_n + dt a_n, rho* = rho_n + dt D_n
+//   v_{n+1} = v_n + dt (a_n + a_{n+1}) / 2,  rho_{n+1} = rho_n + dt (D_n + D_{n+1}) / 2.
+// The rates of the step start are evaluated afresh when the state was changed after the last
+// evaluation (first step, density filter, a guard event, a failed step, set_fluid_state).
+void FluidModel::verlet_stages(double dt) {
+    FluidParticles& p = particles_;
+    const Index nf = p.count();
+    if (!rates_current_) {
+        evaluate_at(time_);
+    }
+    rates_current_ = false;
+    dvdt_start_.assign(p.dvdt.begin(), p.dvdt.end());
+    drhodt_start_.assign(p.drhodt.begin(), p.drhodt.end());
+    reaction_start_.assign(ghosts_.reaction.begin(), ghosts_.reaction.end());
+#pragma omp parallel for if (parallel_) schedule(static)
+    for (Index i = 0; i < nf; ++i) {
+        p.x[i] = p.x_start[i] + dt * (p.v_start[i] + (0.5 * dt) * dvdt_start_[i]);
+        p.v[i] = p.v_start[i] + dt * dvdt_start_[i];
+        p.rho[i] = p.rho_start[i] + dt * drhodt_start_[i];
+    }
+    wrap_periodic(p, params_);
+    apply_equation_of_state(p, params_, parallel_);
+    check_stage(time_ + dt);
+    evaluate_at(time_ + dt);
+#pragma omp parallel for if (parallel_) schedule(static)
+    for (Index i = 0; i < nf; ++i) {
+        p.v[i] = p.v_start[i] + (0.5 * dt) * (dvdt_start_[i] + p.dvdt[i]);
+        p.rho[i] = p.rho_start[i] + (0.5 * dt) * (drhodt_start_[i] + p.drhodt[i]);
+    }
+    rates_current_ = !apply_guards(time_ + dt);
+}
+
 void FluidModel::step(double dt) {
     if (!(dt > 0.0) || !std::isfinite(dt)) {
         throw core::SimulationError("fluid: t = " + std::to_string(time_) +
@@ -41,31 +110,17 @@ void FluidModel::step(double dt) {
         sort_particles();
     }
     particles_.save_step_start(parallel_);
+    const bool verlet = params_.integrator == TimeIntegrator::velocity_verlet;
     try {
-        evaluate_at(time_);
-        predictor(dt);
-        wrap_periodic(particles_, params_);
+        if (verlet) {
+            verlet_stages(dt);
+        } else {
+            predictor_corrector_stages(dt);
+        }
         apply_equation_of_state(particles_, params_, parallel_);
-        const Index predictor_failure = find_failure(particles_, params_, parallel_);
-        if (predictor_failure >= 0) {
-            throw core::SimulationError(describe_failure(particles_, params_, predictor_failure,
-                                                         time_ + 0.5 * dt, step_ + 1));
-        }
-        evaluate_at(time_ + 0.5 * dt);
-        corrector(dt);
-        wrap_periodic(particles_, params_);
-        if (params_.guard_solid && ghosts_.external_count() > 0) {
-            ghosts_.update_kinematics(time_ + dt, motion_);
-            solid_guard_.apply(particles_, ghosts_, points_, parallel_);
-        }
-        wall_guard_.apply(particles_, params_, motion_, time_ + dt);
-        apply_equation_of_state(particles_, params_, parallel_);
-        const Index first_failure = find_failure(particles_, params_, parallel_);
-        if (first_failure >= 0) {
-            throw core::SimulationError(
-                describe_failure(particles_, params_, first_failure, time_ + dt, step_ + 1));
-        }
+        check_stage(time_ + dt);
     } catch (const core::SimulationError& error) {
+        rates_current_ = false;
         std::vector<Vec>& guard_impulse = solid_guard_.impulses();
         std::fill(guard_impulse.begin(), guard_impulse.end(), Vec::Zero());
         particles_.restore_step_start();
@@ -77,10 +132,15 @@ void FluidModel::step(double dt) {
         throw core::SimulationError("fluid: t = " + std::to_string(time_) + " s, step " +
                                     std::to_string(step_ + 1) + ": " + what);
     }
+    // The impulse on each external ghost is what the fluid's momentum update used: dt times
+    // the reaction of the corrector stage, or the mean of the two ends' reactions (Verlet).
     std::vector<Vec>& guard_impulse = solid_guard_.impulses();
     const Index ng = ghosts_.count();
     for (Index s = 0; s < ng; ++s) {
-        ghosts_.impulse[s] += dt * ghosts_.reaction[s] + guard_impulse[s];
+        const Vec stage_impulse = verlet
+                                      ? Vec((0.5 * dt) * (reaction_start_[s] + ghosts_.reaction[s]))
+                                      : Vec(dt * ghosts_.reaction[s]);
+        ghosts_.impulse[s] += stage_impulse + guard_impulse[s];
         guard_impulse[s].setZero();
     }
     total_fallbacks_ += fallbacks_;

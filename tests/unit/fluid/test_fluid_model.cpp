@@ -2,6 +2,7 @@
 #include "fsi/fluid/fluid_model.hpp"
 
 #include "fsi/core/error.hpp"
+#include "test_lattice.hpp"
 #include "test_vectors.hpp"
 
 #include <gtest/gtest.h>
@@ -41,24 +42,7 @@ FluidParameters parameters() {
 // nx x ny cell-centred lattice from the origin, nx along x and ny up (in 3D nx x nx x ny, nx
 // across too), each point moved by up to jitter * dx.
 std::vector<Vec> lattice(int nx, int ny, double jitter, unsigned seed, Vec origin = Vec::Zero()) {
-    std::mt19937 rng(seed);
-    std::uniform_real_distribution<double> u(-jitter * kDx, jitter * kDx);
-    std::vector<Vec> x;
-    const int across = kDim == 3 ? nx : 1;
-    for (int k = 0; k < across; ++k) {
-        for (int j = 0; j < ny; ++j) {
-            for (int i = 0; i < nx; ++i) {
-                Vec offset = Vec::Zero();
-                offset[kVertical] = (j + 0.5) * kDx + u(rng);
-                offset[0] = (i + 0.5) * kDx + u(rng);
-                if constexpr (kDim == 3) {
-                    offset[1] = (k + 0.5) * kDx + u(rng);
-                }
-                x.push_back(origin + offset);
-            }
-        }
-    }
-    return x;
+    return fsi::testing::jittered_lattice(nx, ny, nx, kDx, jitter, seed, origin);
 }
 
 // Every horizontal coordinate of x inside (lo + margin, hi - margin).

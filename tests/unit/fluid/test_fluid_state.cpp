@@ -4,6 +4,7 @@
 #include "fsi/core/checkpoint_file.hpp"
 #include "fsi/core/error.hpp"
 #include "fsi/fluid/fluid_model.hpp"
+#include "test_lattice.hpp"
 #include "test_vectors.hpp"
 
 #include <gtest/gtest.h>
@@ -28,8 +29,9 @@ namespace {
 constexpr double kDx = 0.01;
 constexpr int kLayers = kDim == 2 ? 1 : 3; // points across (along y) in 3D
 
-FluidParameters parameters() {
+FluidParameters parameters(TimeIntegrator integrator = TimeIntegrator::predictor_corrector) {
     FluidParameters p;
+    p.integrator = integrator;
     p.dx = kDx;
     p.sound_speed = 20.0;
     p.viscosity = 1e-2;
@@ -44,23 +46,7 @@ FluidParameters parameters() {
 
 // nx points along x by ny up (by kLayers across in 3D), jittered.
 std::vector<Vec> lattice(int nx, int ny, Vec origin, double jitter, unsigned seed) {
-    std::mt19937 rng(seed);
-    std::uniform_real_distribution<double> u(-jitter * kDx, jitter * kDx);
-    std::vector<Vec> x;
-    for (int k = 0; k < kLayers; ++k) {
-        for (int j = 0; j < ny; ++j) {
-            for (int i = 0; i < nx; ++i) {
-                Vec offset = Vec::Zero();
-                offset[kVertical] = (j + 0.5) * kDx + u(rng);
-                offset[0] = (i + 0.5) * kDx + u(rng);
-                if constexpr (kDim == 3) {
-                    offset[1] = (k + 0.5) * kDx + u(rng);
-                }
-                x.push_back(origin + offset);
-            }
-        }
-    }
-    return x;
+    return fsi::testing::jittered_lattice(nx, ny, kLayers, kDx, jitter, seed, origin);
 }
 
 // A disordered block above a floor of wall ghosts, with one band of external ghosts.
@@ -85,8 +71,9 @@ Scene setup() {
     return s;
 }
 
-FluidModel make_solver(const Scene& s) {
-    FluidModel solver(parameters(), s.fluid, s.walls, WallMotion{});
+FluidModel make_solver(const Scene& s,
+                       TimeIntegrator integrator = TimeIntegrator::predictor_corrector) {
+    FluidModel solver(parameters(integrator), s.fluid, s.walls, WallMotion{});
     solver.add_external_ghosts(s.band, s.band_volumes, true);
     const std::vector<Vec> velocity(s.band.size(), vec(0.05, 0.0));
     const std::vector<Vec> acceleration(s.band.size(), Vec::Zero());
@@ -104,6 +91,7 @@ void expect_same_state(const FluidModel& a, const FluidModel& b) {
     EXPECT_EQ(a.time(), b.time());
     EXPECT_EQ(a.step_count(), b.step_count());
     EXPECT_EQ(a.neighbour_search_count(), b.neighbour_search_count());
+    EXPECT_EQ(a.evaluation_count(), b.evaluation_count());
     EXPECT_EQ(a.sort_count(), b.sort_count());
     expect_bitwise(a.fluid_ids(), b.fluid_ids(), "ids");
     expect_bitwise(a.positions(), b.positions(), "positions");
@@ -126,11 +114,15 @@ std::filesystem::path scratch(const std::string& name) {
     return dir / name;
 }
 
+class FluidSolverStateOf : public ::testing::TestWithParam<TimeIntegrator> {};
+
 } // namespace
 
-TEST(FluidSolverState, RoundTripIsBitIdenticalAndContinuesIdentically) {
+// With either integrator (velocity Verlet also carries the rates of the last evaluation into
+// the next step, and whether they are still those of the state).
+TEST_P(FluidSolverStateOf, RoundTripIsBitIdenticalAndContinuesIdentically) {
     const Scene s = setup();
-    FluidModel original = make_solver(s);
+    FluidModel original = make_solver(s, GetParam());
     const double dt = 2e-4;
     for (int k = 0; k < 23; ++k) {
         original.step(dt);
@@ -141,7 +133,7 @@ TEST(FluidSolverState, RoundTripIsBitIdenticalAndContinuesIdentically) {
         original.write_state(writer);
         writer.commit();
     }
-    FluidModel restored = make_solver(s);
+    FluidModel restored = make_solver(s, GetParam());
     restored.step(dt); // a different state and history, all of it overwritten
     {
         fsi::core::CheckpointReader reader(file);
@@ -154,6 +146,15 @@ TEST(FluidSolverState, RoundTripIsBitIdenticalAndContinuesIdentically) {
     }
     expect_same_state(original, restored);
 }
+
+INSTANTIATE_TEST_SUITE_P(FluidSolverState, FluidSolverStateOf,
+                         ::testing::Values(TimeIntegrator::predictor_corrector,
+                                           TimeIntegrator::velocity_verlet),
+                         [](const auto& info) {
+                             return info.param == TimeIntegrator::velocity_verlet
+                                        ? "verlet"
+                                        : "predictor_corrector";
+                         });
 
 TEST(FluidSolverState, CheckpointOfAnotherSetUpIsRefusedNamingTheFile) {
     Scene s = setup();

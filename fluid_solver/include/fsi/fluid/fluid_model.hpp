@@ -68,13 +68,15 @@ class FluidModel {
     // (minus the sum of the pair forces f_Is it exerts on its fluid neighbours).
     std::span<const Vec> external_reactions() const;
     // Impulse delivered to each external ghost since the last reset [N s/m]: the sum over
-    // steps of dt times the reaction of the corrector stage, which is exactly what the fluid
-    // momentum update used; so fluid momentum change + impulse = time integral of gravity.
+    // steps of dt times the reaction of the corrector stage (Verlet: the mean of the reactions
+    // at the two ends of the step), which is exactly what the fluid momentum update used; so fluid
+    // momentum change + impulse = time integral of gravity.
     std::span<const Vec> external_impulses() const;
     void reset_external_impulses();
     std::span<const double> external_pressures() const;
 
-    // One predictor-corrector step (2-47) of size dt. On NaN/Inf, a particle leaving the
+    // One step of size dt with the case's integrator: predictor-corrector (2-47, two rate
+    // evaluations) or velocity Verlet (one). On NaN/Inf, a particle leaving the
     // domain or a density collapse the state of the step start is restored and a
     // SimulationError naming the time, the particle and the cause is thrown.
     void step(double dt);
@@ -120,6 +122,8 @@ class FluidModel {
     // Shape-tensor fallbacks among the fluid particles at the last evaluation / in total.
     Index fallback_count() const { return fallbacks_; }
     std::int64_t total_fallbacks() const { return total_fallbacks_; }
+    // Rate evaluations since the start (two per predictor-corrector step, one per Verlet step).
+    std::int64_t evaluation_count() const { return evaluations_; }
     // Cell-list searches since the start (the other evaluations reuse the Verlet candidates).
     std::int64_t neighbour_search_count() const { return points_.searches; }
     // Wall-guard events since the start.
@@ -172,6 +176,10 @@ class FluidModel {
     void update_points(double t);
     void predictor(double dt);
     void corrector(double dt);
+    void predictor_corrector_stages(double dt);
+    void verlet_stages(double dt);
+    void check_stage(double t) const;
+    bool apply_guards(double t);
 
     FluidParameters params_;
     core::GaussianKernel kernel_;
@@ -184,6 +192,14 @@ class FluidModel {
     Index fallbacks_ = 0;
     std::int64_t total_fallbacks_ = 0;
     bool parallel_ = false; // OpenMP loops on (enough points)
+    // Velocity Verlet: the rates in particles_ are those of the current state (the last
+    // evaluation ended the previous step and nothing changed the state since), and the rates
+    // and ghost reactions of the step start (scratch).
+    bool rates_current_ = false;
+    std::int64_t evaluations_ = 0;
+    std::vector<Vec> dvdt_start_;
+    std::vector<double> drhodt_start_;
+    std::vector<Vec> reaction_start_;
 
     FluidParticles particles_;
     SpatialSort sort_;

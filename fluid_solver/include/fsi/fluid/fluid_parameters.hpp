@@ -35,6 +35,10 @@ enum class ViscousOperator : std::uint8_t { laplacian = 0, stress_divergence = 1
 // as the reference of the tensile-instability test (docs/stability.md: under tension both
 // clump; FluidParameters::artificial_stress keeps either regular).
 enum class PressureGradient : std::uint8_t { ulph = 0, sph = 1 };
+// Time integration: the paper's predictor-corrector (2-47), two rate evaluations per step
+// (default); or velocity Verlet with one evaluation per step (the rates at the end of a step
+// are those at the start of the next), the cheaper scheme common in SPH codes.
+enum class TimeIntegrator : std::uint8_t { predictor_corrector = 0, velocity_verlet = 1 };
 
 struct FluidParameters {
     double dx = 0.01;                  // initial particle spacing [m]
@@ -60,6 +64,7 @@ struct FluidParameters {
     GhostShape ghost_shape = GhostShape::lattice;
     ViscousOperator viscous_operator = ViscousOperator::laplacian;
     PressureGradient pressure_gradient = PressureGradient::ulph;
+    TimeIntegrator integrator = TimeIntegrator::predictor_corrector;
     // Artificial stress against the tensile instability (Monaghan 2000; physics.hpp): every
     // point in tension (p < 0) adds epsilon |p| (w / w(dx))^n to the pressure of its pair
     // forces, in the form of the pressure gradient in use. 0 = off.
