@@ -40,7 +40,7 @@ endforeach()
 # verification runs (tests/dim3.cmake, label dim3) only: the other areas' runs are 2D scenes,
 # and the coupler and the conformance kit are not built in 3D.
 if(FSI_DIM EQUAL 2)
-  set(FSI_TEST_AREAS core fluid solid coupling fsi stability fem conformance checkpoint network programs fuzz)
+  set(FSI_TEST_AREAS core fluid solid coupling fsi stability fem conformance checkpoint network programs fuzz cases)
 else()
   set(FSI_TEST_AREAS coupling dim3)
 endif()
