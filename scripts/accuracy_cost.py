@@ -104,6 +104,7 @@ RUNS = {
     "dam_n20_verlet": ("fast", tall(20, **{"fluid.integrator": "verlet"}),
                        "velocity Verlet (1 evaluation per step)"),
     "dam_n30_verlet": ("fast", tall(30, **{"fluid.integrator": "verlet"}), ""),
+    "dam_n40_verlet": ("fast", tall(40, **{"fluid.integrator": "verlet"}), ""),
     "cant_dx0.04": ("cantilever", cantilever(0.04), ""),
     "cant_dx0.02": ("cantilever", cantilever(0.02), "default"),
     "cant_dx0.01": ("cantilever", cantilever(0.01), ""),
@@ -137,7 +138,8 @@ GROUP_NEEDS = {"models_fluid": ["dam_n20"], "models_solid": ["cant_dx0.02"],
                "window": ["plate_default"], "band": ["plate_default"],
                "fast": ["dam_n10", "dam_n20", "dam_n30", "plate_default"]}
 # Runs done only when asked for by name or group "fine" (long on two shared cores).
-FINE = {"plate_dx0.003", "plate_dx0.002", "cant_dx0.005", "dam_n40", "plate_band0.001"}
+FINE = {"plate_dx0.003", "plate_dx0.002", "cant_dx0.005", "dam_n40", "plate_band0.001",
+        "dam_n40_verlet"}
 
 
 # --- running ----------------------------------------------------------------------------------
@@ -290,9 +292,9 @@ def evaluate(name, definition, run):
 
 
 # --- figures ----------------------------------------------------------------------------------
-def loglog_chart(ax, points, xlabel, ylabel="", title=""):
+def loglog_chart(ax, points, xlabel, ylabel="", title="", color=None):
     for label, wall, err, marker in points:
-        ax.loglog(wall, max(err, 1e-6), marker, ms=7)
+        ax.loglog(wall, max(err, 1e-6), marker, ms=7, color=color)
         ax.annotate(label, (wall, max(err, 1e-6)), textcoords="offset points", xytext=(5, 4),
                     fontsize=8)
     ax.set_xlabel(xlabel)
@@ -326,11 +328,11 @@ def figures(results, out, cost="wall"):
         fig, ax = plt.subplots(figsize=(6, 4.5), constrained_layout=True)
         loglog_chart(ax, [(r["resolution"], r["wall"], r["error"], "o") for r in dam], xlabel,
                      ylabel="mean |Z - Z_MM| over T <= 3",
-                     title="Tall dam break (t <= 0.25 s): front error vs cost")
+                     title="Tall dam break (t <= 0.25 s): front error vs cost", color="C0")
         ax.plot([r["wall"] for r in dam], [r["error"] for r in dam], "-", color="C0", lw=0.8,
                 label="predictor-corrector (default)")
-        verlet = [by[n] for n in ("dam_n10_verlet", "dam_n20_verlet", "dam_n30_verlet")
-                  if n in by]
+        verlet = [by[n] for n in ("dam_n10_verlet", "dam_n20_verlet", "dam_n30_verlet",
+                                  "dam_n40_verlet") if n in by]
         if verlet:
             for r in verlet:
                 ax.loglog(r["wall"], max(r["error"], 1e-6), "s", color="C2", ms=7)
@@ -368,11 +370,11 @@ def figures(results, out, cost="wall"):
         fig, ax = plt.subplots(1, 2, figsize=(11, 4.5), constrained_layout=True)
         for r in plates:
             label = r["name"].replace("plate_", "").replace("default", "dx4mm,w4e-4")
-            marker = "o" if r["group"] == "plate" else ("^" if r["group"] == "window" else "d")
+            marker = {"plate": "o", "window": "^", "band": "d", "fast": "s"}[r["group"]]
             if r["failure"]:
                 label += f" (stopped at {r['t_last']:.3f} s)"
             for axis, value in ((ax[0], r["error"]), (ax[1], r["time_error"])):
-                colour = {"plate": "C0", "window": "C1", "band": "C2"}[r["group"]]
+                colour = {"plate": "C0", "window": "C1", "band": "C2", "fast": "C3"}[r["group"]]
                 axis.loglog(r["wall"], max(value, 1e-4), marker, ms=7, color=colour,
                             mfc="none" if r["failure"] else colour)
                 axis.annotate(label, (r["wall"], max(value, 1e-4)), textcoords="offset points",
@@ -390,6 +392,7 @@ def figures(results, out, cost="wall"):
             axis.plot([], [], "o", color="C0", label="fluid dx (window 4e-4 s)")
             axis.plot([], [], "^", color="C1", label="coupling window (dx 4 mm)")
             axis.plot([], [], "d", color="C2", label="exchanged band width")
+            axis.plot([], [], "s", color="C3", label="fluid velocity Verlet")
             axis.legend(fontsize=7)
         fig.suptitle("Dam break on an elastic plate: error against the published band vs cost")
         fig.savefig(out / "accuracy_cost_plate.png", dpi=110)
