@@ -1,6 +1,7 @@
 // Throughput of the ULPH fluid step on the tall dam break (cases/dam_break_tall.toml) at
 // about 10^4, 10^5 and 10^6 fluid particles (a/dx = 71, 224, 707; 2 (a/dx)^2 particles).
-// One iteration = one predictor-corrector step (two rate evaluations = two force passes).
+// One iteration = one predictor-corrector step (two rate evaluations = two force passes);
+// BM_FluidStepTallDamBreakVerlet: one velocity Verlet step (one evaluation).
 // Second argument: 1 = the fluid arrays reordered along the Z-order curve after the warm-up
 // (FluidModel::sort_particles, what the solver does every sort_interval steps), 0 = left in
 // the lattice's row-major order with sorting off (the order of a solver without sorting at
@@ -8,7 +9,8 @@
 // Counters (rates per second of wall time):
 //   items_per_second  fluid particle-steps,
 //   pairs_per_second  pair evaluations per force pass: listed pairs of the fluid particles
-//                     (fluid-fluid counted from both ends, fluid-ghost once) x 2 passes per step,
+//                     (fluid-fluid counted from both ends, fluid-ghost once) x the rate
+//                     evaluations (force passes) of each step,
 //   ns_per_particle_step, pairs_per_particle, searches_per_step (cell-list searches; the
 //   other evaluations reuse the Verlet candidates).
 //   OMP_NUM_THREADS=1 build/<dir>/bench/bench_fluid --benchmark_repetitions=3
@@ -25,7 +27,7 @@
 
 namespace {
 
-void BM_FluidStepTallDamBreak(benchmark::State& state) {
+void fluid_step_tall_dam_break(benchmark::State& state, fsi::fluid::TimeIntegrator integrator) {
     const double a = 0.05715;
     const double dx = a / static_cast<double>(state.range(0));
     const std::vector<std::string> overrides = {"fluid.dx=" + std::to_string(dx)};
@@ -36,6 +38,7 @@ void BM_FluidStepTallDamBreak(benchmark::State& state) {
     const fsi::fluid::FluidCase scene = fsi::fluid::build_fluid_case(config);
     const bool sorted = state.range(1) != 0;
     fsi::fluid::FluidParameters parameters = scene.parameters;
+    parameters.integrator = integrator;
     if (!sorted) {
         parameters.sort_interval = 0;
     }
@@ -54,10 +57,13 @@ void BM_FluidStepTallDamBreak(benchmark::State& state) {
     }
     const std::int64_t searches_before = solver.neighbour_search_count();
     std::int64_t pairs = 0;
+    const std::int64_t evaluations_before = solver.evaluation_count();
     for (auto _ : state) {
+        const std::int64_t evaluations = solver.evaluation_count();
         solver.step(dt);
         const auto& list = solver.neighbour_list();
-        pairs += 2 * static_cast<std::int64_t>(list.offsets[solver.fluid_count()]);
+        pairs += (solver.evaluation_count() - evaluations) *
+                 static_cast<std::int64_t>(list.offsets[solver.fluid_count()]);
     }
     const double steps = static_cast<double>(state.iterations());
     const double particle_steps = steps * static_cast<double>(solver.fluid_count());
@@ -66,12 +72,25 @@ void BM_FluidStepTallDamBreak(benchmark::State& state) {
     state.counters["ghosts"] = static_cast<double>(solver.ghost_count());
     state.counters["pairs_per_second"] =
         benchmark::Counter(static_cast<double>(pairs), benchmark::Counter::kIsRate);
-    state.counters["pairs_per_particle"] = static_cast<double>(pairs) / (2.0 * particle_steps);
+    state.counters["pairs_per_particle"] =
+        static_cast<double>(pairs) /
+        (static_cast<double>(solver.evaluation_count() - evaluations_before) *
+         static_cast<double>(solver.fluid_count()));
     state.counters["ns_per_particle_step"] = benchmark::Counter(
         1e-9 * particle_steps, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
     state.counters["sorts"] = static_cast<double>(solver.sort_count());
+    state.counters["evaluations_per_step"] =
+        static_cast<double>(solver.evaluation_count() - evaluations_before) / steps;
     state.counters["searches_per_step"] =
         static_cast<double>(solver.neighbour_search_count() - searches_before) / steps;
+}
+
+void BM_FluidStepTallDamBreak(benchmark::State& state) {
+    fluid_step_tall_dam_break(state, fsi::fluid::TimeIntegrator::predictor_corrector);
+}
+
+void BM_FluidStepTallDamBreakVerlet(benchmark::State& state) {
+    fluid_step_tall_dam_break(state, fsi::fluid::TimeIntegrator::velocity_verlet);
 }
 
 } // namespace
@@ -94,6 +113,15 @@ BENCHMARK(BM_FluidStepTallDamBreak)
 BENCHMARK(BM_FluidStepTallDamBreak)
     ->ArgsProduct({{707}, {0, 1}})
     ->Iterations(4)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->MeasureProcessCPUTime();
+
+// The same steps with velocity Verlet (fluid.integrator = "verlet": one rate evaluation per
+// step, plus one after each density filter or guard event).
+BENCHMARK(BM_FluidStepTallDamBreakVerlet)
+    ->ArgsProduct({{71, 224}, {1}})
+    ->Iterations(24)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime()
     ->MeasureProcessCPUTime();
