@@ -415,7 +415,8 @@ void set_domain(const core::ConfigTable& tank, const TankLayout& layout, FluidCa
     p.domain.lower = lo - Vec::Constant(wall + p.dx);
     p.domain.upper = hi + Vec::Constant(wall + p.dx);
     if (!closed_top) {
-        // Spray thrown above the walls stays inside up to this height above the tank top.
+        // Spray thrown above the walls stays inside up to this height above the tank top; a
+        // particle thrown higher is removed from the run and counted (open_top).
         const double headroom = tank.number_or(
             "headroom", hi(core::kVertical) - lo(core::kVertical), core::non_negative("m"));
         p.domain.upper(core::kVertical) += headroom;
@@ -436,6 +437,7 @@ void set_domain(const core::ConfigTable& tank, const TankLayout& layout, FluidCa
     p.guard_walls = tank.boolean_or("wall_guard", true);
     p.guard_box = scene.tank_inner;
     p.guard_top = closed_top;
+    p.open_top = !closed_top;
 }
 
 void check_fixed_time_step(const core::ConfigTable& fluid, const FluidCase& scene) {

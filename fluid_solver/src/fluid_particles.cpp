@@ -74,6 +74,25 @@ void FluidParticles::restore_step_start() {
     rho = rho_start;
 }
 
+void FluidParticles::remove(std::span<const std::uint8_t> flagged) {
+    if (static_cast<Index>(flagged.size()) != count()) {
+        throw core::Error("fluid: remove with " + std::to_string(flagged.size()) + " flags for " +
+                          std::to_string(count()) + " particles (internal error)");
+    }
+    erase_flagged(x, flagged);
+    erase_flagged(v, flagged);
+    erase_flagged(dvdt, flagged);
+    erase_flagged(rho, flagged);
+    erase_flagged(p, flagged);
+    erase_flagged(m, flagged);
+    erase_flagged(drhodt, flagged);
+    erase_flagged(tau, flagged);
+    erase_flagged(id, flagged);
+    erase_flagged(x_start, flagged);
+    erase_flagged(v_start, flagged);
+    erase_flagged(rho_start, flagged);
+}
+
 void apply_equation_of_state(FluidParticles& particles, const FluidParameters& parameters,
                              bool parallel) {
     const double rho0 = parameters.rest_density;
@@ -128,6 +147,23 @@ bool SpatialSort::apply(FluidParticles& particles, const Box& box, double cell) 
     return true;
 }
 
+bool left_through_open_top(const FluidParticles& particles, const FluidParameters& parameters,
+                           Index i) {
+    const Vec& x = particles.x[i];
+    if (!parameters.open_top || !finite(x) || !finite(particles.v[i]) ||
+        !std::isfinite(particles.rho[i]) ||
+        !(x(core::kVertical) > parameters.domain.upper(core::kVertical))) {
+        return false;
+    }
+    for (int d = 0; d < core::kDim; ++d) {
+        if (d != core::kVertical &&
+            !(x(d) >= parameters.domain.lower(d) && x(d) <= parameters.domain.upper(d))) {
+            return false; // out through a side as well: not the open top alone
+        }
+    }
+    return true;
+}
+
 Index find_failure(const FluidParticles& particles, const FluidParameters& parameters,
                    bool parallel) {
     const double low = parameters.min_density_ratio * parameters.rest_density;
@@ -142,7 +178,9 @@ Index find_failure(const FluidParticles& particles, const FluidParameters& param
 #pragma omp parallel for if (parallel) schedule(static) reduction(min : first)
     for (Index i = 0; i < n; ++i) {
         if (!finite(x[i]) || !finite(v[i]) || !std::isfinite(rho[i]) ||
-            !parameters.domain.contains(x[i]) || rho[i] < low || rho[i] > high) {
+            (!parameters.domain.contains(x[i]) &&
+             !left_through_open_top(particles, parameters, i)) ||
+            rho[i] < low || rho[i] > high) {
             first = std::min(first, i);
         }
     }
@@ -160,16 +198,30 @@ std::string describe_failure(const FluidParticles& particles, const FluidParamet
       << " at " << format_vec(x) << ": ";
     if (!finite(x) || !finite(v) || !std::isfinite(rho)) {
         s << "non-finite state (NaN/Inf): velocity " << format_vec(v) << ", density " << rho;
-    } else if (!parameters.domain.contains(x)) {
+    } else if (!parameters.domain.contains(x) && !left_through_open_top(particles, parameters, i)) {
         s << "left the domain " << format_vec(parameters.domain.lower) << " - "
           << format_vec(parameters.domain.upper) << " (velocity " << format_vec(v)
-          << "; above an open tank the domain is set by fluid.tank.headroom)";
+          << (parameters.open_top ? "; a closed face: only a particle out through the open top "
+                                    "alone is removed"
+                                  : "")
+          << ")";
     } else {
         s << "density collapse: rho = " << rho << " kg/m^3 outside ["
           << parameters.min_density_ratio << ", " << parameters.max_density_ratio
           << "] x rho0 = " << parameters.rest_density
           << " (time step too large or sound speed too low?)";
     }
+    return s.str();
+}
+
+std::string describe_removal(const RemovedParticle& particle, double t, std::int64_t step,
+                             std::int64_t removed_in_all, double removed_mass) {
+    std::ostringstream s;
+    s.precision(6);
+    s << "fluid: t = " << t << " s, step " << step << ": fluid particle " << particle.id << " at "
+      << format_vec(particle.position) << " left the domain through the open top (velocity "
+      << format_vec(particle.velocity) << "): removed (" << removed_in_all
+      << " removed in all, mass " << removed_mass << (core::kDim == 2 ? " kg/m)" : " kg)");
     return s.str();
 }
 

@@ -32,6 +32,7 @@ template <class Archive> void FluidModel::archive_state(Archive& a) {
     a("fluid.solid_guard_events", solid_guard_.events);
     a("fluid.solid_guard_max_depth", solid_guard_.max_depth);
     a("fluid.sorts", sort_.sorts);
+    a("fluid.removed_mass", removed_mass_);
     a("fluid.external_time", ghosts_.external_time);
     a("fluid.blocked_pairs", thin_.blocked_pairs);
     // Fluid particles, in storage order.
@@ -89,6 +90,7 @@ void FluidModel::write_state(core::CheckpointWriter& file) const {
     file("fluid.fluid_count", particles_.count());
     file("fluid.ghost_count", ghosts_.count());
     file("fluid.wall_count", ghosts_.wall_count);
+    file("fluid.removed", removed_);
     // The archive only reads the members when writing.
     const_cast<FluidModel*>(this)->archive_state(file);
 }
@@ -97,23 +99,32 @@ void FluidModel::read_state(core::CheckpointReader& file) {
     Index fluid_count = 0;
     Index ghost_count = 0;
     Index wall_count = 0;
+    std::int64_t removed = 0;
     file("fluid.fluid_count", fluid_count);
     file("fluid.ghost_count", ghost_count);
     file("fluid.wall_count", wall_count);
-    if (fluid_count != particles_.count() || ghost_count != ghosts_.count() ||
+    file("fluid.removed", removed);
+    // Particles removed through the open top before the checkpoint are missing from it: the
+    // counts that must agree are those the two runs started with.
+    const std::int64_t started_with = particles_.count() + removed_;
+    if (removed < 0 || fluid_count + removed != started_with || ghost_count != ghosts_.count() ||
         wall_count != ghosts_.wall_count) {
         throw core::ConfigError(
             "checkpoint '" + file.file().string() + "' holds " + std::to_string(fluid_count) +
-            " fluid particles and " + std::to_string(ghost_count) + " ghosts (" +
-            std::to_string(wall_count) + " wall), this run has " +
-            std::to_string(particles_.count()) + " and " + std::to_string(ghosts_.count()) + " (" +
-            std::to_string(ghosts_.wall_count) + "): a checkpoint of another case");
+            " fluid particles (" + std::to_string(removed) + " removed before it) and " +
+            std::to_string(ghost_count) + " ghosts (" + std::to_string(wall_count) +
+            " wall), this run started with " + std::to_string(started_with) + " and has " +
+            std::to_string(ghosts_.count()) + " (" + std::to_string(ghosts_.wall_count) +
+            "): a checkpoint of another case");
     }
     archive_state(file);
+    removed_ = removed;
+    last_removed_.clear();
     const auto n = static_cast<std::size_t>(particles_.count());
     const auto g = static_cast<std::size_t>(ghosts_.count());
     if (particles_.x.size() != n || particles_.v.size() != n || particles_.rho.size() != n ||
         particles_.id.size() != n || ghosts_.x.size() != g || ghosts_.impulse.size() != g ||
+        fields_.minv.size() != n + g ||
         points_.candidates.offsets.size() > points_.candidate_x.size() + 1) {
         throw core::ConfigError("checkpoint '" + file.file().string() +
                                 "': inconsistent fluid array sizes (damaged file?)");
@@ -122,6 +133,7 @@ void FluidModel::read_state(core::CheckpointReader& file) {
     particles_.x_start = particles_.x;
     particles_.v_start = particles_.v;
     particles_.rho_start = particles_.rho;
+    solid_guard_.resize_fluid(particles_.count());
 }
 
 } // namespace fsi::fluid

@@ -32,6 +32,42 @@ void FluidModel::corrector(double dt) {
     }
 }
 
+// After a successful step, before the next: the particles that left through the open top
+// (left_through_open_top; the failure checks let them pass) are taken out of every array
+// indexed by fluid particle. The ghosts' rows of the point fields [nf, nf + ng) shift down with
+// the fluid count (their wall shape tensors are kept), the Verlet candidates are searched
+// again and the points and lists rebuilt at t, so that the last evaluation's lists match the
+// compacted arrays (outputs, a checkpoint, the next step). No net acts above the open top:
+// the wall guard leaves it alone (guard_top is off) and the solid guard only moves particles
+// out of the solid.
+void FluidModel::remove_escaped(double t) {
+    last_removed_.clear();
+    if (!params_.open_top) {
+        return;
+    }
+    const Index nf = particles_.count();
+    escaped_.assign(nf, 0);
+    for (Index i = 0; i < nf; ++i) {
+        if (left_through_open_top(particles_, params_, i)) {
+            escaped_[i] = 1;
+            last_removed_.push_back(
+                {particles_.id[i], particles_.x[i], particles_.v[i], particles_.m[i]});
+        }
+    }
+    if (last_removed_.empty()) {
+        return;
+    }
+    for (const RemovedParticle& removed : last_removed_) {
+        ++removed_;
+        removed_mass_ += removed.mass;
+    }
+    particles_.remove(escaped_);
+    fields_.remove_fluid(escaped_);
+    solid_guard_.resize_fluid(particles_.count());
+    points_.invalidate();
+    update_points(t);
+}
+
 void FluidModel::step(double dt) {
     if (!(dt > 0.0) || !std::isfinite(dt)) {
         throw core::SimulationError("fluid: t = " + std::to_string(time_) +
@@ -83,6 +119,7 @@ void FluidModel::step(double dt) {
         ghosts_.impulse[s] += dt * ghosts_.reaction[s] + guard_impulse[s];
         guard_impulse[s].setZero();
     }
+    remove_escaped(time_ + dt);
     total_fallbacks_ += fallbacks_;
     time_ += dt;
     ++step_;

@@ -20,9 +20,13 @@ void SolidGuard::configure(const GhostSet& ghosts, Index fluid_count) {
                             1.0 / core::kDim);
         kernel_ = core::GaussianKernel(1.2 * spacing_, 3.0);
     }
+    resize_fluid(fluid_count);
+    impulse_.assign(ng, Vec::Zero());
+}
+
+void SolidGuard::resize_fluid(Index fluid_count) {
     correction_.assign(fluid_count, SolidGuardCorrection{});
     hit_.assign(fluid_count, 0);
-    impulse_.assign(ng, Vec::Zero());
 }
 
 // Fluid particles whose centre ended the step inside the solid (c > 1/2,

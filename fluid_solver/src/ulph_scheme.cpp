@@ -53,6 +53,17 @@ void PointFields::size(Index nf, const GhostSet& ghosts, double fluid_volume, do
     }
 }
 
+void PointFields::remove_fluid(std::span<const std::uint8_t> flagged) {
+    erase_flagged(visc_v, flagged);
+    erase_flagged(cont_v, flagged);
+    erase_flagged(volume, flagged);
+    erase_flagged(mass, flagged);
+    erase_flagged(p_over_rho2, flagged);
+    erase_flagged(minv, flagged);
+    erase_flagged(sigma_minv, flagged);
+    erase_flagged(artificial_stress, flagged);
+}
+
 UlphScheme::UlphScheme(const FluidParameters& parameters, const core::GaussianKernel& kernel,
                        double m0)
     : params_(parameters), kernel_(kernel), m0_(m0) {

@@ -85,8 +85,8 @@ Scene setup() {
     return s;
 }
 
-FluidModel make_solver(const Scene& s) {
-    FluidModel solver(parameters(), s.fluid, s.walls, WallMotion{});
+FluidModel make_solver(const Scene& s, const FluidParameters& p = parameters()) {
+    FluidModel solver(p, s.fluid, s.walls, WallMotion{});
     solver.add_external_ghosts(s.band, s.band_volumes, true);
     const std::vector<Vec> velocity(s.band.size(), vec(0.05, 0.0));
     const std::vector<Vec> acceleration(s.band.size(), Vec::Zero());
@@ -126,6 +126,28 @@ std::filesystem::path scratch(const std::string& name) {
     return dir / name;
 }
 
+// `original` written to a checkpoint `name` and read into `restored`: the two are the same,
+// and stay the same over 17 more steps of dt (across the filter, every 7, and sort, every 5).
+void expect_restart_continues_identically(FluidModel& original, FluidModel& restored,
+                                          const std::string& name, double dt) {
+    const auto file = scratch(name);
+    {
+        fsi::core::CheckpointWriter writer(file);
+        original.write_state(writer);
+        writer.commit();
+    }
+    {
+        fsi::core::CheckpointReader reader(file);
+        restored.read_state(reader);
+    }
+    expect_same_state(original, restored);
+    for (int k = 0; k < 17; ++k) {
+        original.step(dt);
+        restored.step(dt);
+    }
+    expect_same_state(original, restored);
+}
+
 } // namespace
 
 TEST(FluidSolverState, RoundTripIsBitIdenticalAndContinuesIdentically) {
@@ -135,24 +157,35 @@ TEST(FluidSolverState, RoundTripIsBitIdenticalAndContinuesIdentically) {
     for (int k = 0; k < 23; ++k) {
         original.step(dt);
     }
-    const auto file = scratch("fluid.h5");
-    {
-        fsi::core::CheckpointWriter writer(file);
-        original.write_state(writer);
-        writer.commit();
-    }
     FluidModel restored = make_solver(s);
     restored.step(dt); // a different state and history, all of it overwritten
-    {
-        fsi::core::CheckpointReader reader(file);
-        restored.read_state(reader);
-    }
-    expect_same_state(original, restored);
-    for (int k = 0; k < 17; ++k) { // across filter (every 7) and sort (every 5) steps
+    expect_restart_continues_identically(original, restored, "fluid.h5", dt);
+}
+
+TEST(FluidSolverState, CheckpointAfterAnOpenTopRemovalRestoresAndContinuesIdentically) {
+    // One particle of the set-up far above the block, rising through the open top: removed at
+    // the first step. A checkpoint after it holds one particle fewer than the set-up starts
+    // with; a solver built from the set-up restores it and both go on bit for bit.
+    Scene s = setup();
+    Vec high = Vec::Constant(0.05);
+    high[kVertical] = 2.0 - 0.0015;
+    s.fluid.position.insert(s.fluid.position.begin() + 7, high);
+    s.fluid.velocity.insert(s.fluid.velocity.begin() + 7, fsi::testing::vertical(20.0));
+    FluidParameters p = parameters();
+    p.open_top = true;
+    FluidModel original = make_solver(s, p);
+    const Index n0 = original.fluid_count();
+    const double dt = 2e-4;
+    original.step(dt);
+    ASSERT_EQ(original.removed_count(), 1);
+    ASSERT_EQ(original.fluid_count(), n0 - 1);
+    for (int k = 0; k < 11; ++k) {
         original.step(dt);
-        restored.step(dt);
     }
-    expect_same_state(original, restored);
+    FluidModel restored = make_solver(s, p);
+    expect_restart_continues_identically(original, restored, "removed.h5", dt);
+    EXPECT_EQ(restored.removed_count(), 1);
+    EXPECT_EQ(restored.removed_mass(), original.removed_mass());
 }
 
 TEST(FluidSolverState, CheckpointOfAnotherSetUpIsRefusedNamingTheFile) {

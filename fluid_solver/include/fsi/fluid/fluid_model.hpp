@@ -76,7 +76,10 @@ class FluidModel {
 
     // One predictor-corrector step (2-47) of size dt. On NaN/Inf, a particle leaving the
     // domain or a density collapse the state of the step start is restored and a
-    // SimulationError naming the time, the particle and the cause is thrown.
+    // SimulationError naming the time, the particle and the cause is thrown. With an open top
+    // (FluidParameters::open_top) a particle above it at the end of a successful step is
+    // removed instead (remove_escaped) and counted; one above it at the predictor's half step
+    // is carried to the end of the step.
     void step(double dt);
     // Evaluate rates (drho/dt, dv/dt) and ghost fields at the current state and time.
     void evaluate_rates();
@@ -95,6 +98,11 @@ class FluidModel {
     // particle stored at i (its index in FluidInit), which outputs and messages report.
     Index fluid_count() const { return particles_.count(); }
     std::span<const ParticleId> fluid_ids() const { return particles_.id; }
+    // Fluid particles removed through the open top since the start, their mass [kg/m in 2D],
+    // and those removed by the last step (empty when it removed none).
+    std::int64_t removed_count() const { return removed_; }
+    double removed_mass() const { return removed_mass_; }
+    std::span<const RemovedParticle> last_removed() const { return last_removed_; }
     // Spatial sorts since the start (those that changed the order).
     std::int64_t sort_count() const { return sort_.sorts; }
     // Reorder the fluid arrays now (done automatically every sort_interval steps); the
@@ -149,8 +157,10 @@ class FluidModel {
     // Checkpoint and restart (fluid_state.cpp): every member that carries state from one step
     // to the next -- particles in storage order with their ids, ghosts, the Verlet candidate
     // lists and the positions they were searched at, the last evaluation, the counters (step,
-    // density filter and sort cadence, searches, guard events) -- under the prefix "fluid.",
-    // so that a restored solver continues bit for bit. read_state throws core::ConfigError
+    // density filter and sort cadence, searches, guard events, particles removed) -- under
+    // the prefix "fluid.", so that a restored solver continues bit for bit. The fluid count of
+    // a checkpoint plus the particles removed before it must equal the count this model
+    // started with (its count plus those it removed). read_state throws core::ConfigError
     // naming the file for a checkpoint of another set-up (particle or ghost counts).
     void write_state(core::CheckpointWriter& file) const;
     void read_state(core::CheckpointReader& file);
@@ -172,6 +182,9 @@ class FluidModel {
     void update_points(double t);
     void predictor(double dt);
     void corrector(double dt);
+    // Takes the particles that left through the open top out of every per-fluid array (the
+    // point fields' fluid rows, the guard's scratch) and rebuilds the points and lists at t.
+    void remove_escaped(double t);
 
     FluidParameters params_;
     core::GaussianKernel kernel_;
@@ -183,7 +196,11 @@ class FluidModel {
     std::int64_t step_ = 0;
     Index fallbacks_ = 0;
     std::int64_t total_fallbacks_ = 0;
-    bool parallel_ = false; // OpenMP loops on (enough points)
+    bool parallel_ = false;     // OpenMP loops on (enough points)
+    std::int64_t removed_ = 0;  // fluid particles removed through the open top
+    double removed_mass_ = 0.0; // their mass
+    std::vector<RemovedParticle> last_removed_;
+    std::vector<std::uint8_t> escaped_; // per fluid particle: leaves at the end of this step
 
     FluidParticles particles_;
     SpatialSort sort_;

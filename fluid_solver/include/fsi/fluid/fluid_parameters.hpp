@@ -72,7 +72,13 @@ struct FluidParameters {
     // update (free-surface flows, where a surface particle would otherwise stick to a wall or
     // stretch in a jet until the density collapses).
     bool clamp_negative_pressure = false;
-    Box domain; // particles leaving it stop the run
+    Box domain; // particles leaving it stop the run, except through an open top (below)
+    // Open top: the domain's top face (domain.upper(kVertical)) is open air, not a wall. A
+    // fluid particle of finite state found above it, inside the domain along every other axis,
+    // after a step has left the simulation as spray: it is removed at the end of the step and
+    // counted (FluidModel::removed_count()), as SPH codes treat particles leaving an open tank.
+    // Any other exit stops the run. The case reader sets it for a tank without a lid.
+    bool open_top = false;
     // Wall guard: a fluid particle found beyond a face of this box (the tank's inner faces,
     // moving with the tank) after a step is mirrored back and its normal velocity set to the
     // wall's. A last line of defence against penetration in violent impacts; every event is

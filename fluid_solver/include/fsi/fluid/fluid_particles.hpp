@@ -9,6 +9,7 @@
 #include "fsi/fluid/fluid_parameters.hpp"
 
 #include <cstdint>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -27,7 +28,28 @@ struct FluidParticles {
     Index count() const { return static_cast<Index>(x.size()); }
     void save_step_start(bool parallel);
     void restore_step_start();
+    // Drops the particles with flagged[i] != 0 (flagged.size() == count()) from every array,
+    // the step-start copies included; the others keep their relative order and their ids.
+    void remove(std::span<const std::uint8_t> flagged);
 };
+
+// Keeps the entries of `values` whose index i is past the flags or has flagged[i] == 0, in
+// order: the fluid rows [0, flagged.size()) of a point array are compacted, the rows after
+// them (ghosts) shift down unchanged.
+template <class T>
+void erase_flagged(std::vector<T>& values, std::span<const std::uint8_t> flagged) {
+    std::size_t kept = 0;
+    for (std::size_t i = 0; i < values.size(); ++i) {
+        if (i < flagged.size() && flagged[i] != 0) {
+            continue;
+        }
+        if (kept != i) {
+            values[kept] = std::move(values[i]);
+        }
+        ++kept;
+    }
+    values.resize(kept);
+}
 
 // Particles from FluidInit (velocity and density defaulted), mass rho dx^d, ids 0..n-1.
 // Throws core::Error when the arrays of `init` differ in length.
@@ -58,12 +80,31 @@ class SpatialSort {
     std::vector<ParticleId> id_;
 };
 
-// The lowest storage index of a particle that is not finite, has left the domain or whose
-// density is outside [min_density_ratio, max_density_ratio] rho0; -1 if none.
+// Whether particle i has left the domain through its open top (FluidParameters::open_top):
+// finite position, velocity and density, above domain.upper(kVertical) and inside the domain
+// along every other axis. Such a particle is spray to be removed, not a failure.
+bool left_through_open_top(const FluidParticles& particles, const FluidParameters& parameters,
+                           Index i);
+
+// The lowest storage index of a particle that is not finite, has left the domain other than
+// through an open top (left_through_open_top) or whose density is outside
+// [min_density_ratio, max_density_ratio] rho0; -1 if none.
 Index find_failure(const FluidParticles& particles, const FluidParameters& parameters,
                    bool parallel);
 // "fluid: t = .. s, step ..: fluid particle ID at (x, y): <cause>".
 std::string describe_failure(const FluidParticles& particles, const FluidParameters& parameters,
                              Index i, double t, std::int64_t step);
+
+// A fluid particle taken out of the run through the open top, as FluidModel records it.
+struct RemovedParticle {
+    ParticleId id = 0;
+    Vec position = Vec::Zero();
+    Vec velocity = Vec::Zero();
+    double mass = 0.0;
+};
+// "fluid: t = .. s, step ..: fluid particle ID at (x, y) left the domain through the open top
+// (velocity (..)): removed (N removed in all, mass M)".
+std::string describe_removal(const RemovedParticle& particle, double t, std::int64_t step,
+                             std::int64_t removed_in_all, double removed_mass);
 
 } // namespace fsi::fluid

@@ -5,6 +5,8 @@
 
 #include "fsi/core/types.hpp"
 
+#include <cstdint>
+#include <span>
 #include <vector>
 
 namespace fsi::fluid {
@@ -28,6 +30,9 @@ struct PointFields {
     // Sized for the fluid and the ghosts: fluid volumes dx^d, ghost volumes their own,
     // M^-1 = I / m0.
     void size(Index fluid_count, const GhostSet& ghosts, double fluid_volume, double m0);
+    // Drops the fluid rows flagged (flagged.size() = the fluid count) from every array; the
+    // ghost rows after them shift down unchanged.
+    void remove_fluid(std::span<const std::uint8_t> flagged);
 };
 
 } // namespace fsi::fluid

@@ -84,6 +84,8 @@ class SolidGuard {
     // The guard's kernel from the external ghosts' mean spacing dx_s (h = 1.2 dx_s) and the
     // per-particle and per-ghost scratch; called whenever the ghost set changes.
     void configure(const GhostSet& ghosts, Index fluid_count);
+    // The per-particle scratch for another fluid count (particles removed or restored).
+    void resize_fluid(Index fluid_count);
     // Puts back the fluid particles found inside the solid at time t (ghost positions at t).
     // Their candidate ghosts are the external ghosts of their row in the corrector's list.
     void apply(FluidParticles& particles, const GhostSet& ghosts, const NeighbourCache& points,
