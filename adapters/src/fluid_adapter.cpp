@@ -5,6 +5,7 @@
 #include "fsi/core/neighbour_search.hpp"
 #include "fsi/coupling/coupled_run.hpp"
 #include "fsi/coupling/interface_energy.hpp"
+#include "fsi/fluid/fluid_run.hpp"
 
 #include <cmath>
 #include <sstream>
@@ -209,6 +210,7 @@ double FluidAdapter::stable_time_step() {
 void FluidAdapter::advance(double /*t*/, double dt) {
     try {
         solver_->step(dt);
+        fluid::log_removed_particles(*solver_);
     } catch (const core::SimulationError&) {
         if (snapshots_) {
             snapshot_->write(*snapshots_, *solver_); // the last good state (restored by step)
@@ -238,7 +240,9 @@ void FluidAdapter::finish(double /*t*/) {
     s << "fluid coupled run finished: t = " << solver_->time() << " s, " << solver_->step_count()
       << " steps, " << solver_->total_fallbacks() << " shape-tensor fallbacks, "
       << solver_->guard_events() << " wall-guard events, " << solver_->solid_guard_events()
-      << " solid-guard events (deepest " << solver_->solid_guard_max_depth() << " m)";
+      << " solid-guard events (deepest " << solver_->solid_guard_max_depth() << " m), "
+      << solver_->removed_count() << " fluid particles removed through the open top (mass "
+      << solver_->removed_mass() << (core::kDim == 2 ? " kg/m)" : " kg)");
     core::log_info("fluid", s.str());
 }
 

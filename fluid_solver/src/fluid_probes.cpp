@@ -33,6 +33,7 @@ FluidProbes::FluidProbes(std::vector<ProbeSpec> probes, const Box& tank_inner,
     columns_.push_back("diagnostics.wall_guard_events");
     columns_.push_back("diagnostics.wall_guard_depth");
     columns_.push_back("diagnostics.dt");
+    columns_.push_back("diagnostics.removed_particles");
 }
 
 void FluidProbes::evaluate(const FluidModel& solver, double dt, std::vector<double>& values) const {
@@ -120,6 +121,7 @@ void FluidProbes::evaluate(const FluidModel& solver, double dt, std::vector<doub
     values.push_back(static_cast<double>(solver.guard_events()));
     values.push_back(solver.guard_depth());
     values.push_back(dt);
+    values.push_back(static_cast<double>(solver.removed_count()));
 }
 
 } // namespace fsi::fluid

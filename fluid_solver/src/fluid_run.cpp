@@ -22,8 +22,26 @@ std::string FluidRunSummary::line() const {
       << " fluid + " << ghost_particles << " ghost particles, " << wall_seconds << " s wall, "
       << (wall_seconds > 0 ? particle_steps / wall_seconds : 0.0) << " particle-steps/s, "
       << total_fallbacks << " shape-tensor fallbacks (particle-evaluations), " << guard_events
-      << " wall-guard events";
+      << " wall-guard events, " << removed_particles
+      << " fluid particles removed through the open top (mass " << removed_mass
+      << (core::kDim == 2 ? " kg/m)" : " kg)");
     return s.str();
+}
+
+void log_removed_particles(const FluidModel& solver) {
+    const auto removed = solver.last_removed();
+    // The counts after each of them, in the order they were found (storage order).
+    std::int64_t count = solver.removed_count() - static_cast<std::int64_t>(removed.size());
+    double mass = solver.removed_mass();
+    for (const RemovedParticle& particle : removed) {
+        mass -= particle.mass;
+    }
+    for (const RemovedParticle& particle : removed) {
+        ++count;
+        mass += particle.mass;
+        core::log_info("fluid",
+                       describe_removal(particle, solver.time(), solver.step_count(), count, mass));
+    }
 }
 
 FluidRunSummary run_fluid_case(const core::RunOptions& options) {
@@ -65,6 +83,7 @@ FluidRunSummary run_fluid_case(const core::RunOptions& options) {
         }
         void advance(double /*t*/, double dt) override {
             solver_.step(dt);
+            log_removed_particles(solver_);
             last_dt_ = dt;
         }
         void write_output(double /*t*/) override { buffers_.write(snapshots_, solver_); }
@@ -101,6 +120,8 @@ FluidRunSummary run_fluid_case(const core::RunOptions& options) {
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     summary.total_fallbacks = solver.total_fallbacks();
     summary.guard_events = solver.guard_events();
+    summary.removed_particles = solver.removed_count();
+    summary.removed_mass = solver.removed_mass();
     return summary;
 }
 

@@ -1,5 +1,6 @@
 // Patch and conservation tests of the ULPH operators and pair forces (fluid_solver/solver.hpp).
 #include "fsi/fluid/fluid_model.hpp"
+#include "fsi/fluid/fluid_probes.hpp"
 
 #include "fsi/core/error.hpp"
 #include "test_vectors.hpp"
@@ -339,6 +340,174 @@ TEST(FluidRobustness, UnstableStepNamesTheParticleAndRestoresTheState) {
         EXPECT_EQ(solver.positions()[i], before[i]);
     }
     EXPECT_EQ(solver.step_count(), 0);
+}
+
+namespace {
+
+// Open-top spray (FluidParameters::open_top): a disordered block on a floor of wall ghosts
+// (own-kind shape tensors, kept in the point fields' ghost rows), and one lone particle far
+// from it (beyond the support) just below the domain's top face, moving at `velocity`.
+struct SprayScene {
+    FluidParameters parameters;
+    FluidInit fluid;
+    WallInit walls;
+    Index lone = 0; // its id
+};
+
+SprayScene spray_scene(const Vec& lone_position, const Vec& lone_velocity, bool open_top) {
+    SprayScene s;
+    s.parameters = parameters();
+    s.parameters.ghost_shape = GhostShape::own_kind;
+    s.parameters.open_top = open_top;
+    s.parameters.density_filter_interval = 20;
+    s.parameters.domain = Box{Vec::Constant(-0.2), Vec::Constant(0.5)};
+    s.fluid = disordered_fluid(8, 8, 23);
+    s.walls.position = lattice(14, 3, 0.0, 1, Vec::Constant(-3 * kDx));
+    s.lone = static_cast<Index>(s.fluid.position.size() / 2); // mid-array: compaction shifts
+    s.fluid.position.insert(s.fluid.position.begin() + s.lone, lone_position);
+    s.fluid.velocity.insert(s.fluid.velocity.begin() + s.lone, lone_velocity);
+    s.fluid.density.insert(s.fluid.density.begin() + s.lone, 1000.0);
+    return s;
+}
+
+// A point `below` under the domain's top face, at x (and y in 3D) = `across`.
+Vec under_the_top(double across, double below) {
+    Vec x = Vec::Constant(across);
+    x[kVertical] = 0.5 - below;
+    return x;
+}
+
+double total_mass(const FluidModel& solver) {
+    double m = 0.0;
+    for (const double mi : solver.masses()) {
+        m += mi;
+    }
+    return m;
+}
+
+} // namespace
+
+TEST(FluidSpray, ParticleShotOutThroughTheOpenTopIsRemovedAndCounted) {
+    // 20 m/s up, 1.5 mm below the top: still inside at the predictor's half step of 0.1 ms,
+    // above it (by 0.5 mm) at the end of the step; far (0.4 m) from the block, so the others
+    // never feel it.
+    SprayScene s = spray_scene(under_the_top(0.05, 0.0015), vertical(20.0), true);
+    const double m_lone = s.fluid.density[s.lone] * kVolume;
+    FluidModel solver(s.parameters, s.fluid, s.walls, WallMotion{});
+    const Index n0 = solver.fluid_count();
+    const double m0 = total_mass(solver);
+    // The same block without the lone particle: the reference for the others.
+    SprayScene r = s;
+    r.fluid.position.erase(r.fluid.position.begin() + s.lone);
+    r.fluid.velocity.erase(r.fluid.velocity.begin() + s.lone);
+    r.fluid.density.erase(r.fluid.density.begin() + s.lone);
+    FluidModel reference(r.parameters, r.fluid, r.walls, WallMotion{});
+
+    const double dt = 1e-4;
+    solver.step(dt);
+    reference.step(dt);
+    ASSERT_EQ(solver.removed_count(), 1);
+    ASSERT_EQ(solver.last_removed().size(), 1u);
+    const RemovedParticle& gone = solver.last_removed()[0];
+    EXPECT_EQ(gone.id, s.lone);
+    EXPECT_GT(gone.position[kVertical], s.parameters.domain.upper[kVertical]);
+    EXPECT_DOUBLE_EQ(gone.mass, m_lone);
+    EXPECT_EQ(solver.fluid_count(), n0 - 1);
+    EXPECT_DOUBLE_EQ(solver.removed_mass(), m_lone);
+    // Mass: what remains plus what was removed is what there was (sums in another order).
+    EXPECT_NEAR(total_mass(solver) + solver.removed_mass(), m0, 1e-12 * m0);
+    for (const auto id : solver.fluid_ids()) {
+        EXPECT_NE(id, s.lone);
+    }
+    // The points and lists were rebuilt for the compacted arrays (no periodic images here).
+    EXPECT_EQ(static_cast<Index>(solver.point_origin().size()),
+              solver.fluid_count() + solver.ghost_count());
+    EXPECT_EQ(static_cast<Index>(solver.neighbour_list().offsets.size()),
+              solver.fluid_count() + solver.ghost_count() + 1);
+    const std::string line = describe_removal(gone, solver.time(), solver.step_count(), 1, m_lone);
+    EXPECT_NE(line.find("fluid particle " + std::to_string(s.lone) + " at"), std::string::npos)
+        << line;
+    EXPECT_NE(line.find("open top"), std::string::npos) << line;
+
+    // Every array indexed by fluid particle was compacted: the neighbour lists match the
+    // compacted arrays, and the others go on exactly as without the lone particle, across a
+    // spatial sort (every 100 steps) and density filters, with the walls' own-kind shape
+    // tensors still in place.
+    for (int k = 0; k < 120; ++k) {
+        solver.step(dt);
+        reference.step(dt);
+    }
+    EXPECT_EQ(solver.last_removed().size(), 0u);
+    EXPECT_EQ(solver.removed_count(), 1);
+    ASSERT_EQ(solver.fluid_count(), reference.fluid_count());
+    EXPECT_EQ(static_cast<Index>(solver.neighbour_list().offsets.size()),
+              static_cast<Index>(solver.point_origin().size()) + 1);
+    std::vector<Index> row(static_cast<std::size_t>(n0), -1); // reference index by solver id
+    for (Index j = 0; j < reference.fluid_count(); ++j) {
+        const auto id = reference.fluid_ids()[j];
+        row[static_cast<std::size_t>(id < s.lone ? id : id + 1)] = j;
+    }
+    for (Index i = 0; i < solver.fluid_count(); ++i) {
+        const Index j = row[static_cast<std::size_t>(solver.fluid_ids()[i])];
+        ASSERT_GE(j, 0);
+        EXPECT_LT((solver.positions()[i] - reference.positions()[j]).norm(), 1e-12)
+            << "particle " << solver.fluid_ids()[i];
+        EXPECT_NEAR(solver.densities()[i], reference.densities()[j], 1e-9);
+    }
+    for (Index g = 0; g < solver.ghost_count(); ++g) {
+        EXPECT_NEAR(solver.ghost_pressures()[g], reference.ghost_pressures()[g], 1e-6);
+    }
+
+    // The probes' running count.
+    FluidProbes probes({}, Box{Vec::Zero(), Vec::Constant(0.3)}, WallMotion{}, false);
+    std::vector<double> values;
+    probes.evaluate(solver, dt, values);
+    ASSERT_EQ(probes.columns().back(), "diagnostics.removed_particles");
+    EXPECT_EQ(values.back(), 1.0);
+}
+
+TEST(FluidSpray, ParticleLeavingThroughAClosedFaceStillStopsTheRunNamingIt) {
+    const double dt = 1e-4;
+    // Sideways out of an open tank, out of a closed one through the top, out through the top
+    // and a side at once: each is the domain error naming the particle, the state restored,
+    // nothing removed.
+    Vec sideways = Vec::Zero();
+    sideways[0] = 20.0;
+    Vec corner = sideways;
+    corner[kVertical] = 20.0;
+    Vec beside = under_the_top(0.05, 0.1);
+    beside[0] = 0.5 - 0.0015;
+    Vec top_corner = under_the_top(0.05, 0.0015);
+    top_corner[0] = 0.5 - 0.0015;
+    struct Exit {
+        const char* what;
+        Vec position, velocity;
+        bool open_top;
+    };
+    for (const Exit& exit :
+         {Exit{"side of an open tank", beside, sideways, true},
+          Exit{"top of a closed tank", under_the_top(0.05, 0.0015), vertical(20.0), false},
+          Exit{"top corner of an open tank", top_corner, corner, true}}) {
+        SCOPED_TRACE(exit.what);
+        const SprayScene s = spray_scene(exit.position, exit.velocity, exit.open_top);
+        FluidModel solver(s.parameters, s.fluid, s.walls, WallMotion{});
+        const std::vector<Vec> before(solver.positions().begin(), solver.positions().end());
+        try {
+            solver.step(dt);
+            FAIL() << "expected a SimulationError";
+        } catch (const fsi::core::SimulationError& error) {
+            const std::string what = error.what();
+            EXPECT_NE(what.find("fluid particle " + std::to_string(s.lone) + " at"),
+                      std::string::npos)
+                << what;
+            EXPECT_NE(what.find("left the domain"), std::string::npos) << what;
+        }
+        EXPECT_EQ(solver.removed_count(), 0);
+        EXPECT_EQ(solver.fluid_count(), static_cast<Index>(before.size()));
+        for (Index i = 0; i < solver.fluid_count(); ++i) {
+            EXPECT_EQ(solver.positions()[i], before[i]);
+        }
+    }
 }
 
 namespace {

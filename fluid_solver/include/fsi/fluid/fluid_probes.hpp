@@ -13,8 +13,10 @@
 // evaluation), diagnostics.wall_penetration (deepest fluid particle beyond the tank's inner
 // faces [m], 0 when none crossed), diagnostics.wall_guard_events (particles mirrored back by
 // the wall guard since the start, see FluidParameters::guard_walls), diagnostics.wall_guard_depth
-// (deepest position beyond a face the guard found since the start [m]) and diagnostics.dt (last
-// time step [s]). Coordinates of a probe with frame = "tank" (default) move with the tank.
+// (deepest position beyond a face the guard found since the start [m]), diagnostics.dt (last
+// time step [s]) and diagnostics.removed_particles (fluid particles removed through the open
+// top since the start, FluidModel::removed_count()). Coordinates of a probe with frame = "tank"
+// (default) move with the tank.
 
 #include "fsi/fluid/fluid_case.hpp"
 #include "fsi/fluid/fluid_model.hpp"
