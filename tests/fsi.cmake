@@ -54,10 +54,9 @@ endforeach()
 # --check: peak and its time within the published scatter of the published peaks, RMS from
 # their mean no larger than any of them is from the other three's). Short (label integration):
 # the coarse default to t = 0.3 s, past the latest published peak + its scatter (0.28 s).
-# Full (label slow): to t = 0.7 s, the span of the published histories. The full run may stop
-# early (a spray droplet leaving the open tank stops it at t = 0.465 s with the code of this
-# test's writing): its exit code is printed, and the check judges the span it covers (the peak
-# needs t >= 0.28 s).
+# Full (label slow): to t = 0.7 s, the span of the published histories; the run must succeed
+# and cover the whole span they share (--whole-span), over which the RMS is judged (spray that
+# leaves the open tank at the top is removed and counted, docs/fluid.md, and no longer stops it).
 # The published histories: ../shared/refdata beside the checkout, or -DFSI_REFDATA_DIR=DIR;
 # without them the tests are skipped (plate_tip.py exits 77), not failed.
 set(FSI_REFDATA_DIR ${PROJECT_SOURCE_DIR}/../shared/refdata CACHE PATH "Reference data folder (../shared/refdata)")
@@ -72,7 +71,7 @@ foreach(length short full)
     set_tests_properties(fsi_validation_plate_tip_short PROPERTIES LABELS integration TIMEOUT 1200)
   else()
     add_test(NAME fsi_validation_plate_tip_full
-      COMMAND sh -c "${FSI_PLATE_REFS}; ${FSI_PLATE_RUN} --output ${_out} --set case.t_end=0.7; echo \"run_case.py exited with $?\"; /usr/bin/python3 ${FSI_PLATE_TIP} ${_out} --check")
+      COMMAND sh -c "${FSI_PLATE_REFS}; ${FSI_PLATE_RUN} --output ${_out} --set case.t_end=0.7 && /usr/bin/python3 ${FSI_PLATE_TIP} ${_out} --check --whole-span")
     set_tests_properties(fsi_validation_plate_tip_full PROPERTIES LABELS slow TIMEOUT 3600)
   endif()
   set_tests_properties(fsi_validation_plate_tip_${length} PROPERTIES

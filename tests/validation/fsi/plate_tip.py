@@ -2,7 +2,7 @@
 """Tip displacement of the dam break on an elastic plate against the published histories.
 
     plate_tip.py RUN_DIR [RUN_DIR ...] [--labels L ...] [--time-logs LOG ...] [--png FILE]
-                 [--check]
+                 [--check [--whole-span]]
 
 RUN_DIR is the output of `./fsi run cases/dam_break_elastic_plate.toml` (it reads
 RUN_DIR/solid/probes.csv, column tip.ux). Prints the peak u_x(A), its time and the first time
@@ -23,7 +23,18 @@ beside the same figure for each published history against the mean of the other 
   - the RMS difference from the mean of the four over the span covered no larger than the
     largest RMS difference of one published history from the mean of the other three over the
     same span: the run is no further from the published consensus than the codes that make it.
+    The bound comes from the published histories alone: each of them, held out, is an
+    independent code against the consensus of the others, the question asked of the run (held
+    out, a history is not part of the mean it is compared with, as the run is not part of the
+    mean of the four);
+    over the whole span they share (0.001-0.695 s) the four held-out figures are 0.0038-0.0081
+    m, so the bound is 0.0081 m (Bogaers 2016 QN-LS against the other three); 0.0034-0.0039 m
+    over the first half and 0.0042-0.0108 m over the second, where the codes differ most after
+    the plate's first swing (the halves are printed, not asserted).
 The run must reach past the latest published peak time + 0.02 s, or the peak is not judged.
+With --whole-span (CTest fsi_validation_plate_tip_full) it must also cover the whole span the
+published histories share (to their earliest end, 0.695 s, less one probe interval), so that
+a run that stopped early fails instead of being judged on what it covers.
 Without the reference data (--refdata, default ../shared/refdata beside the checkout) --check
 exits 77, which CTest reports as skipped.
 """
@@ -100,17 +111,25 @@ def rms_table(run, references):
     return table
 
 
-def check(run_t, run_u, references):
+def check(run_t, run_u, references, whole_span=False):
     """The --check criteria (see the module doc); returns the list of failures."""
     failures = []
+    if whole_span:
+        common_end = min(t[-1] for t, _ in references.values())
+        ok = run_t[-1] >= common_end - RMS_STEP
+        print(f"check: the run ends at t = {run_t[-1]:.3f} s, the published histories share "
+              f"0-{common_end:.3f} s: {'PASS' if ok else 'FAIL'}")
+        if not ok:
+            failures.append(f"the run ends at t = {run_t[-1]:.3f} s, before the end of the span "
+                            f"the published histories share ({common_end:.3f} s)")
     peaks = [summary(t, u)[:2] for t, u in references.values()]
     lo = min(p for p, _ in peaks) * (1.0 - PEAK_SCATTER)
     hi = max(p for p, _ in peaks) * (1.0 + PEAK_SCATTER)
     t_lo = min(tp for _, tp in peaks) - TIME_SCATTER
     t_hi = max(tp for _, tp in peaks) + TIME_SCATTER
     if run_t[-1] < t_hi:
-        return [f"the run ends at t = {run_t[-1]:.3f} s, before {t_hi:.3f} s (latest published "
-                f"peak + {TIME_SCATTER} s): its peak cannot be judged"]
+        return failures + [f"the run ends at t = {run_t[-1]:.3f} s, before {t_hi:.3f} s (latest "
+                           f"published peak + {TIME_SCATTER} s): its peak cannot be judged"]
     peak, t_peak, _ = summary(run_t, run_u)
     ok = lo <= peak <= hi
     print(f"check: peak u_x(A) = {peak:.4f} m in [{lo:.4f}, {hi:.4f}] m: "
@@ -152,6 +171,9 @@ def main():
     parser.add_argument("--png", type=Path)
     parser.add_argument("--check", action="store_true",
                         help="exit 1 unless the first run meets the criteria of the module doc")
+    parser.add_argument("--whole-span", action="store_true",
+                        help="with --check: fail unless the first run covers the whole span the "
+                             "published histories share")
     parser.add_argument("--refdata", type=Path, default=REFDATA,
                         help="the reference data folder (default ../shared/refdata beside the "
                              "checkout)")
@@ -202,7 +224,7 @@ def main():
     fig.savefig(png, dpi=120)
     print(f"wrote {png}")
     if args.check:
-        failures = check(*runs[0], references)
+        failures = check(*runs[0], references, args.whole_span)
         for failure in failures:
             print(f"plate_tip: FAILED: {failure}", file=sys.stderr)
         return 1 if failures else 0
