@@ -15,7 +15,7 @@ void filter_densities(FluidParticles& particles, PointFields& fields, const Neig
     const Index nf = particles.count();
     const double h = parameters.smoothing_length();
     const double w0 = kernel.value(0.0);
-#pragma omp parallel for if (parallel) schedule(static)
+#pragma omp parallel for if (parallel) schedule(runtime)
     for (Index i = 0; i < nf; ++i) {
         fields.volume[i] = particles.m[i] / particles.rho[i];
         fields.mass[i] = particles.m[i];
@@ -26,7 +26,7 @@ void filter_densities(FluidParticles& particles, PointFields& fields, const Neig
     // splash or a filament: Shepard instead.
     constexpr double kMlsRcondMin = 0.02;
     const bool mls = parameters.density_filter == DensityFilter::mls;
-#pragma omp parallel for if (parallel) schedule(static)
+#pragma omp parallel for if (parallel) schedule(runtime)
     for (Index i = 0; i < nf; ++i) {
         DensityFilterSums sums(h);
         sums.add(fields.mass[i], fields.volume[i], w0, Vec::Zero());

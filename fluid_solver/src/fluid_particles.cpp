@@ -60,7 +60,7 @@ FluidParticles make_particles(const FluidInit& init, double rest_density, double
 
 void FluidParticles::save_step_start(bool parallel) {
     const Index n = count();
-#pragma omp parallel for if (parallel) schedule(static)
+#pragma omp parallel for if (parallel) schedule(runtime)
     for (Index i = 0; i < n; ++i) {
         x_start[i] = x[i];
         v_start[i] = v[i];
@@ -99,7 +99,7 @@ void apply_equation_of_state(FluidParticles& particles, const FluidParameters& p
     const Index n = particles.count();
     double* const rho = particles.rho.data();
     double* const p = particles.p.data();
-#pragma omp parallel for if (parallel) schedule(static)
+#pragma omp parallel for if (parallel) schedule(runtime)
     for (Index i = 0; i < n; ++i) {
         if (parameters.clamp_negative_pressure) {
             // No tension: a density below rest has no meaning (and no restoring force), so it
@@ -175,7 +175,7 @@ Index find_failure(const FluidParticles& particles, const FluidParameters& param
     // The lowest failing index (a min reduction: the same for any number of threads); run
     // twice per step, so serial it would be a few per cent of a two-thread step.
     Index first = n;
-#pragma omp parallel for if (parallel) schedule(static) reduction(min : first)
+#pragma omp parallel for if (parallel) schedule(runtime) reduction(min : first)
     for (Index i = 0; i < n; ++i) {
         if (!finite(x[i]) || !finite(v[i]) || !std::isfinite(rho[i]) ||
             (!parameters.domain.contains(x[i]) &&

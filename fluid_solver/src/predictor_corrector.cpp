@@ -13,7 +13,7 @@ namespace fsi::fluid {
 void FluidModel::predictor(double dt) {
     FluidParticles& p = particles_;
     const Index nf = p.count();
-#pragma omp parallel for if (parallel_) schedule(static)
+#pragma omp parallel for if (parallel_) schedule(runtime)
     for (Index i = 0; i < nf; ++i) {
         p.rho[i] = p.rho_start[i] + 0.5 * dt * p.drhodt[i];
         p.v[i] = p.v_start[i] + 0.5 * dt * p.dvdt[i];
@@ -25,7 +25,7 @@ void FluidModel::predictor(double dt) {
 void FluidModel::corrector(double dt) {
     FluidParticles& p = particles_;
     const Index nf = p.count();
-#pragma omp parallel for if (parallel_) schedule(static)
+#pragma omp parallel for if (parallel_) schedule(runtime)
     for (Index i = 0; i < nf; ++i) {
         p.rho[i] = p.rho_start[i] + dt * p.drhodt[i];
         p.v[i] = p.v_start[i] + dt * p.dvdt[i];
@@ -83,7 +83,7 @@ void FluidModel::verlet_stages(double dt) {
     dvdt_start_.assign(p.dvdt.begin(), p.dvdt.end());
     drhodt_start_.assign(p.drhodt.begin(), p.drhodt.end());
     reaction_start_.assign(ghosts_.reaction.begin(), ghosts_.reaction.end());
-#pragma omp parallel for if (parallel_) schedule(static)
+#pragma omp parallel for if (parallel_) schedule(runtime)
     for (Index i = 0; i < nf; ++i) {
         p.x[i] = p.x_start[i] + dt * (p.v_start[i] + (0.5 * dt) * dvdt_start_[i]);
         p.v[i] = p.v_start[i] + dt * dvdt_start_[i];
@@ -93,7 +93,7 @@ void FluidModel::verlet_stages(double dt) {
     apply_equation_of_state(p, params_, parallel_);
     check_stage(time_ + dt);
     evaluate_at(time_ + dt);
-#pragma omp parallel for if (parallel_) schedule(static)
+#pragma omp parallel for if (parallel_) schedule(runtime)
     for (Index i = 0; i < nf; ++i) {
         p.v[i] = p.v_start[i] + (0.5 * dt) * (dvdt_start_[i] + p.dvdt[i]);
         p.rho[i] = p.rho_start[i] + (0.5 * dt) * (drhodt_start_[i] + p.drhodt[i]);

@@ -42,7 +42,7 @@ void SolidGuard::apply(FluidParticles& particles, const GhostSet& ghosts,
         for_each_external_neighbour(points, ghosts.x, ghosts.kind, nf, i, f);
     };
     Index hits = 0;
-#pragma omp parallel for if (parallel) schedule(dynamic, 64) reduction(+ : hits)
+#pragma omp parallel for if (parallel) schedule(runtime) reduction(+ : hits)
     for (Index i = 0; i < nf; ++i) {
         hit_[i] = 0;
         const auto fraction_at = [&](const Vec& x) {

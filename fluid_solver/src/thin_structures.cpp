@@ -23,7 +23,7 @@ void ThinStructures::update(NeighbourCache& points, GhostSet& ghosts, Index flui
 void ThinStructures::compute_side_axes(const NeighbourCache& points, GhostSet& ghosts, Index nf,
                                        bool parallel) {
     const Index ng = ghosts.count();
-#pragma omp parallel for if (parallel) schedule(static)
+#pragma omp parallel for if (parallel) schedule(runtime)
     for (Index s = ghosts.wall_count; s < ng; ++s) {
         const Index i = nf + s;
         Mat spread = Mat::Zero();
@@ -59,7 +59,7 @@ void ThinStructures::block_cross_pairs(NeighbourCache& points, const GhostSet& g
     const std::vector<Index>& origin = points.origin;
     const std::vector<Vec>& x = points.x;
     pair_blocked.assign(list.indices.size(), 0);
-#pragma omp parallel for if (parallel) schedule(dynamic, 64)
+#pragma omp parallel for if (parallel) schedule(runtime)
     for (Index i = 0; i < nf; ++i) {
         const Index begin = list.offsets[i];
         const Index end = list.offsets[i + 1];

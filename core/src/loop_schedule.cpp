@@ -1,0 +1,16 @@
+#include "fsi/core/loop_schedule.hpp"
+
+#include <cstdlib>
+#include <omp.h>
+
+namespace fsi::core {
+
+bool use_default_loop_schedule() {
+    if (std::getenv("OMP_SCHEDULE") != nullptr) {
+        return false;
+    }
+    omp_set_schedule(omp_sched_dynamic, kLoopChunk);
+    return true;
+}
+
+} // namespace fsi::core

@@ -1,0 +1,30 @@
+// core::use_default_loop_schedule: dynamic chunks unless OMP_SCHEDULE says otherwise.
+#include "fsi/core/loop_schedule.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <omp.h>
+
+TEST(LoopSchedule, DefaultIsDynamicChunksWithoutTheEnvironment) {
+    ::unsetenv("OMP_SCHEDULE");
+    omp_set_schedule(omp_sched_static, 0);
+    EXPECT_TRUE(fsi::core::use_default_loop_schedule());
+    omp_sched_t kind;
+    int chunk = 0;
+    omp_get_schedule(&kind, &chunk);
+    EXPECT_EQ(kind, omp_sched_dynamic);
+    EXPECT_EQ(chunk, fsi::core::kLoopChunk);
+}
+
+TEST(LoopSchedule, TheEnvironmentsChoiceIsKept) {
+    ::setenv("OMP_SCHEDULE", "static", 1);
+    omp_set_schedule(omp_sched_guided, 7);
+    EXPECT_FALSE(fsi::core::use_default_loop_schedule());
+    omp_sched_t kind;
+    int chunk = 0;
+    omp_get_schedule(&kind, &chunk);
+    EXPECT_EQ(kind, omp_sched_guided);
+    EXPECT_EQ(chunk, 7);
+    ::unsetenv("OMP_SCHEDULE");
+}
