@@ -118,6 +118,7 @@ void FluidModel::read_state(core::CheckpointReader& file) {
         throw core::ConfigError("checkpoint '" + file.file().string() +
                                 "': inconsistent fluid array sizes (damaged file?)");
     }
+    points_.candidates_restored();
     // Step-start copies and per-step scratch, sized as the constructor sizes them.
     particles_.x_start = particles_.x;
     particles_.v_start = particles_.v;

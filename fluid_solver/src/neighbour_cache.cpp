@@ -13,7 +13,16 @@ void NeighbourCache::update(const FluidParticles& particles, const GhostSet& gho
                             bool ghost_pairs, bool parallel) {
     place_points(particles, ghosts, parameters, parallel);
     search_if_needed(parameters, particles.count() + ghosts.count(), parallel);
-    filter(particles.count(), kernel, ghost_pairs, parallel);
+    if (parameters.periodic_x) {
+        half_offsets.clear();
+        half_pairs.clear();
+        filter_each_row(particles.count(), kernel, ghost_pairs, parallel);
+    } else {
+        if (!candidate_mirror_valid_) {
+            build_candidate_mirror(parallel);
+        }
+        filter_pairs(particles.count(), kernel, ghost_pairs, parallel);
+    }
 }
 
 void NeighbourCache::place_points(const FluidParticles& particles, const GhostSet& ghosts,
@@ -81,6 +90,7 @@ void NeighbourCache::search_if_needed(const FluidParameters& parameters, Index r
                      true, candidates, false);
         candidate_x.assign(x.begin(), x.end());
         candidates_valid = true;
+        candidate_mirror_valid_ = false;
         ++searches;
     }
 }
@@ -89,13 +99,14 @@ void NeighbourCache::search_if_needed(const FluidParameters& parameters, Index r
 // list's, so the lists are those of a fresh search, in the same order), and the kernel weight
 // of every listed pair, computed once per evaluation.
 //
-// Two passes over the candidates, with no candidate-sized buffers: pass 1 counts the kept
+// With periodic images (an image is listed but has no row, so the lists are not symmetric):
+// two passes over the candidates, with no candidate-sized buffers: pass 1 counts the kept
 // candidates of each row (the CSR offsets), pass 2 recomputes the same test and writes the kept
 // indices and their weights straight into the CSR rows. Per listed pair and evaluation that
 // streams 8 bytes per candidate (its index, twice) and 12 per pair (index and weight, written
 // once), against 16 and 24 with kept/r2 copies and a copy pass.
-void NeighbourCache::filter(Index n_fluid, const core::GaussianKernel& kernel, bool ghost_pairs,
-                            bool parallel) {
+void NeighbourCache::filter_each_row(Index n_fluid, const core::GaussianKernel& kernel,
+                                     bool ghost_pairs, bool parallel) {
     const Index n = static_cast<Index>(candidates.offsets.size()) - 1;
     const double support2 = support * support;
     const Index* const candidate = candidates.indices.data();
@@ -170,6 +181,164 @@ void NeighbourCache::filter(Index n_fluid, const core::GaussianKernel& kernel, b
         throw core::SimulationError("fluid: the neighbour filter counted a different number of "
                                     "pairs in its two passes (inconsistent floating-point "
                                     "evaluation; build without -ffast-math)");
+    }
+}
+
+// The mirror of every candidate, through the transpose of the candidate lists: row i of the
+// transpose holds the candidates (j, i) of the other rows, by ascending j (rows are visited in
+// order), so the mirror of candidate (i, k) is found by a binary search for k in row i of the
+// transpose. Once per search: O(candidates), the transpose serial, the searches parallel.
+// Throws when the lists are not symmetric (they are, with the one distance expression of the
+// search; this guards the assumption of filter_pairs).
+void NeighbourCache::build_candidate_mirror(bool parallel) {
+    const Index n = static_cast<Index>(candidates.offsets.size()) - 1;
+    const Index* const offset = candidates.offsets.data();
+    const Index* const candidate = candidates.indices.data();
+    const std::size_t total = candidates.indices.size();
+    transposed_row_.resize(total);
+    transposed_candidate_.resize(total);
+    candidate_mirror_.resize(total);
+    cursor_.assign(candidates.offsets.begin(), candidates.offsets.end() - 1);
+    bool symmetric = true;
+    for (Index i = 0; i < n && symmetric; ++i) {
+        for (Index c = offset[i]; c < offset[i + 1]; ++c) {
+            const Index k = candidate[c];
+            if (k >= n || cursor_[k] >= offset[k + 1]) {
+                symmetric = false;
+                break;
+            }
+            const Index p = cursor_[k]++;
+            transposed_row_[p] = i;
+            transposed_candidate_[p] = c;
+        }
+    }
+    const Index* const row = transposed_row_.data();
+    const Index* const transposed = transposed_candidate_.data();
+    Index* const mirror = candidate_mirror_.data();
+#pragma omp parallel for if (parallel && symmetric) schedule(static) reduction(&& : symmetric)
+    for (Index i = 0; i < n; ++i) {
+        const Index* const begin = row + offset[i];
+        const Index* const end = row + offset[i + 1];
+        for (Index c = offset[i]; c < offset[i + 1]; ++c) {
+            const Index* const p = std::lower_bound(begin, end, candidate[c]);
+            const bool found = p != end && *p == candidate[c];
+            symmetric = symmetric && found;
+            mirror[c] = found ? transposed[p - row] : c;
+        }
+    }
+    if (!symmetric) {
+        throw core::SimulationError("fluid: the Verlet candidate lists are not symmetric (a pair "
+                                    "listed from one end only)");
+    }
+    candidate_mirror_valid_ = true;
+}
+
+// Without images: each pair once. Pass 1 tests every candidate and gives each kept one its
+// position within its row (the CSR offsets follow, and the half-list offsets: the kept
+// candidates (i, k) with k > i of the fluid rows). Pass 2 takes the kept candidates (i, k) with
+// k > i of every row, computes the weight once and writes k and i, and the weight, at both
+// entries (i, k) and (k, i) (the position of (k, i) is the rank of the mirror candidate); every
+// entry is written by exactly one row, so the rows can run in parallel. The lists and weights
+// are the bits of filter_each_row: the same test and, as |x_k - x_i|^2 = |x_i - x_k|^2 bit for
+// bit, the same weight from either end.
+void NeighbourCache::filter_pairs(Index n_fluid, const core::GaussianKernel& kernel,
+                                  bool ghost_pairs, bool parallel) {
+    const Index n = static_cast<Index>(candidates.offsets.size()) - 1;
+    const double support2 = support * support;
+    const Index* const candidate = candidates.indices.data();
+    const Index* const candidate_offset = candidates.offsets.data();
+    const Index* const mirror_candidate = candidate_mirror_.data();
+    const Vec* const xp = x.data();
+    candidate_rank_.resize(candidates.indices.size());
+    Index* const rank = candidate_rank_.data();
+    list.offsets.resize(static_cast<std::size_t>(n) + 1);
+    list.offsets[0] = 0;
+    half_offsets.resize(static_cast<std::size_t>(n_fluid) + 1);
+    half_offsets[0] = 0;
+#pragma omp parallel for if (parallel) schedule(static)
+    for (Index i = 0; i < n; ++i) {
+        const Vec xi = xp[i];
+        const bool all_kinds = i < n_fluid || ghost_pairs; // else fluid neighbours only
+        Index count = 0;
+        Index upper = 0;
+        for (Index c = candidate_offset[i]; c < candidate_offset[i + 1]; ++c) {
+            const Index k = candidate[c];
+            const bool keep =
+                (core::squared_distance(xp[k], xi) < support2) & (all_kinds | (k < n_fluid));
+            rank[c] = keep ? count : Index{-1};
+            count += keep;
+            upper += keep & (k > i);
+        }
+        list.offsets[i + 1] = count;
+        if (i < n_fluid) {
+            half_offsets[i + 1] = upper;
+        }
+    }
+    for (Index i = 0; i < n; ++i) {
+        list.offsets[i + 1] += list.offsets[i];
+    }
+    for (Index i = 0; i < n_fluid; ++i) {
+        half_offsets[i + 1] += half_offsets[i];
+    }
+    list.indices.resize(static_cast<std::size_t>(list.offsets[n]));
+    weight.resize(list.indices.size());
+    half_pairs.resize(static_cast<std::size_t>(half_offsets[n_fluid]));
+    Index* const listed = list.indices.data();
+    double* const w = weight.data();
+    const Index* const offset = list.offsets.data();
+    HalfPair* const half = half_pairs.data();
+    // Pass 2 in chunks of a row's candidates: the selected ones compacted in stack buffers
+    // (branch-free), their weights in a vectorised loop, then the stores at both ends. A
+    // mirror not kept (impossible: the test is symmetric) is reported, not written.
+    constexpr Index kChunk = 128;
+    bool asymmetric = false;
+#pragma omp parallel for if (parallel) schedule(static) reduction(|| : asymmetric)
+    for (Index i = 0; i < n; ++i) {
+        const Vec xi = xp[i];
+        Index h = i < n_fluid ? half_offsets[i] : 0;
+        for (Index c0 = candidate_offset[i]; c0 < candidate_offset[i + 1]; c0 += kChunk) {
+            const Index c1 = std::min(c0 + kChunk, candidate_offset[i + 1]);
+            Index selected[kChunk];
+            Index m = 0;
+            for (Index c = c0; c < c1; ++c) {
+                selected[m] = c;
+                m += (rank[c] >= 0) & (candidate[c] > i);
+            }
+            Index entry[kChunk];
+            Index mirror[kChunk];
+            double r2[kChunk];
+            for (Index t = 0; t < m; ++t) {
+                const Index c = selected[t];
+                const Index k = candidate[c];
+                const Index mirror_rank = rank[mirror_candidate[c]];
+                asymmetric = asymmetric || mirror_rank < 0;
+                entry[t] = offset[i] + rank[c];
+                mirror[t] = offset[k] + std::max(mirror_rank, Index{0});
+                r2[t] = core::squared_distance(xp[k], xi);
+            }
+            double value[kChunk];
+#pragma omp simd
+            for (Index t = 0; t < m; ++t) {
+                value[t] = kernel.value_squared_in_support(r2[t]);
+            }
+            for (Index t = 0; t < m; ++t) {
+                listed[entry[t]] = candidate[selected[t]];
+                listed[mirror[t]] = i;
+                w[entry[t]] = value[t];
+                w[mirror[t]] = value[t];
+            }
+            if (i < n_fluid) {
+                for (Index t = 0; t < m; ++t) {
+                    half[h + t] = HalfPair{entry[t], mirror[t]};
+                }
+                h += m;
+            }
+        }
+    }
+    if (asymmetric) {
+        throw core::SimulationError("fluid: the neighbour filter kept a pair from one end only "
+                                    "(inconsistent floating-point evaluation; build without "
+                                    "-ffast-math)");
     }
 }
 

@@ -1,12 +1,18 @@
 // The fluid's neighbour lists (Verlet candidates filtered at every evaluation, written straight
 // into the CSR rows with their weights) equal a fresh brute-force search at every step, and the
-// weights equal the kernel's std::exp value to round-off.
+// weights equal the kernel's std::exp value to round-off; without periodic images each pair is
+// filtered once and written to both ends.
+#include "fsi/core/kernel.hpp"
 #include "fsi/fluid/fluid_model.hpp"
+#include "fsi/fluid/fluid_particles.hpp"
+#include "fsi/fluid/ghost_set.hpp"
+#include "fsi/fluid/neighbour_cache.hpp"
 #include "test_vectors.hpp"
 
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <random>
 #include <vector>
 
@@ -83,4 +89,131 @@ TEST(FluidNeighbourFilter, ListsEqualAFreshSearchAndWeightsTheKernel) {
     // fewer searches than the 90 evaluations (3 per loop), and the lists not constant.
     EXPECT_LT(solver.neighbour_search_count(), 3 * 30 / 2);
     EXPECT_GT(kept_changes, 5);
+}
+
+namespace {
+
+// Wall ghosts: the points of an (n + 6)^d lattice of spacing dx around the fluid's n^d cells
+// that lie outside them (three layers on every side), some of them listing each other.
+WallInit wall_frame(int n) {
+    WallInit walls;
+    fsi::testing::for_each_cell(n + 6, [&](const auto& cell) {
+        bool inside = true;
+        for (int a = 0; a < kDim; ++a) {
+            inside = inside && cell[a] >= 3 && cell[a] < n + 3;
+        }
+        if (!inside) {
+            walls.position.push_back(vec_from([&](int a) { return (cell[a] - 2.5) * kDx; }));
+        }
+    });
+    return walls;
+}
+
+// The list row i expected from the candidates: those within the support, in candidate order
+// (ghost rows without ghost_pairs: their fluid neighbours only).
+std::vector<Index> expected_row(const NeighbourCache& cache, Index i, Index nf, bool ghost_pairs,
+                                double support2) {
+    std::vector<Index> row;
+    for (const Index k : cache.candidates.of(i)) {
+        if (fsi::core::squared_distance(cache.x[k], cache.x[i]) < support2 &&
+            (i < nf || ghost_pairs || k < nf)) {
+            row.push_back(k);
+        }
+    }
+    return row;
+}
+
+} // namespace
+
+// Without periodic images each pair is filtered once, from the row of its lower index, and
+// written to both ends: the lists are still the candidates within the support in candidate
+// order (equal to a brute-force search as sets), the two entries of a pair carry the same
+// weight bit for bit, and the half list holds every pair of a fluid row once, with the
+// positions of both entries. Serial and parallel filters give the same arrays.
+TEST(FluidNeighbourFilter, PairsFilteredOnceGiveBothEndsTheirListsAndWeights) {
+    const int n = kDim == 2 ? 20 : 8;
+    FluidParameters p;
+    p.dx = kDx;
+    p.domain = Box{Vec::Constant(-1.0), Vec::Constant(2.0)};
+    const fsi::core::GaussianKernel kernel(p.smoothing_length(), p.support_over_h);
+    const double support = p.support_radius();
+    const double support2 = support * support;
+    const FluidInit init = random_patch(n);
+    for (const bool ghost_pairs : {false, true}) {
+        FluidParticles particles = make_particles(init, 1000.0, std::pow(kDx, kDim));
+        GhostSet ghosts;
+        ghosts.set_walls(wall_frame(n), std::pow(kDx, kDim));
+        ghosts.add_external({}, {}, false, 1000.0);
+        const Index nf = particles.count();
+        const Index ng = ghosts.count();
+        ASSERT_GT(ng, 0);
+        NeighbourCache serial(support, p.neighbour_skin * support);
+        NeighbourCache parallel(support, p.neighbour_skin * support);
+        std::mt19937 rng(5);
+        std::uniform_real_distribution<double> u(-1.0, 1.0);
+        for (int update = 0; update < 12; ++update) {
+            for (Vec& x : particles.x) {
+                x += vec_from([&](int) { return 0.03 * kDx * u(rng); });
+            }
+            serial.update(particles, ghosts, p, kernel, ghost_pairs, false);
+            parallel.update(particles, ghosts, p, kernel, ghost_pairs, true);
+            ASSERT_EQ(serial.list.offsets, parallel.list.offsets);
+            ASSERT_EQ(serial.list.indices, parallel.list.indices);
+            ASSERT_EQ(serial.weight, parallel.weight);
+            ASSERT_EQ(serial.half_offsets, parallel.half_offsets);
+            ASSERT_EQ(serial.half_pairs.size(), parallel.half_pairs.size());
+            const auto& list = serial.list;
+            const auto& w = serial.weight;
+            ASSERT_EQ(list.offsets.size(), static_cast<std::size_t>(nf + ng) + 1);
+            ASSERT_EQ(serial.half_offsets.size(), static_cast<std::size_t>(nf) + 1);
+            std::size_t pairs_of_fluid = 0;
+            for (Index i = 0; i < nf + ng; ++i) {
+                const std::vector<Index> got(list.of(i).begin(), list.of(i).end());
+                ASSERT_EQ(got, expected_row(serial, i, nf, ghost_pairs, support2))
+                    << "row " << i << ", update " << update;
+                std::vector<Index> brute;
+                for (Index k = 0; k < nf + ng; ++k) {
+                    if (k != i && (i < nf || ghost_pairs || k < nf) &&
+                        fsi::core::squared_distance(serial.x[k], serial.x[i]) < support2) {
+                        brute.push_back(k);
+                    }
+                }
+                std::vector<Index> sorted = got;
+                std::sort(sorted.begin(), sorted.end());
+                ASSERT_EQ(sorted, brute) << "row " << i << ", update " << update;
+                std::vector<NeighbourCache::HalfPair> upper;
+                for (Index q = list.offsets[i]; q < list.offsets[i + 1]; ++q) {
+                    const Index k = list.indices[q];
+                    const double r2 = fsi::core::squared_distance(serial.x[k], serial.x[i]);
+                    ASSERT_NEAR(w[q], kernel.value_squared(r2), 1e-15 * kernel.value(0.0));
+                    const auto mirror = std::find(list.indices.begin() + list.offsets[k],
+                                                  list.indices.begin() + list.offsets[k + 1], i);
+                    ASSERT_NE(mirror, list.indices.begin() + list.offsets[k + 1]);
+                    const Index qm = static_cast<Index>(mirror - list.indices.begin());
+                    ASSERT_EQ(w[q], w[qm]) << "pair " << i << " - " << k;
+                    pairs_of_fluid += i < nf || k < nf;
+                    if (k > i && i < nf) {
+                        upper.push_back({q, qm});
+                    }
+                }
+                if (i < nf) {
+                    const Index begin = serial.half_offsets[i];
+                    const Index end = serial.half_offsets[i + 1];
+                    ASSERT_EQ(static_cast<std::size_t>(end - begin), upper.size()) << "row " << i;
+                    for (std::size_t t = 0; t < upper.size(); ++t) {
+                        const auto& half = serial.half_pairs[begin + t];
+                        EXPECT_EQ(half.entry, upper[t].entry);
+                        EXPECT_EQ(half.mirror, upper[t].mirror);
+                        EXPECT_EQ(parallel.half_pairs[begin + t].entry, half.entry);
+                        EXPECT_EQ(parallel.half_pairs[begin + t].mirror, half.mirror);
+                    }
+                }
+            }
+            // Every listed pair with a fluid end is in the half list once (two entries each).
+            EXPECT_EQ(2 * serial.half_pairs.size(), pairs_of_fluid);
+        }
+        // The candidates were reused between searches.
+        EXPECT_LT(serial.searches, 12);
+        EXPECT_GT(serial.searches, 0);
+    }
 }
