@@ -94,7 +94,7 @@ Index UlphScheme::evaluate(FluidParticles& particles, GhostSet& ghosts,
     }
 
     // Momentum (2-28) as a sum of antisymmetric pair forces.
-    if (!params_.periodic_x && !params_.one_sided_external && !sph_pressure_ &&
+    if (points.has_half_list() && !params_.one_sided_external && !sph_pressure_ &&
         !artificial_stress_on_) {
         const bool av = artificial_viscosity_scale_ > 0.0;
         if (av && laplacian_viscosity_) {
@@ -341,13 +341,17 @@ void UlphScheme::wall_shear_stress(const FluidParticles& particles, GhostSet& gh
     }
 }
 
-// The momentum pass and the ghost reactions with the plain pair force: the same sums in the
-// same order as the general loops, without the origin indirection (origin[k] == k without
-// periodic images) and without run-time switches inside the pair loop.
+// The momentum pass and the ghost reactions with the plain pair force, without the origin
+// indirection (origin[k] == k without periodic images) and without run-time switches inside
+// the pair loop. Each pair of a fluid particle is computed once, from the half list: f_ik into
+// the entry (i, k) and -f_ik into its mirror (k, i), which is f_ki bit for bit (the pair force
+// is exactly antisymmetric: commutative sums and products, exact negations). Then every row
+// sums its entries in list order, so the sums are those of a gather from both ends, the same
+// bits as the general loops, for any number of threads (each entry is written by one pair).
 template <bool kArtificialViscosity, bool kLaplacian>
 void UlphScheme::plain_force_passes(FluidParticles& particles, GhostSet& ghosts,
                                     const NeighbourCache& points, const PointFields& fields,
-                                    bool parallel) const {
+                                    bool parallel) {
     const detail::PlainPairData d{points.x.data(),
                                   fields.sigma_minv.data(),
                                   fields.minv.data(),
@@ -361,35 +365,48 @@ void UlphScheme::plain_force_passes(FluidParticles& particles, GhostSet& ghosts,
     const Index* offsets = points.list.offsets.data();
     const Index* indices = points.list.indices.data();
     const double* weights = points.weight.data();
+    const Index* half_offsets = points.half_offsets.data();
+    const NeighbourCache::HalfPair* half = points.half_pairs.data();
     const Index nf = particles.count();
     const Index ng = ghosts.count();
+    pair_force_.resize(points.list.indices.size());
+    Vec* const pair_force = pair_force_.data();
     Vec* const dvdt = particles.dvdt.data();
     const double* const m = particles.m.data();
-#pragma omp parallel for if (parallel) schedule(static)
-    for (Index i = 0; i < nf; ++i) {
-        const Vec xi = d.x[i];
-        Vec force = Vec::Zero();
-        for (Index q = offsets[i]; q < offsets[i + 1]; ++q) {
-            const Index k = indices[q];
-            force += detail::plain_pair_force<kArtificialViscosity, kLaplacian>(
-                d, i, k, d.x[k] - xi, weights[q]);
-        }
-        dvdt[i] = force / m[i] + g;
-    }
     Vec* const reaction = ghosts.reaction.data();
-#pragma omp parallel for if (parallel) schedule(dynamic, 64)
-    for (Index s = 0; s < ng; ++s) {
-        const Index i = nf + s;
-        const Vec xi = d.x[i];
-        Vec force = Vec::Zero();
-        for (Index q = offsets[i]; q < offsets[i + 1]; ++q) {
-            const Index k = indices[q];
-            if (k < nf) {
-                force += detail::plain_pair_force<kArtificialViscosity, kLaplacian>(
+#pragma omp parallel if (parallel)
+    {
+#pragma omp for schedule(static)
+        for (Index i = 0; i < nf; ++i) {
+            const Vec xi = d.x[i];
+            for (Index h = half_offsets[i]; h < half_offsets[i + 1]; ++h) {
+                const Index q = half[h].entry;
+                const Index k = indices[q];
+                const Vec f = detail::plain_pair_force<kArtificialViscosity, kLaplacian>(
                     d, i, k, d.x[k] - xi, weights[q]);
+                pair_force[q] = f;
+                pair_force[half[h].mirror] = -f;
             }
         }
-        reaction[s] = force;
+#pragma omp for schedule(static)
+        for (Index i = 0; i < nf; ++i) {
+            Vec force = Vec::Zero();
+            for (Index q = offsets[i]; q < offsets[i + 1]; ++q) {
+                force += pair_force[q];
+            }
+            dvdt[i] = force / m[i] + g;
+        }
+#pragma omp for schedule(dynamic, 64)
+        for (Index s = 0; s < ng; ++s) {
+            const Index i = nf + s;
+            Vec force = Vec::Zero();
+            for (Index q = offsets[i]; q < offsets[i + 1]; ++q) {
+                if (indices[q] < nf) {
+                    force += pair_force[q];
+                }
+            }
+            reaction[s] = force;
+        }
     }
 }
 

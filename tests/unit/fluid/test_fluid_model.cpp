@@ -237,6 +237,55 @@ TEST(FluidExternalGhosts, ReactionsBalanceFluidMomentumChangeToRoundOff) {
     EXPECT_LT(balance.norm(), 1e-13 * dt * scale);
 }
 
+// The plain momentum pass computes each pair force once and gives its negative to the other
+// end; the general pass (here chosen by an artificial stress that is zero everywhere: no
+// pressure is negative, and R = eps max(-p, 0)) computes it from both ends. Their accelerations and ghost reactions
+// are the same bits, with and without the artificial viscosity, for both viscous operators.
+TEST(FluidPairForces, PairsComputedOnceGiveTheBitsOfTheGatherFromBothEnds) {
+    FluidInit init = disordered_fluid(16, 12, 31);
+    for (double& rho : init.density) {
+        rho = 1000.0 + std::abs(rho - 1000.0) + 1.0; // compressed: p > 0 everywhere
+    }
+    const std::vector<Vec> ghosts = lattice(16, 4, 0.1, 6, vertical(-4 * kDx));
+    const std::vector<double> volumes(ghosts.size(), kVolume);
+    const std::vector<Vec> velocity(ghosts.size(), vec(0.2, 0.5, -0.1));
+    const std::vector<Vec> acceleration(ghosts.size(), Vec::Zero());
+    for (const auto viscous : {ViscousOperator::laplacian, ViscousOperator::stress_divergence}) {
+        for (const double alpha : {0.0, 0.1}) {
+            FluidParameters p = parameters();
+            p.gravity = Vec::Zero();
+            p.viscous_operator = viscous;
+            p.artificial_viscosity = alpha;
+            FluidParameters general = p;
+            general.artificial_stress = 0.3;
+            FluidModel once(p, init, WallInit{}, WallMotion{});
+            FluidModel both_ends(general, init, WallInit{}, WallMotion{});
+            for (FluidModel* solver : {&once, &both_ends}) {
+                solver->add_external_ghosts(ghosts, volumes, true);
+                solver->set_external_state(0.0, ghosts, velocity, acceleration);
+                solver->evaluate_rates();
+            }
+            for (const double pressure : both_ends.pressures()) {
+                ASSERT_GT(pressure, 0.0);
+            }
+            for (const double pressure : both_ends.external_pressures()) {
+                ASSERT_GE(pressure, 0.0); // 0 beyond the fluid's reach
+            }
+            for (Index i = 0; i < once.fluid_count(); ++i) {
+                ASSERT_EQ(once.accelerations()[i], both_ends.accelerations()[i])
+                    << "particle " << i;
+            }
+            double reaction_scale = 0.0;
+            for (std::size_t s = 0; s < ghosts.size(); ++s) {
+                ASSERT_EQ(once.external_reactions()[s], both_ends.external_reactions()[s])
+                    << "ghost " << s;
+                reaction_scale += once.external_reactions()[s].norm();
+            }
+            EXPECT_GT(reaction_scale, 0.0);
+        }
+    }
+}
+
 TEST(FluidWalls, GhostPressureReproducesHydrostatics) {
     FluidParameters p = parameters();
     p.viscosity = 0.0;

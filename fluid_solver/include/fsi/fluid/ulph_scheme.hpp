@@ -20,13 +20,18 @@
 // free-slip sigma_s = -p_s I; no-slip adds the Shepard average of the neighbouring fluid
 // viscous stress (the wall shear stress). Ghost shape tensors: GhostShape.
 //
-// Every loop is a per-point gather over the neighbour list in its fixed order, so the rates
+// Every sum is a per-point gather over the neighbour list in its fixed order, so the rates
 // do not depend on the number of threads. The speed-critical loops are fused here (one pass
-// for the shape tensor, the velocity gradient and the divergence; one for the momentum).
+// for the shape tensor, the velocity gradient and the divergence; one for the momentum). In
+// the common case (no periodic images, one-sided ghosts, SPH pressure or artificial stress)
+// each pair force is computed once, from the half list (neighbour_cache.hpp), and both ends
+// gather it in their list order.
 
 #include "fsi/core/kernel.hpp"
 #include "fsi/core/types.hpp"
 #include "fsi/fluid/fluid_parameters.hpp"
+
+#include <vector>
 
 namespace fsi::fluid {
 
@@ -61,8 +66,7 @@ class UlphScheme {
                            const NeighbourCache& points, PointFields& fields, bool parallel) const;
     template <bool kArtificialViscosity, bool kLaplacian>
     void plain_force_passes(FluidParticles& particles, GhostSet& ghosts,
-                            const NeighbourCache& points, const PointFields& fields,
-                            bool parallel) const;
+                            const NeighbourCache& points, const PointFields& fields, bool parallel);
     void general_force_passes(FluidParticles& particles, GhostSet& ghosts,
                               const NeighbourCache& points, const PointFields& fields,
                               bool parallel) const;
@@ -76,7 +80,8 @@ class UlphScheme {
     bool laplacian_viscosity_ = false;
     bool sph_pressure_ = false;
     bool artificial_stress_on_ = false;
-    double p_in_stress_ = 1.0; // the pressure enters sigma M^-1 (ulph) or only the SPH term
+    double p_in_stress_ = 1.0;    // the pressure enters sigma M^-1 (ulph) or only the SPH term
+    std::vector<Vec> pair_force_; // scratch: the plain pair force of every listed entry
 };
 
 // Isotropic shape tensor value m0 = tr(M) / d of a full square (cubic) lattice of spacing dx.
