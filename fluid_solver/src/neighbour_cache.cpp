@@ -14,12 +14,11 @@ void NeighbourCache::update(const FluidParticles& particles, const GhostSet& gho
     place_points(particles, ghosts, parameters, parallel);
     search_if_needed(parameters, particles.count() + ghosts.count(), parallel);
     if (parameters.periodic_x) {
-        half_offsets.clear();
-        half_pairs.clear();
+        pairs = Pairs{};
         filter_each_row(particles.count(), kernel, ghost_pairs, parallel);
     } else {
-        if (!candidate_mirror_valid_) {
-            build_candidate_mirror(parallel);
+        if (!candidate_pairs_valid_) {
+            build_candidate_pairs(parallel);
         }
         filter_pairs(particles.count(), kernel, ghost_pairs, parallel);
     }
@@ -90,7 +89,7 @@ void NeighbourCache::search_if_needed(const FluidParameters& parameters, Index r
                      true, candidates, false);
         candidate_x.assign(x.begin(), x.end());
         candidates_valid = true;
-        candidate_mirror_valid_ = false;
+        candidate_pairs_valid_ = false;
         ++searches;
     }
 }
@@ -184,13 +183,13 @@ void NeighbourCache::filter_each_row(Index n_fluid, const core::GaussianKernel& 
     }
 }
 
-// The mirror of every candidate, through the transpose of the candidate lists: row i of the
-// transpose holds the candidates (j, i) of the other rows, by ascending j (rows are visited in
-// order), so the mirror of candidate (i, k) is found by a binary search for k in row i of the
-// transpose. Once per search: O(candidates), the transpose serial, the searches parallel.
-// Throws when the lists are not symmetric (they are, with the one distance expression of the
-// search; this guards the assumption of filter_pairs).
-void NeighbourCache::build_candidate_mirror(bool parallel) {
+// The candidate pairs. The mirror of every candidate comes from the transpose of the
+// candidate lists: row i of the transpose holds the candidates (j, i) of the other rows, by
+// ascending j (rows are visited in order), so the mirror of candidate (i, k) is found by a
+// binary search for k in row i of the transpose. Once per search: O(candidates), the transpose
+// serial, the rest parallel. Throws when the lists are not symmetric (they are, with the one
+// distance expression of the search; this guards the assumption of filter_pairs).
+void NeighbourCache::build_candidate_pairs(bool parallel) {
     const Index n = static_cast<Index>(candidates.offsets.size()) - 1;
     const Index* const offset = candidates.offsets.data();
     const Index* const candidate = candidates.indices.data();
@@ -215,130 +214,173 @@ void NeighbourCache::build_candidate_mirror(bool parallel) {
     const Index* const row = transposed_row_.data();
     const Index* const transposed = transposed_candidate_.data();
     Index* const mirror = candidate_mirror_.data();
+    pairs.row_offsets.resize(static_cast<std::size_t>(n) + 1);
+    pairs.row_offsets[0] = 0;
+    pairs.lowest_candidate.resize(static_cast<std::size_t>(n));
+    Index* const row_offset = pairs.row_offsets.data();
 #pragma omp parallel for if (parallel && symmetric) schedule(static) reduction(&& : symmetric)
     for (Index i = 0; i < n; ++i) {
         const Index* const begin = row + offset[i];
         const Index* const end = row + offset[i + 1];
+        Index upper = 0;
+        Index lowest = i;
         for (Index c = offset[i]; c < offset[i + 1]; ++c) {
             const Index* const p = std::lower_bound(begin, end, candidate[c]);
             const bool found = p != end && *p == candidate[c];
             symmetric = symmetric && found;
             mirror[c] = found ? transposed[p - row] : c;
+            upper += candidate[c] > i;
+            lowest = std::min(lowest, candidate[c]);
         }
+        row_offset[i + 1] = upper;
+        pairs.lowest_candidate[i] = lowest;
     }
     if (!symmetric) {
         throw core::SimulationError("fluid: the Verlet candidate lists are not symmetric (a pair "
                                     "listed from one end only)");
     }
-    candidate_mirror_valid_ = true;
+    for (Index i = 0; i < n; ++i) {
+        row_offset[i + 1] += row_offset[i];
+    }
+    if (row_offset[n] >= Pairs::kUpperEnd) {
+        throw core::SimulationError("fluid: more than 2^30 candidate pairs in one process");
+    }
+    const std::size_t pair_count = static_cast<std::size_t>(row_offset[n]);
+    pairs.neighbour.resize(pair_count);
+    pairs.listed.resize(pair_count);
+    pairs.weight.resize(pair_count);
+    pairs.listed_count.resize(static_cast<std::size_t>(n));
+    pair_listed_.resize(pair_count);
+    candidate_pair_.resize(total);
+    Index* const neighbour = pairs.neighbour.data();
+    Index* const pair_of = candidate_pair_.data();
+    // Each thread writes the pairs of its rows and the pair of both of their candidates (the
+    // mirror in another row: every candidate is written once).
+#pragma omp parallel for if (parallel) schedule(static)
+    for (Index i = 0; i < n; ++i) {
+        Index u = row_offset[i];
+        for (Index c = offset[i]; c < offset[i + 1]; ++c) {
+            if (candidate[c] > i) {
+                neighbour[u] = candidate[c];
+                pair_of[c] = u;
+                pair_of[mirror[c]] = u | Pairs::kUpperEnd;
+                ++u;
+            }
+        }
+    }
+    candidate_pairs_valid_ = true;
 }
 
-// Without images: each pair once. Pass 1 tests every candidate and gives each kept one its
-// position within its row (the CSR offsets follow, and the half-list offsets: the kept
-// candidates (i, k) with k > i of the fluid rows). Pass 2 takes the kept candidates (i, k) with
-// k > i of every row, computes the weight once and writes k and i, and the weight, at both
-// entries (i, k) and (k, i) (the position of (k, i) is the rank of the mirror candidate); every
-// entry is written by exactly one row, so the rows can run in parallel. The lists and weights
-// are the bits of filter_each_row: the same test and, as |x_k - x_i|^2 = |x_i - x_k|^2 bit for
-// bit, the same weight from either end.
+// Without images: each pair once. Pass 1 tests the candidate pairs (i, k), k > i, of every row
+// (pairs of two ghosts only with ghost_pairs), marks them listed or not, compacts the listed
+// ones at the start of the row's pair range, and computes their weights (queued over several
+// rows for one vectorised loop). Pass 2 counts the listed candidates of every row through
+// their pairs (the CSR offsets follow), pass 3 writes each row's list in candidate order with
+// the weight and the pair of every entry, reading the pairs of the other end where the row is
+// the upper one: a row writes only its own entries, reads are near (the other end's pairs),
+// and no pair is tested or weighted twice. The lists and weights are the bits of
+// filter_each_row: the same test and, as |x_k - x_i|^2 = |x_i - x_k|^2 bit for bit, the same
+// decision and weight from either end.
 void NeighbourCache::filter_pairs(Index n_fluid, const core::GaussianKernel& kernel,
                                   bool ghost_pairs, bool parallel) {
     const Index n = static_cast<Index>(candidates.offsets.size()) - 1;
     const double support2 = support * support;
     const Index* const candidate = candidates.indices.data();
     const Index* const candidate_offset = candidates.offsets.data();
-    const Index* const mirror_candidate = candidate_mirror_.data();
+    const Index* const pair_of = candidate_pair_.data();
+    const Index* const row_offset = pairs.row_offsets.data();
+    const Index* const neighbour = pairs.neighbour.data();
+    Index* const listed_pair = pairs.listed.data();
+    Index* const listed_count = pairs.listed_count.data();
+    double* const pair_weight = pairs.weight.data();
+    std::uint8_t* const listed = pair_listed_.data();
     const Vec* const xp = x.data();
-    candidate_rank_.resize(candidates.indices.size());
-    Index* const rank = candidate_rank_.data();
+    constexpr Index kMask = Pairs::kUpperEnd - 1;
+    constexpr Index kChunk = 64;
+    constexpr Index kQueue = 256;
     list.offsets.resize(static_cast<std::size_t>(n) + 1);
     list.offsets[0] = 0;
-    half_offsets.resize(static_cast<std::size_t>(n_fluid) + 1);
-    half_offsets[0] = 0;
-#pragma omp parallel for if (parallel) schedule(static)
-    for (Index i = 0; i < n; ++i) {
-        const Vec xi = xp[i];
-        const bool all_kinds = i < n_fluid || ghost_pairs; // else fluid neighbours only
-        Index count = 0;
-        Index upper = 0;
-        for (Index c = candidate_offset[i]; c < candidate_offset[i + 1]; ++c) {
-            const Index k = candidate[c];
-            const bool keep =
-                (core::squared_distance(xp[k], xi) < support2) & (all_kinds | (k < n_fluid));
-            rank[c] = keep ? count : Index{-1};
-            count += keep;
-            upper += keep & (k > i);
+#pragma omp parallel if (parallel)
+    {
+        Index queued = 0;
+        Index queue_pair[kQueue];
+        double queue_r2[kQueue];
+        const auto store_weights = [&] {
+            double value[kQueue];
+#pragma omp simd
+            for (Index t = 0; t < queued; ++t) {
+                value[t] = kernel.value_squared_in_support(queue_r2[t]);
+            }
+            for (Index t = 0; t < queued; ++t) {
+                pair_weight[queue_pair[t]] = value[t];
+            }
+            queued = 0;
+        };
+#pragma omp for schedule(static)
+        for (Index i = 0; i < n; ++i) {
+            const Vec xi = xp[i];
+            const bool kinds = i < n_fluid || ghost_pairs; // k > i: a ghost if i is one
+            Index* const row_listed = listed_pair + row_offset[i];
+            Index count = 0;
+            for (Index u0 = row_offset[i]; u0 < row_offset[i + 1]; u0 += kChunk) {
+                const Index u1 = std::min(u0 + kChunk, row_offset[i + 1]);
+                if (queued + (u1 - u0) > kQueue) {
+                    store_weights();
+                }
+                for (Index u = u0; u < u1; ++u) {
+                    const double r2 = core::squared_distance(xp[neighbour[u]], xi);
+                    const bool keep = (r2 < support2) & kinds;
+                    listed[u] = keep;
+                    row_listed[count] = u;
+                    queue_pair[queued] = u;
+                    queue_r2[queued] = r2;
+                    count += keep;
+                    queued += keep;
+                }
+            }
+            listed_count[i] = count;
         }
-        list.offsets[i + 1] = count;
-        if (i < n_fluid) {
-            half_offsets[i + 1] = upper;
+        store_weights();
+#pragma omp for schedule(static)
+        for (Index i = 0; i < n; ++i) {
+            Index count = 0;
+            for (Index c = candidate_offset[i]; c < candidate_offset[i + 1]; ++c) {
+                count += listed[pair_of[c] & kMask];
+            }
+            list.offsets[i + 1] = count;
         }
     }
     for (Index i = 0; i < n; ++i) {
         list.offsets[i + 1] += list.offsets[i];
     }
-    for (Index i = 0; i < n_fluid; ++i) {
-        half_offsets[i + 1] += half_offsets[i];
-    }
     list.indices.resize(static_cast<std::size_t>(list.offsets[n]));
     weight.resize(list.indices.size());
-    half_pairs.resize(static_cast<std::size_t>(half_offsets[n_fluid]));
-    Index* const listed = list.indices.data();
+    pairs.of_entry.resize(list.indices.size());
+    Index* const indices = list.indices.data();
     double* const w = weight.data();
+    Index* const of_entry = pairs.of_entry.data();
     const Index* const offset = list.offsets.data();
-    HalfPair* const half = half_pairs.data();
-    // Pass 2 in chunks of a row's candidates: the selected ones compacted in stack buffers
-    // (branch-free), their weights in a vectorised loop, then the stores at both ends. A
-    // mirror not kept (impossible: the test is symmetric) is reported, not written.
-    constexpr Index kChunk = 128;
-    bool asymmetric = false;
-#pragma omp parallel for if (parallel) schedule(static) reduction(|| : asymmetric)
+    // Pass 3: chunks of a row's candidates compacted in a stack buffer (branch-free), then
+    // written to the row.
+#pragma omp parallel for if (parallel) schedule(static)
     for (Index i = 0; i < n; ++i) {
-        const Vec xi = xp[i];
-        Index h = i < n_fluid ? half_offsets[i] : 0;
+        Index q = offset[i];
         for (Index c0 = candidate_offset[i]; c0 < candidate_offset[i + 1]; c0 += kChunk) {
             const Index c1 = std::min(c0 + kChunk, candidate_offset[i + 1]);
-            Index selected[kChunk];
+            Index kept[kChunk];
             Index m = 0;
             for (Index c = c0; c < c1; ++c) {
-                selected[m] = c;
-                m += (rank[c] >= 0) & (candidate[c] > i);
-            }
-            Index entry[kChunk];
-            Index mirror[kChunk];
-            double r2[kChunk];
-            for (Index t = 0; t < m; ++t) {
-                const Index c = selected[t];
-                const Index k = candidate[c];
-                const Index mirror_rank = rank[mirror_candidate[c]];
-                asymmetric = asymmetric || mirror_rank < 0;
-                entry[t] = offset[i] + rank[c];
-                mirror[t] = offset[k] + std::max(mirror_rank, Index{0});
-                r2[t] = core::squared_distance(xp[k], xi);
-            }
-            double value[kChunk];
-#pragma omp simd
-            for (Index t = 0; t < m; ++t) {
-                value[t] = kernel.value_squared_in_support(r2[t]);
+                kept[m] = c;
+                m += listed[pair_of[c] & kMask];
             }
             for (Index t = 0; t < m; ++t) {
-                listed[entry[t]] = candidate[selected[t]];
-                listed[mirror[t]] = i;
-                w[entry[t]] = value[t];
-                w[mirror[t]] = value[t];
+                const Index p = pair_of[kept[t]];
+                indices[q + t] = candidate[kept[t]];
+                w[q + t] = pair_weight[p & kMask];
+                of_entry[q + t] = p;
             }
-            if (i < n_fluid) {
-                for (Index t = 0; t < m; ++t) {
-                    half[h + t] = HalfPair{entry[t], mirror[t]};
-                }
-                h += m;
-            }
+            q += m;
         }
-    }
-    if (asymmetric) {
-        throw core::SimulationError("fluid: the neighbour filter kept a pair from one end only "
-                                    "(inconsistent floating-point evaluation; build without "
-                                    "-ffast-math)");
     }
 }
 

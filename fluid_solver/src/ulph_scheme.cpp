@@ -9,6 +9,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+
+#include <omp.h>
 
 namespace fsi::fluid {
 
@@ -94,7 +97,7 @@ Index UlphScheme::evaluate(FluidParticles& particles, GhostSet& ghosts,
     }
 
     // Momentum (2-28) as a sum of antisymmetric pair forces.
-    if (points.has_half_list() && !params_.one_sided_external && !sph_pressure_ &&
+    if (points.has_pairs() && !params_.one_sided_external && !sph_pressure_ &&
         !artificial_stress_on_) {
         const bool av = artificial_viscosity_scale_ > 0.0;
         if (av && laplacian_viscosity_) {
@@ -343,11 +346,18 @@ void UlphScheme::wall_shear_stress(const FluidParticles& particles, GhostSet& gh
 
 // The momentum pass and the ghost reactions with the plain pair force, without the origin
 // indirection (origin[k] == k without periodic images) and without run-time switches inside
-// the pair loop. Each pair of a fluid particle is computed once, from the half list: f_ik into
-// the entry (i, k) and -f_ik into its mirror (k, i), which is f_ki bit for bit (the pair force
-// is exactly antisymmetric: commutative sums and products, exact negations). Then every row
-// sums its entries in list order, so the sums are those of a gather from both ends, the same
-// bits as the general loops, for any number of threads (each entry is written by one pair).
+// the pair loop. Each listed pair (i, k), k > i, of a fluid row is computed once, f_ik, and
+// kept with the pair; the entry (k, i) of the other end takes -f_ik, which is f_ki bit for bit
+// (the pair force is exactly antisymmetric: commutative sums and products, exact negations;
+// the sign is applied as a product with -1, an exact negation). Every row sums its entries in
+// list order, so the sums are those of a gather from both ends, the same bits as the general
+// loops, for any number of threads (no atomics, no reordered sums).
+//
+// One sweep per thread over its contiguous block of fluid rows: row i computes its pairs, and
+// then all entries of row i are known if no candidate lies below the block (the pairs (k, i),
+// k < i, were computed by the earlier rows of the block), so row i sums them at once, while
+// they are still in the cache. Rows with a candidate below the block sum after a barrier, and
+// so do the ghost rows.
 template <bool kArtificialViscosity, bool kLaplacian>
 void UlphScheme::plain_force_passes(FluidParticles& particles, GhostSet& ghosts,
                                     const NeighbourCache& points, const PointFields& fields,
@@ -361,40 +371,68 @@ void UlphScheme::plain_force_passes(FluidParticles& particles, GhostSet& ghosts,
                                   artificial_viscosity_scale_,
                                   0.01 * h_ * h_,
                                   params_.viscosity};
+    using Pairs = NeighbourCache::Pairs;
     const Vec g = params_.gravity;
-    const Index* offsets = points.list.offsets.data();
-    const Index* indices = points.list.indices.data();
-    const double* weights = points.weight.data();
-    const Index* half_offsets = points.half_offsets.data();
-    const NeighbourCache::HalfPair* half = points.half_pairs.data();
+    const Index* const offsets = points.list.offsets.data();
+    const Index* const indices = points.list.indices.data();
+    const Index* const of_entry = points.pairs.of_entry.data();
+    const Index* const row_offset = points.pairs.row_offsets.data();
+    const Index* const listed = points.pairs.listed.data();
+    const Index* const listed_count = points.pairs.listed_count.data();
+    const Index* const neighbour = points.pairs.neighbour.data();
+    const double* const pair_weight = points.pairs.weight.data();
+    const Index* const lowest = points.pairs.lowest_candidate.data();
     const Index nf = particles.count();
     const Index ng = ghosts.count();
-    pair_force_.resize(points.list.indices.size());
+    pair_force_.resize(points.pairs.neighbour.size());
     Vec* const pair_force = pair_force_.data();
     Vec* const dvdt = particles.dvdt.data();
     const double* const m = particles.m.data();
     Vec* const reaction = ghosts.reaction.data();
+    constexpr Index kMask = Pairs::kUpperEnd - 1;
+    // The force of entry q: f_ik of its pair, times -1 at the upper end (the sign from a table,
+    // not a branch: the two ends alternate at random along a list).
+    static constexpr double kSign[2] = {1.0, -1.0};
+    static_assert(Pairs::kUpperEnd == Index{1} << 30);
+    const auto entry_force = [&](Index q) {
+        const Index p = of_entry[q];
+        return Vec(kSign[p >> 30] * pair_force[p & kMask]);
+    };
+    const auto sum_row = [&](Index i) {
+        Vec force = Vec::Zero();
+        for (Index q = offsets[i]; q < offsets[i + 1]; ++q) {
+            force += entry_force(q);
+        }
+        dvdt[i] = force / m[i] + g;
+    };
 #pragma omp parallel if (parallel)
     {
-#pragma omp for schedule(static)
-        for (Index i = 0; i < nf; ++i) {
-            const Vec xi = d.x[i];
-            for (Index h = half_offsets[i]; h < half_offsets[i + 1]; ++h) {
-                const Index q = half[h].entry;
-                const Index k = indices[q];
-                const Vec f = detail::plain_pair_force<kArtificialViscosity, kLaplacian>(
-                    d, i, k, d.x[k] - xi, weights[q]);
-                pair_force[q] = f;
-                pair_force[half[h].mirror] = -f;
+        // A private copy: the stores of the pair forces cannot alias it, so its pointers stay
+        // in registers across the loop.
+        const detail::PlainPairData own = d;
+        const Index threads = omp_get_num_threads();
+        const Index thread = omp_get_thread_num();
+        const Index first = static_cast<Index>(static_cast<std::int64_t>(nf) * thread / threads);
+        const Index last =
+            static_cast<Index>(static_cast<std::int64_t>(nf) * (thread + 1) / threads);
+        for (Index i = first; i < last; ++i) {
+            const Vec xi = own.x[i];
+            const Index* const row = listed + row_offset[i];
+            for (Index t = 0; t < listed_count[i]; ++t) {
+                const Index u = row[t];
+                const Index k = neighbour[u];
+                pair_force[u] = detail::plain_pair_force<kArtificialViscosity, kLaplacian>(
+                    own, i, k, own.x[k] - xi, pair_weight[u]);
+            }
+            if (lowest[i] >= first) {
+                sum_row(i);
             }
         }
-#pragma omp for schedule(static)
-        for (Index i = 0; i < nf; ++i) {
-            Vec force = Vec::Zero();
-            for (Index q = offsets[i]; q < offsets[i + 1]; ++q) {
-                force += pair_force[q];
+#pragma omp barrier
+        for (Index i = first; i < last; ++i) {
+            if (lowest[i] < first) {
+                sum_row(i);
             }
-            dvdt[i] = force / m[i] + g;
         }
 #pragma omp for schedule(dynamic, 64)
         for (Index s = 0; s < ng; ++s) {
@@ -402,7 +440,7 @@ void UlphScheme::plain_force_passes(FluidParticles& particles, GhostSet& ghosts,
             Vec force = Vec::Zero();
             for (Index q = offsets[i]; q < offsets[i + 1]; ++q) {
                 if (indices[q] < nf) {
-                    force += pair_force[q];
+                    force += entry_force(q);
                 }
             }
             reaction[s] = force;

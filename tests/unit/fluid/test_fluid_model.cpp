@@ -239,8 +239,9 @@ TEST(FluidExternalGhosts, ReactionsBalanceFluidMomentumChangeToRoundOff) {
 
 // The plain momentum pass computes each pair force once and gives its negative to the other
 // end; the general pass (here chosen by an artificial stress that is zero everywhere: no
-// pressure is negative, and R = eps max(-p, 0)) computes it from both ends. Their accelerations and ghost reactions
-// are the same bits, with and without the artificial viscosity, for both viscous operators.
+// pressure is negative, and R = eps max(-p, 0)) computes it from both ends. Their accelerations and
+// ghost reactions are the same bits, with and without the artificial viscosity, for both viscous
+// operators.
 TEST(FluidPairForces, PairsComputedOnceGiveTheBitsOfTheGatherFromBothEnds) {
     FluidInit init = disordered_fluid(16, 12, 31);
     for (double& rho : init.density) {

@@ -125,12 +125,13 @@ std::vector<Index> expected_row(const NeighbourCache& cache, Index i, Index nf, 
 
 } // namespace
 
-// Without periodic images each pair is filtered once, from the row of its lower index, and
-// written to both ends: the lists are still the candidates within the support in candidate
-// order (equal to a brute-force search as sets), the two entries of a pair carry the same
-// weight bit for bit, and the half list holds every pair of a fluid row once, with the
-// positions of both entries. Serial and parallel filters give the same arrays.
+// Without periodic images each pair is filtered once, from the row of its lower index: the
+// lists are still the candidates within the support in candidate order (equal to a brute-force
+// search as sets), the two entries of a pair carry the same weight bit for bit, and every entry
+// names its pair: the pairs (i, k), k > i, listed by row i, in list order, with the weight of
+// the entry. Serial and parallel filters give the same arrays.
 TEST(FluidNeighbourFilter, PairsFilteredOnceGiveBothEndsTheirListsAndWeights) {
+    using Pairs = NeighbourCache::Pairs;
     const int n = kDim == 2 ? 20 : 8;
     FluidParameters p;
     p.dx = kDx;
@@ -160,13 +161,14 @@ TEST(FluidNeighbourFilter, PairsFilteredOnceGiveBothEndsTheirListsAndWeights) {
             ASSERT_EQ(serial.list.offsets, parallel.list.offsets);
             ASSERT_EQ(serial.list.indices, parallel.list.indices);
             ASSERT_EQ(serial.weight, parallel.weight);
-            ASSERT_EQ(serial.half_offsets, parallel.half_offsets);
-            ASSERT_EQ(serial.half_pairs.size(), parallel.half_pairs.size());
+            ASSERT_EQ(serial.pairs.of_entry, parallel.pairs.of_entry);
+            ASSERT_EQ(serial.pairs.listed_count, parallel.pairs.listed_count);
             const auto& list = serial.list;
             const auto& w = serial.weight;
+            const Pairs& pairs = serial.pairs;
             ASSERT_EQ(list.offsets.size(), static_cast<std::size_t>(nf + ng) + 1);
-            ASSERT_EQ(serial.half_offsets.size(), static_cast<std::size_t>(nf) + 1);
-            std::size_t pairs_of_fluid = 0;
+            ASSERT_EQ(pairs.of_entry.size(), list.indices.size());
+            std::size_t listed_pairs = 0;
             for (Index i = 0; i < nf + ng; ++i) {
                 const std::vector<Index> got(list.of(i).begin(), list.of(i).end());
                 ASSERT_EQ(got, expected_row(serial, i, nf, ghost_pairs, support2))
@@ -181,36 +183,37 @@ TEST(FluidNeighbourFilter, PairsFilteredOnceGiveBothEndsTheirListsAndWeights) {
                 std::vector<Index> sorted = got;
                 std::sort(sorted.begin(), sorted.end());
                 ASSERT_EQ(sorted, brute) << "row " << i << ", update " << update;
-                std::vector<NeighbourCache::HalfPair> upper;
+                std::vector<Index> upper; // the pairs of the entries (i, k), k > i, in order
                 for (Index q = list.offsets[i]; q < list.offsets[i + 1]; ++q) {
                     const Index k = list.indices[q];
                     const double r2 = fsi::core::squared_distance(serial.x[k], serial.x[i]);
                     ASSERT_NEAR(w[q], kernel.value_squared(r2), 1e-15 * kernel.value(0.0));
+                    const Index pair = pairs.of_entry[q] & (Pairs::kUpperEnd - 1);
+                    const bool upper_end = (pairs.of_entry[q] & Pairs::kUpperEnd) != 0;
+                    const Index low = upper_end ? k : i; // the row that owns the pair
+                    ASSERT_EQ(upper_end, k < i);
+                    ASSERT_GE(pair, pairs.row_offsets[low]);
+                    ASSERT_LT(pair, pairs.row_offsets[low + 1]);
+                    ASSERT_EQ(pairs.neighbour[pair], upper_end ? i : k);
+                    ASSERT_EQ(w[q], pairs.weight[pair]) << "pair " << i << " - " << k;
+                    if (!upper_end) {
+                        upper.push_back(pair);
+                    }
+                    // The entry (k, i) of the other end has the same weight.
                     const auto mirror = std::find(list.indices.begin() + list.offsets[k],
                                                   list.indices.begin() + list.offsets[k + 1], i);
                     ASSERT_NE(mirror, list.indices.begin() + list.offsets[k + 1]);
-                    const Index qm = static_cast<Index>(mirror - list.indices.begin());
-                    ASSERT_EQ(w[q], w[qm]) << "pair " << i << " - " << k;
-                    pairs_of_fluid += i < nf || k < nf;
-                    if (k > i && i < nf) {
-                        upper.push_back({q, qm});
-                    }
+                    ASSERT_EQ(w[q], w[mirror - list.indices.begin()]);
                 }
-                if (i < nf) {
-                    const Index begin = serial.half_offsets[i];
-                    const Index end = serial.half_offsets[i + 1];
-                    ASSERT_EQ(static_cast<std::size_t>(end - begin), upper.size()) << "row " << i;
-                    for (std::size_t t = 0; t < upper.size(); ++t) {
-                        const auto& half = serial.half_pairs[begin + t];
-                        EXPECT_EQ(half.entry, upper[t].entry);
-                        EXPECT_EQ(half.mirror, upper[t].mirror);
-                        EXPECT_EQ(parallel.half_pairs[begin + t].entry, half.entry);
-                        EXPECT_EQ(parallel.half_pairs[begin + t].mirror, half.mirror);
-                    }
+                ASSERT_EQ(static_cast<std::size_t>(pairs.listed_count[i]), upper.size())
+                    << "row " << i;
+                for (std::size_t t = 0; t < upper.size(); ++t) {
+                    EXPECT_EQ(pairs.listed[pairs.row_offsets[i] + t], upper[t]);
                 }
+                listed_pairs += upper.size();
             }
-            // Every listed pair with a fluid end is in the half list once (two entries each).
-            EXPECT_EQ(2 * serial.half_pairs.size(), pairs_of_fluid);
+            // Each listed pair is listed by the row of its lower index once (two entries).
+            EXPECT_EQ(2 * listed_pairs, list.indices.size());
         }
         // The candidates were reused between searches.
         EXPECT_LT(serial.searches, 12);

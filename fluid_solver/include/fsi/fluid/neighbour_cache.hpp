@@ -44,17 +44,26 @@ class NeighbourCache {
     std::vector<Index> origin;
     core::NeighbourList list;
     std::vector<double> weight; // kernel weight per listed pair
-    // The half list: for each fluid row i, the listed entries (i, k) with k > i (fluid
-    // particles and ghosts), in list order, as the list position of (i, k) and of its mirror
-    // entry (k, i) in row k. Every pair of a fluid particle is in exactly one half row. Empty
-    // with periodic images (an image has no row of its own).
-    struct HalfPair {
-        Index entry;
-        Index mirror;
+    // The pairs, each once (without periodic images; empty with them). The candidates (i, k)
+    // with k > i of every row are numbered at each search, row by row in candidate order: the
+    // candidate pairs of row i are u in [row_offsets[i], row_offsets[i + 1]), with neighbour[u]
+    // = k. At each update, the listed ones among them come first in that range, in list
+    // order (listed_count[i] of them), each with its weight; every list entry q names its pair
+    // (of_entry[q], with kUpperEnd set in the row of k for the entry (k, i)).
+    struct Pairs {
+        static constexpr Index kUpperEnd = Index{1} << 30;
+        std::vector<Index> row_offsets;  // rows + 1
+        std::vector<Index> neighbour;    // per candidate pair
+        std::vector<Index> listed;       // per candidate pair: listed pairs, compacted per row
+        std::vector<Index> listed_count; // per row
+        std::vector<double> weight;      // per candidate pair (listed ones)
+        std::vector<Index> of_entry;     // per list entry
+        // Per row, the lowest index among its candidates (the row itself if none is lower): no
+        // listed neighbour of row i has a lower index, until the next search.
+        std::vector<Index> lowest_candidate;
     };
-    std::vector<Index> half_offsets; // fluid rows + 1
-    std::vector<HalfPair> half_pairs;
-    bool has_half_list() const { return !half_offsets.empty(); }
+    Pairs pairs;
+    bool has_pairs() const { return !pairs.row_offsets.empty(); }
     // Verlet candidates: pairs within support + skin at the last search, and the positions
     // of that search.
     std::unique_ptr<core::CellList> cells;
@@ -62,8 +71,8 @@ class NeighbourCache {
     std::vector<Vec> candidate_x;
     bool candidates_valid = false;
     std::int64_t searches = 0;
-    // The candidates were replaced from outside (a restart): their mirror is rebuilt.
-    void candidates_restored() { candidate_mirror_valid_ = false; }
+    // The candidates were replaced from outside (a restart): their pairs are rebuilt.
+    void candidates_restored() { candidate_pairs_valid_ = false; }
 
   private:
     void place_points(const FluidParticles& particles, const GhostSet& ghosts,
@@ -75,17 +84,18 @@ class NeighbourCache {
     // Without images: each pair once, from the row of its lower index.
     void filter_pairs(Index fluid_count, const core::GaussianKernel& kernel, bool ghost_pairs,
                       bool parallel);
-    void build_candidate_mirror(bool parallel);
+    void build_candidate_pairs(bool parallel);
 
-    // Per candidate c = (i, k): the index of the candidate (k, i) in row k. Built once per
-    // search (the candidate lists are symmetric without images).
-    std::vector<Index> candidate_mirror_;
-    bool candidate_mirror_valid_ = false;
-    // Scratch: per candidate, its position within its row of the list, or -1 (not kept); the
-    // transposed candidates (row of the other end, candidate index) while the mirror is built.
-    std::vector<Index> candidate_rank_;
+    // Per candidate: its pair, with Pairs::kUpperEnd when it is the candidate (k, i) of the
+    // pair (i, k); built with the pairs at each search.
+    std::vector<Index> candidate_pair_;
+    bool candidate_pairs_valid_ = false;
+    // Scratch: per candidate pair, listed (1) or not; the transposed candidates (row of the
+    // other end, candidate index) and the mirror of each candidate while the pairs are built.
+    std::vector<std::uint8_t> pair_listed_;
     std::vector<Index> transposed_row_;
     std::vector<Index> transposed_candidate_;
+    std::vector<Index> candidate_mirror_;
     std::vector<Index> cursor_;
 };
 
