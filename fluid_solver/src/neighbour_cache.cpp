@@ -183,12 +183,13 @@ void NeighbourCache::filter_each_row(Index n_fluid, const core::GaussianKernel& 
     }
 }
 
-// The candidate pairs. The mirror of every candidate comes from the transpose of the
-// candidate lists: row i of the transpose holds the candidates (j, i) of the other rows, by
-// ascending j (rows are visited in order), so the mirror of candidate (i, k) is found by a
-// binary search for k in row i of the transpose. Once per search: O(candidates), the transpose
-// serial, the rest parallel. Throws when the lists are not symmetric (they are, with the one
-// distance expression of the search; this guards the assumption of filter_pairs).
+// The candidate pairs. The mirror of a candidate comes from the transpose of the candidate
+// lists: row i of the transpose holds the candidates (j, i) of the other rows, by ascending j
+// (rows are visited in order), so the mirror of candidate (i, k) is found by a binary search
+// for k in row i of the transpose. Once per search: O(candidates), the transpose serial, the
+// rest parallel. Throws when the lists are not symmetric (they are, with the one distance
+// expression of the search; this guards the assumption of filter_pairs): every candidate
+// (i, k), k > i, must find its mirror, and there must be as many of them as of the others.
 void NeighbourCache::build_candidate_pairs(bool parallel) {
     const Index n = static_cast<Index>(candidates.offsets.size()) - 1;
     const Index* const offset = candidates.offsets.data();
@@ -196,7 +197,6 @@ void NeighbourCache::build_candidate_pairs(bool parallel) {
     const std::size_t total = candidates.indices.size();
     transposed_row_.resize(total);
     transposed_candidate_.resize(total);
-    candidate_mirror_.resize(total);
     cursor_.assign(candidates.offsets.begin(), candidates.offsets.end() - 1);
     bool symmetric = true;
     for (Index i = 0; i < n && symmetric; ++i) {
@@ -211,36 +211,28 @@ void NeighbourCache::build_candidate_pairs(bool parallel) {
             transposed_candidate_[p] = c;
         }
     }
-    const Index* const row = transposed_row_.data();
-    const Index* const transposed = transposed_candidate_.data();
-    Index* const mirror = candidate_mirror_.data();
     pairs.row_offsets.resize(static_cast<std::size_t>(n) + 1);
     pairs.row_offsets[0] = 0;
     pairs.lowest_candidate.resize(static_cast<std::size_t>(n));
     Index* const row_offset = pairs.row_offsets.data();
-#pragma omp parallel for if (parallel && symmetric) schedule(static) reduction(&& : symmetric)
+#pragma omp parallel for if (parallel) schedule(static)
     for (Index i = 0; i < n; ++i) {
-        const Index* const begin = row + offset[i];
-        const Index* const end = row + offset[i + 1];
         Index upper = 0;
         Index lowest = i;
         for (Index c = offset[i]; c < offset[i + 1]; ++c) {
-            const Index* const p = std::lower_bound(begin, end, candidate[c]);
-            const bool found = p != end && *p == candidate[c];
-            symmetric = symmetric && found;
-            mirror[c] = found ? transposed[p - row] : c;
             upper += candidate[c] > i;
             lowest = std::min(lowest, candidate[c]);
         }
         row_offset[i + 1] = upper;
         pairs.lowest_candidate[i] = lowest;
     }
+    for (Index i = 0; i < n; ++i) {
+        row_offset[i + 1] += row_offset[i];
+    }
+    symmetric = symmetric && 2 * static_cast<std::size_t>(row_offset[n]) == total;
     if (!symmetric) {
         throw core::SimulationError("fluid: the Verlet candidate lists are not symmetric (a pair "
                                     "listed from one end only)");
-    }
-    for (Index i = 0; i < n; ++i) {
-        row_offset[i + 1] += row_offset[i];
     }
     if (row_offset[n] >= Pairs::kUpperEnd) {
         throw core::SimulationError("fluid: more than 2^30 candidate pairs in one process");
@@ -252,21 +244,33 @@ void NeighbourCache::build_candidate_pairs(bool parallel) {
     pairs.listed_count.resize(static_cast<std::size_t>(n));
     pair_listed_.resize(pair_count);
     candidate_pair_.resize(total);
+    const Index* const row = transposed_row_.data();
+    const Index* const transposed = transposed_candidate_.data();
     Index* const neighbour = pairs.neighbour.data();
     Index* const pair_of = candidate_pair_.data();
-    // Each thread writes the pairs of its rows and the pair of both of their candidates (the
-    // mirror in another row: every candidate is written once).
-#pragma omp parallel for if (parallel) schedule(static)
+    // Each row numbers its pairs and writes the pair of both of their candidates (the mirror in
+    // another row: every candidate is written once).
+#pragma omp parallel for if (parallel) schedule(static) reduction(&& : symmetric)
     for (Index i = 0; i < n; ++i) {
+        const Index* const begin = row + offset[i];
+        const Index* const end = row + offset[i + 1];
         Index u = row_offset[i];
         for (Index c = offset[i]; c < offset[i + 1]; ++c) {
-            if (candidate[c] > i) {
-                neighbour[u] = candidate[c];
+            const Index k = candidate[c];
+            if (k > i) {
+                const Index* const p = std::lower_bound(begin, end, k);
+                const bool found = p != end && *p == k;
+                symmetric = symmetric && found;
+                neighbour[u] = k;
                 pair_of[c] = u;
-                pair_of[mirror[c]] = u | Pairs::kUpperEnd;
+                pair_of[found ? transposed[p - row] : c] = u | Pairs::kUpperEnd;
                 ++u;
             }
         }
+    }
+    if (!symmetric) {
+        throw core::SimulationError("fluid: the Verlet candidate lists are not symmetric (a pair "
+                                    "listed from one end only)");
     }
     candidate_pairs_valid_ = true;
 }

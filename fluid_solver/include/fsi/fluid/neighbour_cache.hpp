@@ -91,11 +91,10 @@ class NeighbourCache {
     std::vector<Index> candidate_pair_;
     bool candidate_pairs_valid_ = false;
     // Scratch: per candidate pair, listed (1) or not; the transposed candidates (row of the
-    // other end, candidate index) and the mirror of each candidate while the pairs are built.
+    // other end, candidate index) while the pairs are built.
     std::vector<std::uint8_t> pair_listed_;
     std::vector<Index> transposed_row_;
     std::vector<Index> transposed_candidate_;
-    std::vector<Index> candidate_mirror_;
     std::vector<Index> cursor_;
 };
 

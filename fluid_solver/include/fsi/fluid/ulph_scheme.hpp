@@ -81,7 +81,7 @@ class UlphScheme {
     bool sph_pressure_ = false;
     bool artificial_stress_on_ = false;
     double p_in_stress_ = 1.0;    // the pressure enters sigma M^-1 (ulph) or only the SPH term
-    std::vector<Vec> pair_force_; // scratch: the plain pair force of every listed entry
+    std::vector<Vec> pair_force_; // scratch: the plain pair force of every listed pair
 };
 
 // Isotropic shape tensor value m0 = tr(M) / d of a full square (cubic) lattice of spacing dx.
