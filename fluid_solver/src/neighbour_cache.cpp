@@ -13,7 +13,15 @@ void NeighbourCache::update(const FluidParticles& particles, const GhostSet& gho
                             bool ghost_pairs, bool parallel) {
     place_points(particles, ghosts, parameters, parallel);
     search_if_needed(parameters, particles.count() + ghosts.count(), parallel);
-    filter(particles.count(), kernel, ghost_pairs, parallel);
+    if (parameters.periodic_x) {
+        pairs = Pairs{};
+        filter_each_row(particles.count(), kernel, ghost_pairs, parallel);
+    } else {
+        if (!candidate_pairs_valid_) {
+            build_candidate_pairs(parallel);
+        }
+        filter_pairs(particles.count(), kernel, ghost_pairs, parallel);
+    }
 }
 
 void NeighbourCache::place_points(const FluidParticles& particles, const GhostSet& ghosts,
@@ -81,6 +89,7 @@ void NeighbourCache::search_if_needed(const FluidParameters& parameters, Index r
                      true, candidates, false);
         candidate_x.assign(x.begin(), x.end());
         candidates_valid = true;
+        candidate_pairs_valid_ = false;
         ++searches;
     }
 }
@@ -89,13 +98,14 @@ void NeighbourCache::search_if_needed(const FluidParameters& parameters, Index r
 // list's, so the lists are those of a fresh search, in the same order), and the kernel weight
 // of every listed pair, computed once per evaluation.
 //
-// Two passes over the candidates, with no candidate-sized buffers: pass 1 counts the kept
+// With periodic images (an image is listed but has no row, so the lists are not symmetric):
+// two passes over the candidates, with no candidate-sized buffers: pass 1 counts the kept
 // candidates of each row (the CSR offsets), pass 2 recomputes the same test and writes the kept
 // indices and their weights straight into the CSR rows. Per listed pair and evaluation that
 // streams 8 bytes per candidate (its index, twice) and 12 per pair (index and weight, written
 // once), against 16 and 24 with kept/r2 copies and a copy pass.
-void NeighbourCache::filter(Index n_fluid, const core::GaussianKernel& kernel, bool ghost_pairs,
-                            bool parallel) {
+void NeighbourCache::filter_each_row(Index n_fluid, const core::GaussianKernel& kernel,
+                                     bool ghost_pairs, bool parallel) {
     const Index n = static_cast<Index>(candidates.offsets.size()) - 1;
     const double support2 = support * support;
     const Index* const candidate = candidates.indices.data();
@@ -170,6 +180,211 @@ void NeighbourCache::filter(Index n_fluid, const core::GaussianKernel& kernel, b
         throw core::SimulationError("fluid: the neighbour filter counted a different number of "
                                     "pairs in its two passes (inconsistent floating-point "
                                     "evaluation; build without -ffast-math)");
+    }
+}
+
+// The candidate pairs. The mirror of a candidate comes from the transpose of the candidate
+// lists: row i of the transpose holds the candidates (j, i) of the other rows, by ascending j
+// (rows are visited in order), so the mirror of candidate (i, k) is found by a binary search
+// for k in row i of the transpose. Once per search: O(candidates), the transpose serial, the
+// rest parallel. Throws when the lists are not symmetric (they are, with the one distance
+// expression of the search; this guards the assumption of filter_pairs): every candidate
+// (i, k), k > i, must find its mirror, and there must be as many of them as of the others.
+void NeighbourCache::build_candidate_pairs(bool parallel) {
+    const Index n = static_cast<Index>(candidates.offsets.size()) - 1;
+    const Index* const offset = candidates.offsets.data();
+    const Index* const candidate = candidates.indices.data();
+    const std::size_t total = candidates.indices.size();
+    transposed_row_.resize(total);
+    transposed_candidate_.resize(total);
+    cursor_.assign(candidates.offsets.begin(), candidates.offsets.end() - 1);
+    bool symmetric = true;
+    for (Index i = 0; i < n && symmetric; ++i) {
+        for (Index c = offset[i]; c < offset[i + 1]; ++c) {
+            const Index k = candidate[c];
+            if (k >= n || cursor_[k] >= offset[k + 1]) {
+                symmetric = false;
+                break;
+            }
+            const Index p = cursor_[k]++;
+            transposed_row_[p] = i;
+            transposed_candidate_[p] = c;
+        }
+    }
+    pairs.row_offsets.resize(static_cast<std::size_t>(n) + 1);
+    pairs.row_offsets[0] = 0;
+    pairs.lowest_candidate.resize(static_cast<std::size_t>(n));
+    Index* const row_offset = pairs.row_offsets.data();
+#pragma omp parallel for if (parallel) schedule(static)
+    for (Index i = 0; i < n; ++i) {
+        Index upper = 0;
+        Index lowest = i;
+        for (Index c = offset[i]; c < offset[i + 1]; ++c) {
+            upper += candidate[c] > i;
+            lowest = std::min(lowest, candidate[c]);
+        }
+        row_offset[i + 1] = upper;
+        pairs.lowest_candidate[i] = lowest;
+    }
+    for (Index i = 0; i < n; ++i) {
+        row_offset[i + 1] += row_offset[i];
+    }
+    symmetric = symmetric && 2 * static_cast<std::size_t>(row_offset[n]) == total;
+    if (!symmetric) {
+        throw core::SimulationError("fluid: the Verlet candidate lists are not symmetric (a pair "
+                                    "listed from one end only)");
+    }
+    if (row_offset[n] >= Pairs::kUpperEnd) {
+        throw core::SimulationError("fluid: more than 2^30 candidate pairs in one process");
+    }
+    const std::size_t pair_count = static_cast<std::size_t>(row_offset[n]);
+    pairs.neighbour.resize(pair_count);
+    pairs.listed.resize(pair_count);
+    pairs.weight.resize(pair_count);
+    pairs.listed_count.resize(static_cast<std::size_t>(n));
+    pair_listed_.resize(pair_count);
+    candidate_pair_.resize(total);
+    const Index* const row = transposed_row_.data();
+    const Index* const transposed = transposed_candidate_.data();
+    Index* const neighbour = pairs.neighbour.data();
+    Index* const pair_of = candidate_pair_.data();
+    // Each row numbers its pairs and writes the pair of both of their candidates (the mirror in
+    // another row: every candidate is written once).
+#pragma omp parallel for if (parallel) schedule(static) reduction(&& : symmetric)
+    for (Index i = 0; i < n; ++i) {
+        const Index* const begin = row + offset[i];
+        const Index* const end = row + offset[i + 1];
+        Index u = row_offset[i];
+        for (Index c = offset[i]; c < offset[i + 1]; ++c) {
+            const Index k = candidate[c];
+            if (k > i) {
+                const Index* const p = std::lower_bound(begin, end, k);
+                const bool found = p != end && *p == k;
+                symmetric = symmetric && found;
+                neighbour[u] = k;
+                pair_of[c] = u;
+                pair_of[found ? transposed[p - row] : c] = u | Pairs::kUpperEnd;
+                ++u;
+            }
+        }
+    }
+    if (!symmetric) {
+        throw core::SimulationError("fluid: the Verlet candidate lists are not symmetric (a pair "
+                                    "listed from one end only)");
+    }
+    candidate_pairs_valid_ = true;
+}
+
+// Without images: each pair once. Pass 1 tests the candidate pairs (i, k), k > i, of every row
+// (pairs of two ghosts only with ghost_pairs), marks them listed or not, compacts the listed
+// ones at the start of the row's pair range, and computes their weights (queued over several
+// rows for one vectorised loop). Pass 2 counts the listed candidates of every row through
+// their pairs (the CSR offsets follow), pass 3 writes each row's list in candidate order with
+// the weight and the pair of every entry, reading the pairs of the other end where the row is
+// the upper one: a row writes only its own entries, reads are near (the other end's pairs),
+// and no pair is tested or weighted twice. The lists and weights are the bits of
+// filter_each_row: the same test and, as |x_k - x_i|^2 = |x_i - x_k|^2 bit for bit, the same
+// decision and weight from either end.
+void NeighbourCache::filter_pairs(Index n_fluid, const core::GaussianKernel& kernel,
+                                  bool ghost_pairs, bool parallel) {
+    const Index n = static_cast<Index>(candidates.offsets.size()) - 1;
+    const double support2 = support * support;
+    const Index* const candidate = candidates.indices.data();
+    const Index* const candidate_offset = candidates.offsets.data();
+    const Index* const pair_of = candidate_pair_.data();
+    const Index* const row_offset = pairs.row_offsets.data();
+    const Index* const neighbour = pairs.neighbour.data();
+    Index* const listed_pair = pairs.listed.data();
+    Index* const listed_count = pairs.listed_count.data();
+    double* const pair_weight = pairs.weight.data();
+    std::uint8_t* const listed = pair_listed_.data();
+    const Vec* const xp = x.data();
+    constexpr Index kMask = Pairs::kUpperEnd - 1;
+    constexpr Index kChunk = 64;
+    constexpr Index kQueue = 256;
+    list.offsets.resize(static_cast<std::size_t>(n) + 1);
+    list.offsets[0] = 0;
+#pragma omp parallel if (parallel)
+    {
+        Index queued = 0;
+        Index queue_pair[kQueue];
+        double queue_r2[kQueue];
+        const auto store_weights = [&] {
+            double value[kQueue];
+#pragma omp simd
+            for (Index t = 0; t < queued; ++t) {
+                value[t] = kernel.value_squared_in_support(queue_r2[t]);
+            }
+            for (Index t = 0; t < queued; ++t) {
+                pair_weight[queue_pair[t]] = value[t];
+            }
+            queued = 0;
+        };
+#pragma omp for schedule(static)
+        for (Index i = 0; i < n; ++i) {
+            const Vec xi = xp[i];
+            const bool kinds = i < n_fluid || ghost_pairs; // k > i: a ghost if i is one
+            Index* const row_listed = listed_pair + row_offset[i];
+            Index count = 0;
+            for (Index u0 = row_offset[i]; u0 < row_offset[i + 1]; u0 += kChunk) {
+                const Index u1 = std::min(u0 + kChunk, row_offset[i + 1]);
+                if (queued + (u1 - u0) > kQueue) {
+                    store_weights();
+                }
+                for (Index u = u0; u < u1; ++u) {
+                    const double r2 = core::squared_distance(xp[neighbour[u]], xi);
+                    const bool keep = (r2 < support2) & kinds;
+                    listed[u] = keep;
+                    row_listed[count] = u;
+                    queue_pair[queued] = u;
+                    queue_r2[queued] = r2;
+                    count += keep;
+                    queued += keep;
+                }
+            }
+            listed_count[i] = count;
+        }
+        store_weights();
+#pragma omp for schedule(static)
+        for (Index i = 0; i < n; ++i) {
+            Index count = 0;
+            for (Index c = candidate_offset[i]; c < candidate_offset[i + 1]; ++c) {
+                count += listed[pair_of[c] & kMask];
+            }
+            list.offsets[i + 1] = count;
+        }
+    }
+    for (Index i = 0; i < n; ++i) {
+        list.offsets[i + 1] += list.offsets[i];
+    }
+    list.indices.resize(static_cast<std::size_t>(list.offsets[n]));
+    weight.resize(list.indices.size());
+    pairs.of_entry.resize(list.indices.size());
+    Index* const indices = list.indices.data();
+    double* const w = weight.data();
+    Index* const of_entry = pairs.of_entry.data();
+    const Index* const offset = list.offsets.data();
+    // Pass 3: chunks of a row's candidates compacted in a stack buffer (branch-free), then
+    // written to the row.
+#pragma omp parallel for if (parallel) schedule(static)
+    for (Index i = 0; i < n; ++i) {
+        Index q = offset[i];
+        for (Index c0 = candidate_offset[i]; c0 < candidate_offset[i + 1]; c0 += kChunk) {
+            const Index c1 = std::min(c0 + kChunk, candidate_offset[i + 1]);
+            Index kept[kChunk];
+            Index m = 0;
+            for (Index c = c0; c < c1; ++c) {
+                kept[m] = c;
+                m += listed[pair_of[c] & kMask];
+            }
+            for (Index t = 0; t < m; ++t) {
+                const Index p = pair_of[kept[t]];
+                indices[q + t] = candidate[kept[t]];
+                w[q + t] = pair_weight[p & kMask];
+                of_entry[q + t] = p;
+            }
+            q += m;
+        }
     }
 }
 
