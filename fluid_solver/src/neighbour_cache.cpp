@@ -31,7 +31,7 @@ void NeighbourCache::place_points(const FluidParticles& particles, const GhostSe
     const Index n = nf + ng;
     x.resize(n);
     origin.resize(n);
-#pragma omp parallel for if (parallel) schedule(static)
+#pragma omp parallel for if (parallel) schedule(runtime)
     for (Index i = 0; i < nf; ++i) {
         x[i] = particles.x[i];
         origin[i] = i;
@@ -73,7 +73,7 @@ void NeighbourCache::search_if_needed(const FluidParameters& parameters, Index r
     if (!search) {
         const Index n = point_count();
         double moved2 = 0.0;
-#pragma omp parallel for if (parallel) schedule(static) reduction(max : moved2)
+#pragma omp parallel for if (parallel) schedule(runtime) reduction(max : moved2)
         for (Index k = 0; k < n; ++k) {
             moved2 = std::max(moved2, core::squared_distance(x[k], candidate_x[k]));
         }
@@ -114,7 +114,7 @@ void NeighbourCache::filter_each_row(Index n_fluid, const core::GaussianKernel& 
     const Index* const o = origin.data();
     list.offsets.resize(static_cast<std::size_t>(n) + 1);
     list.offsets[0] = 0;
-#pragma omp parallel for if (parallel) schedule(static)
+#pragma omp parallel for if (parallel) schedule(runtime)
     for (Index i = 0; i < n; ++i) {
         const Vec xi = xp[i];
         Index count = 0;
@@ -146,7 +146,7 @@ void NeighbourCache::filter_each_row(Index n_fluid, const core::GaussianKernel& 
     // of bounds.
     constexpr Index kChunk = 128;
     bool mismatch = false;
-#pragma omp parallel for if (parallel) schedule(static) reduction(|| : mismatch)
+#pragma omp parallel for if (parallel) schedule(runtime) reduction(|| : mismatch)
     for (Index i = 0; i < n; ++i) {
         const Vec xi = xp[i];
         const bool fluid_row = i < n_fluid || ghost_pairs;
@@ -215,7 +215,7 @@ void NeighbourCache::build_candidate_pairs(bool parallel) {
     pairs.row_offsets[0] = 0;
     pairs.lowest_candidate.resize(static_cast<std::size_t>(n));
     Index* const row_offset = pairs.row_offsets.data();
-#pragma omp parallel for if (parallel) schedule(static)
+#pragma omp parallel for if (parallel) schedule(runtime)
     for (Index i = 0; i < n; ++i) {
         Index upper = 0;
         Index lowest = i;
@@ -250,7 +250,7 @@ void NeighbourCache::build_candidate_pairs(bool parallel) {
     Index* const pair_of = candidate_pair_.data();
     // Each row numbers its pairs and writes the pair of both of their candidates (the mirror in
     // another row: every candidate is written once).
-#pragma omp parallel for if (parallel) schedule(static) reduction(&& : symmetric)
+#pragma omp parallel for if (parallel) schedule(runtime) reduction(&& : symmetric)
     for (Index i = 0; i < n; ++i) {
         const Index* const begin = row + offset[i];
         const Index* const end = row + offset[i + 1];
@@ -320,7 +320,7 @@ void NeighbourCache::filter_pairs(Index n_fluid, const core::GaussianKernel& ker
             }
             queued = 0;
         };
-#pragma omp for schedule(static)
+#pragma omp for schedule(runtime)
         for (Index i = 0; i < n; ++i) {
             const Vec xi = xp[i];
             const bool kinds = i < n_fluid || ghost_pairs; // k > i: a ghost if i is one
@@ -345,7 +345,7 @@ void NeighbourCache::filter_pairs(Index n_fluid, const core::GaussianKernel& ker
             listed_count[i] = count;
         }
         store_weights();
-#pragma omp for schedule(static)
+#pragma omp for schedule(runtime)
         for (Index i = 0; i < n; ++i) {
             Index count = 0;
             for (Index c = candidate_offset[i]; c < candidate_offset[i + 1]; ++c) {
@@ -366,7 +366,7 @@ void NeighbourCache::filter_pairs(Index n_fluid, const core::GaussianKernel& ker
     const Index* const offset = list.offsets.data();
     // Pass 3: chunks of a row's candidates compacted in a stack buffer (branch-free), then
     // written to the row.
-#pragma omp parallel for if (parallel) schedule(static)
+#pragma omp parallel for if (parallel) schedule(runtime)
     for (Index i = 0; i < n; ++i) {
         Index q = offset[i];
         for (Index c0 = candidate_offset[i]; c0 < candidate_offset[i + 1]; c0 += kChunk) {

@@ -129,7 +129,7 @@ Index UlphScheme::evaluate(FluidParticles& particles, GhostSet& ghosts,
 void UlphScheme::fluid_fields(const FluidParticles& particles, PointFields& fields,
                               bool parallel) const {
     const Index nf = particles.count();
-#pragma omp parallel for if (parallel) schedule(static)
+#pragma omp parallel for if (parallel) schedule(runtime)
     for (Index i = 0; i < nf; ++i) {
         const double rho = particles.rho[i];
         const double p = particles.p[i];
@@ -150,7 +150,7 @@ void UlphScheme::ghost_shape_tensors(const GhostSet& ghosts, const NeighbourCach
                                      PointFields& fields, Index nf, bool parallel) {
     const bool walls_done = wall_shape_ready;
     const Index ng = ghosts.count();
-#pragma omp parallel for if (parallel) schedule(static)
+#pragma omp parallel for if (parallel) schedule(runtime)
     for (Index s = 0; s < ng; ++s) {
         if (walls_done && ghosts.group[s] == kWallGroup) {
             continue;
@@ -190,7 +190,7 @@ void UlphScheme::ghost_fields(const FluidParticles& particles, GhostSet& ghosts,
     const double p_in_stress = p_in_stress_;
     const Index nf = particles.count();
     const Index ng = ghosts.count();
-#pragma omp parallel for if (parallel) schedule(dynamic, 64)
+#pragma omp parallel for if (parallel) schedule(runtime)
     for (Index s = 0; s < ng; ++s) {
         const Index i = nf + s;
         double sum_w = 0.0;
@@ -278,7 +278,7 @@ Index UlphScheme::shape_pass(FluidParticles& particles, const NeighbourCache& po
     const double* vol = fields.volume.data();
     const Index nf = particles.count();
     Index fallbacks = 0;
-#pragma omp parallel for if (parallel) schedule(static) reduction(+ : fallbacks)
+#pragma omp parallel for if (parallel) schedule(runtime) reduction(+ : fallbacks)
     for (Index i = 0; i < nf; ++i) {
         Mat shape = Mat::Zero();
         Mat visc_sum = Mat::Zero();
@@ -325,7 +325,7 @@ void UlphScheme::wall_shear_stress(const FluidParticles& particles, GhostSet& gh
     const double p_in_stress = p_in_stress_;
     const Index nf = particles.count();
     const Index ng = ghosts.count();
-#pragma omp parallel for if (parallel) schedule(static)
+#pragma omp parallel for if (parallel) schedule(runtime)
     for (Index s = 0; s < ng; ++s) {
         if (!ghosts.no_slip[s]) {
             continue;
@@ -445,7 +445,7 @@ void UlphScheme::plain_force_passes(FluidParticles& particles, GhostSet& ghosts,
                 sum_row(i);
             }
         }
-#pragma omp for schedule(dynamic, 64)
+#pragma omp for schedule(runtime)
         for (Index s = 0; s < ng; ++s) {
             const Index i = nf + s;
             Vec force = Vec::Zero();
@@ -478,7 +478,7 @@ void UlphScheme::general_force_passes(FluidParticles& particles, GhostSet& ghost
     const Vec g = params_.gravity;
     const Index nf = particles.count();
     const Index ng = ghosts.count();
-#pragma omp parallel for if (parallel) schedule(static)
+#pragma omp parallel for if (parallel) schedule(runtime)
     for (Index i = 0; i < nf; ++i) {
         Vec force = Vec::Zero();
         for (Index q = points.list.offsets[i]; q < points.list.offsets[i + 1]; ++q) {
@@ -487,7 +487,7 @@ void UlphScheme::general_force_passes(FluidParticles& particles, GhostSet& ghost
         }
         particles.dvdt[i] = force / particles.m[i] + g;
     }
-#pragma omp parallel for if (parallel) schedule(dynamic, 64)
+#pragma omp parallel for if (parallel) schedule(runtime)
     for (Index s = 0; s < ng; ++s) {
         const Index i = nf + s;
         Vec force = Vec::Zero();
