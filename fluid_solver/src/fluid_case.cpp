@@ -5,6 +5,7 @@
 #include "fsi/core/output.hpp"
 
 #include <cmath>
+#include <limits>
 #include <optional>
 #include <sstream>
 
@@ -102,6 +103,32 @@ InternalWall read_internal_wall(const core::ConfigTable& wall, const Box& tank, 
     return result;
 }
 
+// fluid.tension ("none" | "reset_density" | "pressure_floor") and, for "pressure_floor",
+// fluid.pressure_floor [Pa] <= 0 (default 0). The boolean clamp_negative_pressure it replaces
+// is refused with the key to use instead.
+void read_tension(const core::ConfigTable& fluid, FluidParameters& p) {
+    if (fluid.has("clamp_negative_pressure")) {
+        fluid.fail("clamp_negative_pressure",
+                   "was replaced by fluid.tension: clamp_negative_pressure = true is "
+                   "tension = \"reset_density\", false is tension = \"none\"; the pressure "
+                   "bounded in the equation of state only is tension = \"pressure_floor\" "
+                   "(docs/fluid.md)");
+    }
+    const std::string tension =
+        fluid.choice_or("tension", "none", {"none", "reset_density", "pressure_floor"});
+    if (tension == "pressure_floor") {
+        p.tension = Tension::pressure_floor;
+        p.pressure_floor = fluid.number_or(
+            "pressure_floor", 0.0, core::in_range(-std::numeric_limits<double>::max(), 0.0, "Pa"));
+        return;
+    }
+    p.tension = tension == "reset_density" ? Tension::reset_density : Tension::none;
+    if (fluid.has("pressure_floor")) {
+        fluid.fail("pressure_floor",
+                   "is read only with tension = \"pressure_floor\" (here \"" + tension + "\")");
+    }
+}
+
 // [fluid]'s parameters other than the geometry, the water and the viscosity; returns whether
 // the water starts hydrostatic (initial_pressure).
 bool read_parameters(const core::ConfigTable& fluid, FluidCase& scene) {
@@ -148,7 +175,7 @@ bool read_parameters(const core::ConfigTable& fluid, FluidCase& scene) {
     p.artificial_stress = fluid.number_or("artificial_stress", 0.0, core::in_range(0.0, 1.0));
     p.artificial_stress_exponent =
         static_cast<int>(fluid.integer_or("artificial_stress_exponent", 4, 1, 8));
-    p.clamp_negative_pressure = fluid.boolean_or("clamp_negative_pressure", false);
+    read_tension(fluid, p);
     p.clamp_negative_wall_pressure = fluid.boolean_or("clamp_negative_wall_pressure", true);
     scene.fixed_time_step = fluid.number_or("time_step", 0.0, core::non_negative("s"));
     return fluid.choice_or("initial_pressure", "hydrostatic", {"hydrostatic", "zero"}) ==

@@ -77,17 +77,36 @@ void FluidParticles::restore_step_start() {
 void apply_equation_of_state(FluidParticles& particles, const FluidParameters& parameters,
                              bool parallel) {
     const double rho0 = parameters.rest_density;
+    const double c0 = parameters.sound_speed;
+    const double gamma = parameters.gamma;
     const Index n = particles.count();
     double* const rho = particles.rho.data();
     double* const p = particles.p.data();
+    switch (parameters.tension) {
+    case Tension::none:
 #pragma omp parallel for if (parallel) schedule(static)
-    for (Index i = 0; i < n; ++i) {
-        if (parameters.clamp_negative_pressure) {
-            // No tension: a density below rest has no meaning (and no restoring force), so it
-            // is reset to rho0; otherwise stretched surface particles drift to collapse.
-            rho[i] = std::max(rho[i], rho0);
+        for (Index i = 0; i < n; ++i) {
+            p[i] = tait_pressure(rho[i], rho0, c0, gamma);
         }
-        p[i] = tait_pressure(rho[i], rho0, parameters.sound_speed, parameters.gamma);
+        break;
+    case Tension::reset_density:
+        // The density itself is raised to rho0: the expansion the continuity equation gave is
+        // lost, and with it every p < 0.
+#pragma omp parallel for if (parallel) schedule(static)
+        for (Index i = 0; i < n; ++i) {
+            rho[i] = std::max(rho[i], rho0);
+            p[i] = tait_pressure(rho[i], rho0, c0, gamma);
+        }
+        break;
+    case Tension::pressure_floor: {
+        // The pressure is bounded, the density is not touched.
+        const double p_min = parameters.pressure_floor;
+#pragma omp parallel for if (parallel) schedule(static)
+        for (Index i = 0; i < n; ++i) {
+            p[i] = floored_pressure(tait_pressure(rho[i], rho0, c0, gamma), p_min);
+        }
+        break;
+    }
     }
 }
 

@@ -70,11 +70,19 @@ std::string error_of(const std::string& text) {
     return "";
 }
 
-std::string with_tank_keys(const std::string& keys) {
+// tank_case("") with `keys` added after the line `anchor`.
+std::string with_keys_after(const std::string& anchor, const std::string& keys) {
     std::string text = tank_case("");
-    const std::string anchor = "wall_layers = 4\n";
     text.replace(text.find(anchor), anchor.size(), anchor + keys);
     return text;
+}
+
+std::string with_tank_keys(const std::string& keys) {
+    return with_keys_after("wall_layers = 4\n", keys);
+}
+
+std::string with_fluid_keys(const std::string& keys) {
+    return with_keys_after("sound_speed = 20.0\n", keys);
 }
 
 TEST(FluidCase, OpenTopDomainReachesTheHeadroomAboveTheTank) {
@@ -221,6 +229,34 @@ width = 0.05
         EXPECT_LT(x(kVertical), 0.1);
     }
     EXPECT_NEAR(scene.fluid_height, 0.1, 1e-12);
+}
+
+// fluid.tension: the three treatments, the floor only with "pressure_floor", and the boolean it
+// replaced refused with the key to use.
+TEST(FluidCase, TensionTreatmentIsReadWithItsFloor) {
+    EXPECT_EQ(build(tank_case("")).parameters.tension, Tension::none);
+    EXPECT_EQ(build(with_fluid_keys("tension = \"reset_density\"\n")).parameters.tension,
+              Tension::reset_density);
+    const FluidCase floor = build(with_fluid_keys("tension = \"pressure_floor\"\n"));
+    EXPECT_EQ(floor.parameters.tension, Tension::pressure_floor);
+    EXPECT_EQ(floor.parameters.pressure_floor, 0.0);
+    const FluidCase deeper =
+        build(with_fluid_keys("tension = \"pressure_floor\"\npressure_floor = -2000.0\n"));
+    EXPECT_EQ(deeper.parameters.pressure_floor, -2000.0);
+}
+
+TEST(FluidCase, BadTensionKeysAreRefusedNamingTheKey) {
+    const std::string old = error_of(with_fluid_keys("clamp_negative_pressure = true\n"));
+    EXPECT_NE(old.find("clamp_negative_pressure"), std::string::npos) << old;
+    EXPECT_NE(old.find("tension = \"reset_density\""), std::string::npos) << old;
+    const std::string positive =
+        error_of(with_fluid_keys("tension = \"pressure_floor\"\npressure_floor = 10.0\n"));
+    EXPECT_NE(positive.find("pressure_floor"), std::string::npos) << positive;
+    const std::string unused = error_of(with_fluid_keys("pressure_floor = -10.0\n"));
+    EXPECT_NE(unused.find("pressure_floor"), std::string::npos) << unused;
+    const std::string unknown = error_of(with_fluid_keys("tension = \"clamp\"\n"));
+    EXPECT_NE(unknown.find("tension"), std::string::npos) << unknown;
+    EXPECT_NE(unknown.find("pressure_floor"), std::string::npos) << unknown; // lists the choices
 }
 
 } // namespace

@@ -10,6 +10,7 @@
 #include <cmath>
 #include <random>
 #include <string>
+#include <vector>
 
 using namespace fsi::fluid;
 using fsi::core::Box;
@@ -132,6 +133,99 @@ TEST(FluidOperators, UniformFlowHasNoDensityRateInTheInterior) {
         // v_J - v_I is exactly zero: every term vanishes
         EXPECT_EQ(solver.density_rates()[i], 0.0);
     }
+}
+
+// The tension treatments of apply_equation_of_state (FluidParameters::tension) on particles
+// below, at and above rho0: reset_density changes the density, pressure_floor only the
+// pressure.
+TEST(FluidTension, PressureFloorBoundsThePressureAndLeavesTheDensity) {
+    FluidInit init;
+    init.position = lattice(3, 1, 0.0, 1);
+    const std::vector<double> rho = {980.0, 1000.0, 1010.0};
+    init.position.resize(rho.size());
+    init.density = rho;
+    FluidParameters p = parameters();
+    const auto tait = [&](double r) { return tait_pressure(r, 1000.0, p.sound_speed, p.gamma); };
+    const auto eos = [&](Tension tension, double floor) {
+        p.tension = tension;
+        p.pressure_floor = floor;
+        FluidParticles particles = make_particles(init, p.rest_density, kVolume);
+        apply_equation_of_state(particles, p, false);
+        return particles;
+    };
+    const FluidParticles none = eos(Tension::none, 0.0);
+    const FluidParticles reset = eos(Tension::reset_density, 0.0);
+    const FluidParticles floor0 = eos(Tension::pressure_floor, 0.0);
+    const FluidParticles floor1 = eos(Tension::pressure_floor, -1000.0);
+    for (std::size_t i = 0; i < rho.size(); ++i) {
+        EXPECT_EQ(none.rho[i], rho[i]);
+        EXPECT_EQ(none.p[i], tait(rho[i]));
+        EXPECT_EQ(floor0.rho[i], rho[i]); // the density is the continuity equation's
+        EXPECT_EQ(floor1.rho[i], rho[i]);
+        EXPECT_EQ(floor0.p[i], std::max(tait(rho[i]), 0.0));
+        EXPECT_EQ(floor1.p[i], std::max(tait(rho[i]), -1000.0));
+        EXPECT_EQ(reset.rho[i], std::max(rho[i], 1000.0));
+        EXPECT_GE(reset.p[i], 0.0);
+    }
+    ASSERT_LT(tait(980.0), -1000.0); // the floors act on the first particle
+    EXPECT_EQ(reset.rho[0], 1000.0);
+    EXPECT_EQ(floor1.p[0], -1000.0);
+    EXPECT_EQ(floor0.p[2], tait(1010.0)); // compression untouched
+}
+
+// A free block in uniform expansion v = k x: the continuity equation gives the interior
+// drho/dt = -rho d k. With the pressure floor the densities follow it below rho0 (and the
+// pressures stay at the floor); the density reset throws the expansion away.
+TEST(FluidTension, PressureFloorKeepsTheContinuityStateOfAnExpandingBlock) {
+    constexpr int n = 16;
+    constexpr double k = 2.0; // [1/s]
+    FluidInit init;
+    init.position = lattice(n, n, 0.0, 1);
+    const Vec centre = Vec::Constant(0.5 * n * kDx);
+    for (const Vec& x : init.position) {
+        init.velocity.push_back(k * (x - centre));
+    }
+    FluidParameters p = parameters();
+    p.gravity = Vec::Zero();
+    p.viscosity = 0.0;
+    p.artificial_viscosity = 0.0;
+    struct State {
+        std::vector<Vec> positions;
+        std::vector<double> densities, pressures;
+        Index fluid_count() const { return static_cast<Index>(positions.size()); }
+    };
+    const auto run = [&](Tension tension) {
+        p.tension = tension;
+        FluidModel solver(p, init, WallInit{}, WallMotion{});
+        const double dt = 1e-4;
+        for (int s = 0; s < 10; ++s) {
+            solver.step(dt);
+        }
+        return State{{solver.positions().begin(), solver.positions().end()},
+                     {solver.densities().begin(), solver.densities().end()},
+                     {solver.pressures().begin(), solver.pressures().end()}};
+    };
+    const State floor = run(Tension::pressure_floor);
+    const State reset = run(Tension::reset_density);
+    // No pressure acts (p = 0 at rho0, floored below), so x = x0 + v0 t, div v = d k / (1 + k t)
+    // and rho = rho0 (1 + k t)^-d: 0.996 rho0 in 2D at t = 1 ms.
+    const double expected = 1000.0 * std::pow(1.0 + k * 1e-3, -kDim);
+    const double lo = centre(0) - 0.25 * n * kDx;
+    const double hi = centre(0) + 0.25 * n * kDx;
+    int checked = 0;
+    for (Index i = 0; i < floor.fluid_count(); ++i) {
+        EXPECT_EQ(floor.pressures[i], 0.0);
+        EXPECT_GE(reset.densities[i], 1000.0);
+        if (interior(floor.positions[i], lo, hi, 0.0)) {
+            // within 1 % of the drop (the scheme's time error; the operator is exact here)
+            EXPECT_NEAR(floor.densities[i], expected, 0.01 * (1000.0 - expected));
+            ++checked;
+        }
+        if (interior(reset.positions[i], lo, hi, 0.0)) {
+            EXPECT_EQ(reset.densities[i], 1000.0); // the expansion is lost
+        }
+    }
+    EXPECT_GT(checked, 0);
 }
 
 TEST(FluidPairForces, ConserveLinearMomentumToRoundOff) {

@@ -51,6 +51,16 @@ TEST(FluidEos, InverseClampsBelowTheTensionFloor) {
     EXPECT_GT(rho, 0.0);
 }
 
+TEST(FluidEos, PressureFloorBoundsOnlyTension) {
+    const double stretched = tait_pressure(0.98 * kRho0, kRho0, kC0, kGamma); // ~ -30 kPa
+    const double compressed = tait_pressure(1.01 * kRho0, kRho0, kC0, kGamma);
+    ASSERT_LT(stretched, -1000.0);
+    EXPECT_EQ(floored_pressure(stretched, 0.0), 0.0);
+    EXPECT_EQ(floored_pressure(stretched, -1000.0), -1000.0);
+    EXPECT_EQ(floored_pressure(compressed, 0.0), compressed);
+    EXPECT_EQ(floored_pressure(-500.0, -1000.0), -500.0); // above the floor: unchanged
+}
+
 TEST(FluidArtificialViscosity, ActsOnlyOnApproachingPairsAndIsSymmetric) {
     const double h = 0.012;
     const Vec x = vec(0.01, 0.003);

@@ -40,6 +40,16 @@ enum class PressureGradient : std::uint8_t { ulph = 0, sph = 1 };
 // are those at the start of the next), the cheaper scheme common in SPH codes.
 enum class TimeIntegrator : std::uint8_t { predictor_corrector = 0, velocity_verlet = 1 };
 
+// Treatment of tension (p < 0) in the fluid, applied where the pressure is computed from the
+// density (apply_equation_of_state):
+//   none:           p = Tait(rho) (2-6), tension as the EOS gives it (the paper);
+//   reset_density:  rho := max(rho, rho0) after every update, then p = Tait(rho) >= 0 -- the
+//                   continuity state itself is changed (every expansion is thrown away);
+//   pressure_floor: p = max(Tait(rho), pressure_floor), rho untouched: the bound is a
+//                   property of the EOS only (a fluid that sustains no more tension than
+//                   -pressure_floor), the density keeps what the continuity equation says.
+enum class Tension : std::uint8_t { none = 0, reset_density = 1, pressure_floor = 2 };
+
 struct FluidParameters {
     double dx = 0.01;                  // initial particle spacing [m]
     double rest_density = 1000.0;      // rho0 [kg/m^3]
@@ -73,11 +83,10 @@ struct FluidParameters {
     // Ghost pressures below zero (tension at a wetted wall near the free surface) would pull
     // fluid into the wall; clamp them to 0 (default) or keep (2-42) as it is.
     bool clamp_negative_wall_pressure = true;
-    // No tension in the fluid: densities below rho0 are reset to rho0 (so p >= 0) after every
-    // update (free-surface flows, where a surface particle would otherwise stick to a wall or
-    // stretch in a jet until the density collapses).
-    bool clamp_negative_pressure = false;
-    Box domain; // particles leaving it stop the run
+    // What the fluid does under tension (apply_equation_of_state; docs/fluid.md "Tension").
+    Tension tension = Tension::none;
+    double pressure_floor = 0.0; // p_min of Tension::pressure_floor [Pa], <= 0
+    Box domain;                  // particles leaving it stop the run
     // Wall guard: a fluid particle found beyond a face of this box (the tank's inner faces,
     // moving with the tank) after a step is mirrored back and its normal velocity set to the
     // wall's. A last line of defence against penetration in violent impacts; every event is

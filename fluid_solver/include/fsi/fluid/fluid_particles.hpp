@@ -33,8 +33,9 @@ struct FluidParticles {
 // Throws core::Error when the arrays of `init` differ in length.
 FluidParticles make_particles(const FluidInit& init, double rest_density, double volume);
 
-// p = Tait(rho) (2-6) for every particle. With clamp_negative_pressure, densities below rho0
-// are first reset to rho0 (no tension; docs/fluid.md).
+// p = Tait(rho) (2-6) for every particle, with the tension treatment of parameters.tension:
+// reset_density first raises densities below rho0 to rho0; pressure_floor bounds p below by
+// parameters.pressure_floor and leaves rho as it is (docs/fluid.md "Tension").
 void apply_equation_of_state(FluidParticles& particles, const FluidParameters& parameters,
                              bool parallel);
 

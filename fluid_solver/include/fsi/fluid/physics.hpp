@@ -31,6 +31,12 @@ inline double tait_density(double p, double rho0, double c0, double gamma) {
     return rho0 * std::pow(base > kFloor ? base : kFloor, 1.0 / gamma);
 }
 
+// The EOS pressure bounded below (FluidParameters::Tension::pressure_floor): p = max(p_eos,
+// p_min) [Pa]. Only the pressure is bounded; the density it came from is left as it is.
+inline double floored_pressure(double p_eos, double p_min) {
+    return std::max(p_eos, p_min);
+}
+
 // Sound speed of the Tait fluid at density rho: c^2 = dp/drho = c0^2 (rho/rho0)^(gamma-1).
 inline double tait_sound_speed(double rho, double rho0, double c0, double gamma) {
     return c0 * std::sqrt(std::pow(rho / rho0, gamma - 1.0));
