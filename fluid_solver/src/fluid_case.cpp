@@ -103,9 +103,19 @@ InternalWall read_internal_wall(const core::ConfigTable& wall, const Box& tank, 
     return result;
 }
 
-// fluid.tension ("none" | "reset_density" | "pressure_floor") and, for "pressure_floor",
-// fluid.pressure_floor [Pa] <= 0 (default 0). The boolean clamp_negative_pressure it replaces
-// is refused with the key to use instead.
+// A key that belongs to one tension treatment only, given with another: refused by name.
+void refuse_unless(const core::ConfigTable& fluid, std::string_view key, bool applies,
+                   std::string_view owner, const std::string& tension) {
+    if (!applies && fluid.has(key)) {
+        fluid.fail(key, "is read only with tension = \"" + std::string(owner) + "\" (here \"" +
+                            tension + "\")");
+    }
+}
+
+// fluid.tension ("none" | "reset_density" | "pressure_floor" | "free_surface"), with
+// fluid.pressure_floor [Pa] <= 0 (default 0) for "pressure_floor" and fluid.free_surface_fill
+// (default 0.85) for "free_surface". The boolean clamp_negative_pressure it replaces is
+// refused with the key to use instead.
 void read_tension(const core::ConfigTable& fluid, FluidParameters& p) {
     if (fluid.has("clamp_negative_pressure")) {
         fluid.fail("clamp_negative_pressure",
@@ -114,18 +124,22 @@ void read_tension(const core::ConfigTable& fluid, FluidParameters& p) {
                    "bounded in the equation of state only is tension = \"pressure_floor\" "
                    "(docs/fluid.md)");
     }
-    const std::string tension =
-        fluid.choice_or("tension", "none", {"none", "reset_density", "pressure_floor"});
-    if (tension == "pressure_floor") {
-        p.tension = Tension::pressure_floor;
+    const std::string tension = fluid.choice_or(
+        "tension", "none", {"none", "reset_density", "pressure_floor", "free_surface"});
+    p.tension = tension == "reset_density"    ? Tension::reset_density
+                : tension == "pressure_floor" ? Tension::pressure_floor
+                : tension == "free_surface"   ? Tension::free_surface
+                                              : Tension::none;
+    refuse_unless(fluid, "pressure_floor", p.tension == Tension::pressure_floor, "pressure_floor",
+                  tension);
+    refuse_unless(fluid, "free_surface_fill", p.tension == Tension::free_surface, "free_surface",
+                  tension);
+    if (p.tension == Tension::pressure_floor) {
         p.pressure_floor = fluid.number_or(
             "pressure_floor", 0.0, core::in_range(-std::numeric_limits<double>::max(), 0.0, "Pa"));
-        return;
     }
-    p.tension = tension == "reset_density" ? Tension::reset_density : Tension::none;
-    if (fluid.has("pressure_floor")) {
-        fluid.fail("pressure_floor",
-                   "is read only with tension = \"pressure_floor\" (here \"" + tension + "\")");
+    if (p.tension == Tension::free_surface) {
+        p.free_surface_fill = fluid.number_or("free_surface_fill", 0.85, core::in_range(0.0, 1.0));
     }
 }
 

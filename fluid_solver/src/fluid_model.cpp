@@ -2,6 +2,7 @@
 
 #include "fsi/core/error.hpp"
 #include "fsi/fluid/density_filter_pass.hpp"
+#include "fsi/fluid/free_surface.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -97,6 +98,10 @@ void FluidModel::evaluate_rates() {
 
 void FluidModel::evaluate_at(double t) {
     update_points(t);
+    if (params_.tension == Tension::free_surface) {
+        kernel_fill(points_, particles_, ghosts_, kernel_.value(0.0), params_.rest_density,
+                    particles_.fill, parallel_);
+    }
     ++evaluations_;
     fallbacks_ = scheme_.evaluate(particles_, ghosts_, points_, fields_, parallel_);
 }

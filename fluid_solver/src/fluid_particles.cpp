@@ -98,6 +98,21 @@ void apply_equation_of_state(FluidParticles& particles, const FluidParameters& p
             p[i] = tait_pressure(rho[i], rho0, c0, gamma);
         }
         break;
+    case Tension::free_surface: {
+        // The surface condition where the kernel fill of the last evaluation says a particle is
+        // at the surface; tension elsewhere. Before the first evaluation: no surface known.
+        const bool known = static_cast<Index>(particles.fill.size()) == n;
+        const double* const fill = particles.fill.data();
+        const double threshold = parameters.free_surface_fill;
+#pragma omp parallel for if (parallel) schedule(static)
+        for (Index i = 0; i < n; ++i) {
+            if (known) {
+                rho[i] = free_surface_density(rho[i], rho0, fill[i], threshold);
+            }
+            p[i] = tait_pressure(rho[i], rho0, c0, gamma);
+        }
+        break;
+    }
     case Tension::pressure_floor: {
         // The pressure is bounded, the density is not touched.
         const double p_min = parameters.pressure_floor;

@@ -2,6 +2,9 @@
 #include "fsi/fluid/fluid_model.hpp"
 
 #include "fsi/core/error.hpp"
+#include "fsi/fluid/free_surface.hpp"
+#include "fsi/fluid/ghost_set.hpp"
+#include "fsi/fluid/neighbour_cache.hpp"
 #include "test_lattice.hpp"
 #include "test_vectors.hpp"
 
@@ -226,6 +229,85 @@ TEST(FluidTension, PressureFloorKeepsTheContinuityStateOfAnExpandingBlock) {
         }
     }
     EXPECT_GT(checked, 0);
+}
+
+// The kernel fill (free_surface.hpp) of a block of water: the brute-force sum of w V0 over the
+// block, ~1 inside, below the threshold 0.85 on the top face and at corners, above it one row
+// below the top face.
+TEST(FluidTension, KernelFillFindsTheFreeSurface) {
+    constexpr int n = 14;
+    FluidInit init;
+    init.position = lattice(n, n, 0.0, 1);
+    init.density.assign(init.position.size(), 990.0); // the fill uses V0 = m / rho0 = dx^d
+    const FluidParameters p = parameters();
+    const fsi::core::GaussianKernel kernel(p.smoothing_length(), p.support_over_h);
+    FluidParticles particles = make_particles(init, p.rest_density, kVolume);
+    GhostSet ghosts;
+    NeighbourCache points(p.support_radius(), p.neighbour_skin * p.support_radius());
+    points.update(particles, ghosts, p, kernel, false, false);
+    std::vector<double> fill;
+    kernel_fill(points, particles, ghosts, kernel.value(0.0), p.rest_density, fill, false);
+    ASSERT_EQ(fill.size(), init.position.size());
+    const double v0 = 990.0 * kVolume / p.rest_density;
+    Vec top = Vec::Constant((n / 2 + 0.5) * kDx); // the middle of the top face
+    top(kVertical) = (n - 0.5) * kDx;
+    Index interior_i = -1, top_i = -1, below_i = -1, corner_i = 0;
+    for (Index i = 0; i < particles.count(); ++i) {
+        double brute = 0.0;
+        for (const Vec& xj : init.position) {
+            brute += kernel.value((xj - init.position[i]).norm()) * v0;
+        }
+        EXPECT_NEAR(fill[i], brute, 1e-12 * brute);
+        const Vec d = init.position[i] - top;
+        if (d.norm() < 0.6 * kDx) {
+            top_i = i;
+        } else if ((d + vertical(kDx)).norm() < 0.6 * kDx) {
+            below_i = i;
+        } else if ((d + vertical(0.5 * n * kDx)).norm() < 0.6 * kDx) {
+            interior_i = i;
+        }
+    }
+    ASSERT_GE(top_i, 0);
+    ASSERT_GE(below_i, 0);
+    ASSERT_GE(interior_i, 0);
+    EXPECT_GT(fill[interior_i], 0.99 * 0.99);
+    EXPECT_LT(fill[top_i], 0.85);
+    EXPECT_GT(fill[below_i], 0.85);
+    EXPECT_LT(fill[corner_i], fill[top_i]);
+}
+
+// Tension::free_surface on a still block stretched to 0.99 rho0 (no gravity): after a step the
+// particles at the surface (fill < 0.85) are at rho0 or above, p >= 0; the inside keeps its
+// tension (rho < rho0, p < 0) -- the density is changed at the surface only.
+TEST(FluidTension, FreeSurfaceConditionActsOnTheSurfaceOnly) {
+    constexpr int n = 14;
+    FluidInit init;
+    init.position = lattice(n, n, 0.0, 1);
+    init.density.assign(init.position.size(), 990.0);
+    FluidParameters p = parameters();
+    p.gravity = Vec::Zero();
+    p.tension = Tension::free_surface;
+    FluidModel solver(p, init, WallInit{}, WallMotion{});
+    solver.step(1e-5);
+    int surface = 0;
+    int inside = 0;
+    for (Index i = 0; i < solver.fluid_count(); ++i) {
+        const Vec x = solver.positions()[i];
+        const bool deep = interior(x, 4.0 * kDx, (n - 4.0) * kDx, 0.0);
+        const bool edge = !interior(x, 1.0 * kDx, (n - 1.0) * kDx, 0.0);
+        if (edge) {
+            EXPECT_GE(solver.densities()[i], 1000.0);
+            EXPECT_GE(solver.pressures()[i], 0.0);
+            ++surface;
+        }
+        if (deep) {
+            EXPECT_LT(solver.densities()[i], 1000.0);
+            EXPECT_LT(solver.pressures()[i], 0.0);
+            ++inside;
+        }
+    }
+    EXPECT_GT(surface, 0);
+    EXPECT_GT(inside, 0);
 }
 
 TEST(FluidPairForces, ConserveLinearMomentumToRoundOff) {

@@ -47,8 +47,17 @@ enum class TimeIntegrator : std::uint8_t { predictor_corrector = 0, velocity_ver
 //                   continuity state itself is changed (every expansion is thrown away);
 //   pressure_floor: p = max(Tait(rho), pressure_floor), rho untouched: the bound is a
 //                   property of the EOS only (a fluid that sustains no more tension than
-//                   -pressure_floor), the density keeps what the continuity equation says.
-enum class Tension : std::uint8_t { none = 0, reset_density = 1, pressure_floor = 2 };
+//                   -pressure_floor), the density keeps what the continuity equation says;
+//   free_surface:   the free-surface condition p = 0 where it holds: particles whose kernel
+//                   fill (free_surface.hpp) is below free_surface_fill have their density
+//                   raised to rho0 if below it (p >= 0 there); everywhere else p = Tait(rho),
+//                   tension included (artificial_stress against the tensile instability).
+enum class Tension : std::uint8_t {
+    none = 0,
+    reset_density = 1,
+    pressure_floor = 2,
+    free_surface = 3
+};
 
 struct FluidParameters {
     double dx = 0.01;                  // initial particle spacing [m]
@@ -86,7 +95,10 @@ struct FluidParameters {
     // What the fluid does under tension (apply_equation_of_state; docs/fluid.md "Tension").
     Tension tension = Tension::none;
     double pressure_floor = 0.0; // p_min of Tension::pressure_floor [Pa], <= 0
-    Box domain;                  // particles leaving it stop the run
+    // Tension::free_surface: a particle with kernel fill below this is at the free surface
+    // (0.85: between the top row of a flat surface, 0.73, and the row below it, 0.97).
+    double free_surface_fill = 0.85;
+    Box domain; // particles leaving it stop the run
     // Wall guard: a fluid particle found beyond a face of this box (the tank's inner faces,
     // moving with the tank) after a step is mirrored back and its normal velocity set to the
     // wall's. A last line of defence against penetration in violent impacts; every event is

@@ -23,6 +23,9 @@ struct FluidParticles {
     // The state at the start of the step (restored when a step fails; scratch otherwise).
     std::vector<Vec> x_start, v_start;
     std::vector<double> rho_start;
+    // Kernel fill of the last evaluation (free_surface.hpp), computed for Tension::free_surface
+    // only; scratch, rebuilt by every evaluation (empty or of another length: not yet known).
+    std::vector<double> fill;
 
     Index count() const { return static_cast<Index>(x.size()); }
     void save_step_start(bool parallel);
@@ -35,7 +38,8 @@ FluidParticles make_particles(const FluidInit& init, double rest_density, double
 
 // p = Tait(rho) (2-6) for every particle, with the tension treatment of parameters.tension:
 // reset_density first raises densities below rho0 to rho0; pressure_floor bounds p below by
-// parameters.pressure_floor and leaves rho as it is (docs/fluid.md "Tension").
+// parameters.pressure_floor and leaves rho as it is; free_surface raises them to rho0 only
+// where particles.fill is below parameters.free_surface_fill (docs/fluid.md "Tension").
 void apply_equation_of_state(FluidParticles& particles, const FluidParameters& parameters,
                              bool parallel);
 

@@ -37,6 +37,13 @@ inline double floored_pressure(double p_eos, double p_min) {
     return std::max(p_eos, p_min);
 }
 
+// Tension::free_surface: the free-surface condition p = 0 on a particle whose kernel fill
+// lambda (free_surface.hpp) is below the threshold, as the density of p = 0 where the continuity
+// equation gave less (a compressed surface particle keeps its density); elsewhere rho as it is.
+inline double free_surface_density(double rho, double rho0, double fill, double threshold) {
+    return fill < threshold ? std::max(rho, rho0) : rho;
+}
+
 // Sound speed of the Tait fluid at density rho: c^2 = dp/drho = c0^2 (rho/rho0)^(gamma-1).
 inline double tait_sound_speed(double rho, double rho0, double c0, double gamma) {
     return c0 * std::sqrt(std::pow(rho / rho0, gamma - 1.0));
