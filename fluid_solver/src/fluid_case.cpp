@@ -113,7 +113,8 @@ void refuse_unless(const core::ConfigTable& fluid, std::string_view key, bool ap
 }
 
 // fluid.tension ("none" | "reset_density" | "pressure_floor" | "free_surface"), with
-// fluid.pressure_floor [Pa] <= 0 (default 0) for "pressure_floor" and fluid.free_surface_fill
+// fluid.pressure_floor [Pa] <= 0 for "pressure_floor" (default 0) and "free_surface" (default
+// none: tension inside the water), and fluid.free_surface_fill
 // (default 0.85) for "free_surface". The boolean clamp_negative_pressure it replaces is
 // refused with the key to use instead.
 void read_tension(const core::ConfigTable& fluid, FluidParameters& p) {
@@ -130,8 +131,9 @@ void read_tension(const core::ConfigTable& fluid, FluidParameters& p) {
                 : tension == "pressure_floor" ? Tension::pressure_floor
                 : tension == "free_surface"   ? Tension::free_surface
                                               : Tension::none;
-    refuse_unless(fluid, "pressure_floor", p.tension == Tension::pressure_floor, "pressure_floor",
-                  tension);
+    refuse_unless(fluid, "pressure_floor",
+                  p.tension == Tension::pressure_floor || p.tension == Tension::free_surface,
+                  "pressure_floor\" or \"free_surface", tension);
     refuse_unless(fluid, "free_surface_fill", p.tension == Tension::free_surface, "free_surface",
                   tension);
     if (p.tension == Tension::pressure_floor) {
@@ -140,6 +142,10 @@ void read_tension(const core::ConfigTable& fluid, FluidParameters& p) {
     }
     if (p.tension == Tension::free_surface) {
         p.free_surface_fill = fluid.number_or("free_surface_fill", 0.85, core::in_range(0.0, 1.0));
+        // Inside the water: tension as the EOS gives it unless a floor is asked for.
+        p.pressure_floor =
+            fluid.number_or("pressure_floor", -std::numeric_limits<double>::max(),
+                            core::in_range(-std::numeric_limits<double>::max(), 0.0, "Pa"));
     }
 }
 

@@ -104,12 +104,13 @@ void apply_equation_of_state(FluidParticles& particles, const FluidParameters& p
         const bool known = static_cast<Index>(particles.fill.size()) == n;
         const double* const fill = particles.fill.data();
         const double threshold = parameters.free_surface_fill;
+        const double p_min = parameters.pressure_floor;
 #pragma omp parallel for if (parallel) schedule(static)
         for (Index i = 0; i < n; ++i) {
             if (known) {
                 rho[i] = free_surface_density(rho[i], rho0, fill[i], threshold);
             }
-            p[i] = tait_pressure(rho[i], rho0, c0, gamma);
+            p[i] = floored_pressure(tait_pressure(rho[i], rho0, c0, gamma), p_min);
         }
         break;
     }

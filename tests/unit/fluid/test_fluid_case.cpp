@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <limits>
 #include <regex>
 #include <string>
 
@@ -243,6 +244,14 @@ TEST(FluidCase, TensionTreatmentIsReadWithItsFloor) {
     const FluidCase deeper =
         build(with_fluid_keys("tension = \"pressure_floor\"\npressure_floor = -2000.0\n"));
     EXPECT_EQ(deeper.parameters.pressure_floor, -2000.0);
+    const FluidCase surface = build(with_fluid_keys("tension = \"free_surface\"\n"));
+    EXPECT_EQ(surface.parameters.tension, Tension::free_surface);
+    EXPECT_EQ(surface.parameters.free_surface_fill, 0.85);
+    EXPECT_EQ(surface.parameters.pressure_floor, -std::numeric_limits<double>::max()); // none
+    const FluidCase floored = build(with_fluid_keys(
+        "tension = \"free_surface\"\nfree_surface_fill = 0.9\npressure_floor = 0.0\n"));
+    EXPECT_EQ(floored.parameters.free_surface_fill, 0.9);
+    EXPECT_EQ(floored.parameters.pressure_floor, 0.0);
 }
 
 TEST(FluidCase, BadTensionKeysAreRefusedNamingTheKey) {
@@ -254,6 +263,8 @@ TEST(FluidCase, BadTensionKeysAreRefusedNamingTheKey) {
     EXPECT_NE(positive.find("pressure_floor"), std::string::npos) << positive;
     const std::string unused = error_of(with_fluid_keys("pressure_floor = -10.0\n"));
     EXPECT_NE(unused.find("pressure_floor"), std::string::npos) << unused;
+    const std::string fill = error_of(with_fluid_keys("free_surface_fill = 0.9\n"));
+    EXPECT_NE(fill.find("free_surface_fill"), std::string::npos) << fill;
     const std::string unknown = error_of(with_fluid_keys("tension = \"clamp\"\n"));
     EXPECT_NE(unknown.find("tension"), std::string::npos) << unknown;
     EXPECT_NE(unknown.find("pressure_floor"), std::string::npos) << unknown; // lists the choices

@@ -192,6 +192,7 @@ TEST(FluidTension, PressureFloorKeepsTheContinuityStateOfAnExpandingBlock) {
     p.gravity = Vec::Zero();
     p.viscosity = 0.0;
     p.artificial_viscosity = 0.0;
+    p.pressure_floor = 0.0;
     struct State {
         std::vector<Vec> positions;
         std::vector<double> densities, pressures;

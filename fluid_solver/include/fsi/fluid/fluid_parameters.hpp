@@ -8,6 +8,7 @@
 #include "fsi/fluid/physics.hpp"
 
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 namespace fsi::fluid {
@@ -51,7 +52,8 @@ enum class TimeIntegrator : std::uint8_t { predictor_corrector = 0, velocity_ver
 //   free_surface:   the free-surface condition p = 0 where it holds: particles whose kernel
 //                   fill (free_surface.hpp) is below free_surface_fill have their density
 //                   raised to rho0 if below it (p >= 0 there); everywhere else p = Tait(rho),
-//                   tension included (artificial_stress against the tensile instability).
+//                   tension included (artificial_stress against the tensile instability),
+//                   bounded below by pressure_floor if one is given.
 enum class Tension : std::uint8_t {
     none = 0,
     reset_density = 1,
@@ -94,7 +96,9 @@ struct FluidParameters {
     bool clamp_negative_wall_pressure = true;
     // What the fluid does under tension (apply_equation_of_state; docs/fluid.md "Tension").
     Tension tension = Tension::none;
-    double pressure_floor = 0.0; // p_min of Tension::pressure_floor [Pa], <= 0
+    // p_min of Tension::pressure_floor [Pa], <= 0 (the case key's default there: 0); with
+    // Tension::free_surface the floor of the particles not at the surface. -max: no floor.
+    double pressure_floor = -std::numeric_limits<double>::max();
     // Tension::free_surface: a particle with kernel fill below this is at the free surface
     // (0.85: between the top row of a flat surface, 0.73, and the row below it, 0.97).
     double free_surface_fill = 0.85;
