@@ -16,6 +16,15 @@ if(TARGET fluid_solver)
     COMMAND sh -c "$<TARGET_FILE:fluid_solver> --case ${PROJECT_SOURCE_DIR}/cases/hydrostatic_tank.toml --output ${FSI_FLUID_OUT}/hydrostatic_verlet --force --quiet --set fluid.dx=0.0125 --set fluid.integrator=verlet && ${FSI_FLUID_PY} hydrostatic ${FSI_FLUID_OUT}/hydrostatic_verlet --check")
   set_tests_properties(fluid_hydrostatic_tank_verlet PROPERTIES LABELS verification TIMEOUT 600)
 
+  # The free-surface treatment of tension (fluid.tension = "free_surface", pressure_floor = 0,
+  # as the case ships): the tall column at a/dx = 20 reaches 0.25 s. The pressure floor alone
+  # stops this run at t = 0.2355 s on a run-up film particle at 0.5 rho0 (docs/fluid.md
+  # "Tension"); the run must end with exit code 0 and its probes at t_end.
+  add_test(NAME fluid_tall_column_free_surface_tension
+    COMMAND sh -c "$<TARGET_FILE:fluid_solver> --case ${PROJECT_SOURCE_DIR}/cases/dam_break_tall.toml --output ${FSI_FLUID_OUT}/tall_tension --force --quiet --set fluid.dx=0.0028575 --set case.t_end=0.25 --set case.output_interval=0.05 && tail -n 1 ${FSI_FLUID_OUT}/tall_tension/probes.csv | grep -q '^0[.]25,'")
+  set_tests_properties(fluid_tall_column_free_surface_tension PROPERTIES LABELS verification TIMEOUT 600
+    ENVIRONMENT OMP_NUM_THREADS=1)
+
   # A user error names the key and the value and exits with code 2.
   add_test(NAME fluid_bad_case_is_reported
     COMMAND sh -c "$<TARGET_FILE:fluid_solver> --case ${PROJECT_SOURCE_DIR}/cases/hydrostatic_tank.toml --output ${FSI_FLUID_OUT}/bad --force --quiet --set fluid.dx=-0.01; test $? -eq 2")
