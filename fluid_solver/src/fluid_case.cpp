@@ -5,6 +5,7 @@
 #include "fsi/core/output.hpp"
 
 #include <cmath>
+#include <limits>
 #include <optional>
 #include <sstream>
 
@@ -102,6 +103,52 @@ InternalWall read_internal_wall(const core::ConfigTable& wall, const Box& tank, 
     return result;
 }
 
+// A key that belongs to one tension treatment only, given with another: refused by name.
+void refuse_unless(const core::ConfigTable& fluid, std::string_view key, bool applies,
+                   std::string_view owner, const std::string& tension) {
+    if (!applies && fluid.has(key)) {
+        fluid.fail(key, "is read only with tension = \"" + std::string(owner) + "\" (here \"" +
+                            tension + "\")");
+    }
+}
+
+// fluid.tension ("none" | "reset_density" | "pressure_floor" | "free_surface"), with
+// fluid.pressure_floor [Pa] <= 0 for "pressure_floor" (default 0) and "free_surface" (default
+// none: tension inside the water), and fluid.free_surface_fill
+// (default 0.85) for "free_surface". The boolean clamp_negative_pressure it replaces is
+// refused with the key to use instead.
+void read_tension(const core::ConfigTable& fluid, FluidParameters& p) {
+    if (fluid.has("clamp_negative_pressure")) {
+        fluid.fail("clamp_negative_pressure",
+                   "was replaced by fluid.tension: clamp_negative_pressure = true is "
+                   "tension = \"reset_density\", false is tension = \"none\"; the pressure "
+                   "bounded in the equation of state only is tension = \"pressure_floor\" "
+                   "(docs/fluid.md)");
+    }
+    const std::string tension = fluid.choice_or(
+        "tension", "none", {"none", "reset_density", "pressure_floor", "free_surface"});
+    p.tension = tension == "reset_density"    ? Tension::reset_density
+                : tension == "pressure_floor" ? Tension::pressure_floor
+                : tension == "free_surface"   ? Tension::free_surface
+                                              : Tension::none;
+    refuse_unless(fluid, "pressure_floor",
+                  p.tension == Tension::pressure_floor || p.tension == Tension::free_surface,
+                  "pressure_floor\" or \"free_surface", tension);
+    refuse_unless(fluid, "free_surface_fill", p.tension == Tension::free_surface, "free_surface",
+                  tension);
+    if (p.tension == Tension::pressure_floor) {
+        p.pressure_floor = fluid.number_or(
+            "pressure_floor", 0.0, core::in_range(-std::numeric_limits<double>::max(), 0.0, "Pa"));
+    }
+    if (p.tension == Tension::free_surface) {
+        p.free_surface_fill = fluid.number_or("free_surface_fill", 0.85, core::in_range(0.0, 1.0));
+        // Inside the water: tension as the EOS gives it unless a floor is asked for.
+        p.pressure_floor =
+            fluid.number_or("pressure_floor", -std::numeric_limits<double>::max(),
+                            core::in_range(-std::numeric_limits<double>::max(), 0.0, "Pa"));
+    }
+}
+
 // [fluid]'s parameters other than the geometry, the water and the viscosity; returns whether
 // the water starts hydrostatic (initial_pressure).
 bool read_parameters(const core::ConfigTable& fluid, FluidCase& scene) {
@@ -148,7 +195,7 @@ bool read_parameters(const core::ConfigTable& fluid, FluidCase& scene) {
     p.artificial_stress = fluid.number_or("artificial_stress", 0.0, core::in_range(0.0, 1.0));
     p.artificial_stress_exponent =
         static_cast<int>(fluid.integer_or("artificial_stress_exponent", 4, 1, 8));
-    p.clamp_negative_pressure = fluid.boolean_or("clamp_negative_pressure", false);
+    read_tension(fluid, p);
     p.clamp_negative_wall_pressure = fluid.boolean_or("clamp_negative_wall_pressure", true);
     scene.fixed_time_step = fluid.number_or("time_step", 0.0, core::non_negative("s"));
     return fluid.choice_or("initial_pressure", "hydrostatic", {"hydrostatic", "zero"}) ==

@@ -91,22 +91,60 @@ void FluidParticles::remove(std::span<const std::uint8_t> flagged) {
     erase_flagged(x_start, flagged);
     erase_flagged(v_start, flagged);
     erase_flagged(rho_start, flagged);
+    if (fill.size() == flagged.size()) { // sized only with Tension::free_surface
+        erase_flagged(fill, flagged);
+    }
 }
 
 void apply_equation_of_state(FluidParticles& particles, const FluidParameters& parameters,
                              bool parallel) {
     const double rho0 = parameters.rest_density;
+    const double c0 = parameters.sound_speed;
+    const double gamma = parameters.gamma;
     const Index n = particles.count();
     double* const rho = particles.rho.data();
     double* const p = particles.p.data();
+    switch (parameters.tension) {
+    case Tension::none:
 #pragma omp parallel for if (parallel) schedule(runtime)
-    for (Index i = 0; i < n; ++i) {
-        if (parameters.clamp_negative_pressure) {
-            // No tension: a density below rest has no meaning (and no restoring force), so it
-            // is reset to rho0; otherwise stretched surface particles drift to collapse.
-            rho[i] = std::max(rho[i], rho0);
+        for (Index i = 0; i < n; ++i) {
+            p[i] = tait_pressure(rho[i], rho0, c0, gamma);
         }
-        p[i] = tait_pressure(rho[i], rho0, parameters.sound_speed, parameters.gamma);
+        break;
+    case Tension::reset_density:
+        // The density itself is raised to rho0: the expansion the continuity equation gave is
+        // lost, and with it every p < 0.
+#pragma omp parallel for if (parallel) schedule(runtime)
+        for (Index i = 0; i < n; ++i) {
+            rho[i] = std::max(rho[i], rho0);
+            p[i] = tait_pressure(rho[i], rho0, c0, gamma);
+        }
+        break;
+    case Tension::free_surface: {
+        // The surface condition where the kernel fill of the last evaluation says a particle is
+        // at the surface; tension elsewhere. Before the first evaluation: no surface known.
+        const bool known = static_cast<Index>(particles.fill.size()) == n;
+        const double* const fill = particles.fill.data();
+        const double threshold = parameters.free_surface_fill;
+        const double p_min = parameters.pressure_floor;
+#pragma omp parallel for if (parallel) schedule(runtime)
+        for (Index i = 0; i < n; ++i) {
+            if (known) {
+                rho[i] = free_surface_density(rho[i], rho0, fill[i], threshold);
+            }
+            p[i] = floored_pressure(tait_pressure(rho[i], rho0, c0, gamma), p_min);
+        }
+        break;
+    }
+    case Tension::pressure_floor: {
+        // The pressure is bounded, the density is not touched.
+        const double p_min = parameters.pressure_floor;
+#pragma omp parallel for if (parallel) schedule(runtime)
+        for (Index i = 0; i < n; ++i) {
+            p[i] = floored_pressure(tait_pressure(rho[i], rho0, c0, gamma), p_min);
+        }
+        break;
+    }
     }
 }
 
@@ -141,6 +179,9 @@ bool SpatialSort::apply(FluidParticles& particles, const Box& box, double cell) 
     core::apply_permutation(order, particles.p, double_);
     core::apply_permutation(order, particles.m, double_);
     core::apply_permutation(order, particles.drhodt, double_);
+    if (particles.fill.size() == order.size()) { // read by the next EOS (Tension::free_surface)
+        core::apply_permutation(order, particles.fill, double_);
+    }
     core::apply_permutation(order, particles.tau, mat_);
     core::apply_permutation(order, particles.id, id_);
     ++sorts;

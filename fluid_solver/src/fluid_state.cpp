@@ -46,6 +46,7 @@ template <class Archive> void FluidModel::archive_state(Archive& a) {
     a("fluid.m", particles_.m);
     a("fluid.drhodt", particles_.drhodt);
     a("fluid.tau", particles_.tau);
+    a("fluid.fill", particles_.fill); // the next EOS reads it (Tension::free_surface)
     a("fluid.id", particles_.id);
     // Ghosts: prescribed state, the fields of the last evaluation, the impulse of the window.
     a("fluid.ghost.x", ghosts_.x);

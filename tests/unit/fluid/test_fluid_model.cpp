@@ -3,6 +3,9 @@
 #include "fsi/fluid/fluid_probes.hpp"
 
 #include "fsi/core/error.hpp"
+#include "fsi/fluid/free_surface.hpp"
+#include "fsi/fluid/ghost_set.hpp"
+#include "fsi/fluid/neighbour_cache.hpp"
 #include "test_lattice.hpp"
 #include "test_vectors.hpp"
 
@@ -11,6 +14,7 @@
 #include <cmath>
 #include <random>
 #include <string>
+#include <vector>
 
 using namespace fsi::fluid;
 using fsi::core::Box;
@@ -133,6 +137,179 @@ TEST(FluidOperators, UniformFlowHasNoDensityRateInTheInterior) {
         // v_J - v_I is exactly zero: every term vanishes
         EXPECT_EQ(solver.density_rates()[i], 0.0);
     }
+}
+
+// The tension treatments of apply_equation_of_state (FluidParameters::tension) on particles
+// below, at and above rho0: reset_density changes the density, pressure_floor only the
+// pressure.
+TEST(FluidTension, PressureFloorBoundsThePressureAndLeavesTheDensity) {
+    FluidInit init;
+    init.position = lattice(3, 1, 0.0, 1);
+    const std::vector<double> rho = {980.0, 1000.0, 1010.0};
+    init.position.resize(rho.size());
+    init.density = rho;
+    FluidParameters p = parameters();
+    const auto tait = [&](double r) { return tait_pressure(r, 1000.0, p.sound_speed, p.gamma); };
+    const auto eos = [&](Tension tension, double floor) {
+        p.tension = tension;
+        p.pressure_floor = floor;
+        FluidParticles particles = make_particles(init, p.rest_density, kVolume);
+        apply_equation_of_state(particles, p, false);
+        return particles;
+    };
+    const FluidParticles none = eos(Tension::none, 0.0);
+    const FluidParticles reset = eos(Tension::reset_density, 0.0);
+    const FluidParticles floor0 = eos(Tension::pressure_floor, 0.0);
+    const FluidParticles floor1 = eos(Tension::pressure_floor, -1000.0);
+    for (std::size_t i = 0; i < rho.size(); ++i) {
+        EXPECT_EQ(none.rho[i], rho[i]);
+        EXPECT_EQ(none.p[i], tait(rho[i]));
+        EXPECT_EQ(floor0.rho[i], rho[i]); // the density is the continuity equation's
+        EXPECT_EQ(floor1.rho[i], rho[i]);
+        EXPECT_EQ(floor0.p[i], std::max(tait(rho[i]), 0.0));
+        EXPECT_EQ(floor1.p[i], std::max(tait(rho[i]), -1000.0));
+        EXPECT_EQ(reset.rho[i], std::max(rho[i], 1000.0));
+        EXPECT_GE(reset.p[i], 0.0);
+    }
+    ASSERT_LT(tait(980.0), -1000.0); // the floors act on the first particle
+    EXPECT_EQ(reset.rho[0], 1000.0);
+    EXPECT_EQ(floor1.p[0], -1000.0);
+    EXPECT_EQ(floor0.p[2], tait(1010.0)); // compression untouched
+}
+
+// A free block in uniform expansion v = k x: the continuity equation gives the interior
+// drho/dt = -rho d k. With the pressure floor the densities follow it below rho0 (and the
+// pressures stay at the floor); the density reset throws the expansion away.
+TEST(FluidTension, PressureFloorKeepsTheContinuityStateOfAnExpandingBlock) {
+    constexpr int n = 16;
+    constexpr double k = 2.0; // [1/s]
+    FluidInit init;
+    init.position = lattice(n, n, 0.0, 1);
+    const Vec centre = Vec::Constant(0.5 * n * kDx);
+    for (const Vec& x : init.position) {
+        init.velocity.push_back(k * (x - centre));
+    }
+    FluidParameters p = parameters();
+    p.gravity = Vec::Zero();
+    p.viscosity = 0.0;
+    p.artificial_viscosity = 0.0;
+    p.pressure_floor = 0.0;
+    struct State {
+        std::vector<Vec> positions;
+        std::vector<double> densities, pressures;
+        Index fluid_count() const { return static_cast<Index>(positions.size()); }
+    };
+    const auto run = [&](Tension tension) {
+        p.tension = tension;
+        FluidModel solver(p, init, WallInit{}, WallMotion{});
+        const double dt = 1e-4;
+        for (int s = 0; s < 10; ++s) {
+            solver.step(dt);
+        }
+        return State{{solver.positions().begin(), solver.positions().end()},
+                     {solver.densities().begin(), solver.densities().end()},
+                     {solver.pressures().begin(), solver.pressures().end()}};
+    };
+    const State floor = run(Tension::pressure_floor);
+    const State reset = run(Tension::reset_density);
+    // No pressure acts (p = 0 at rho0, floored below), so x = x0 + v0 t, div v = d k / (1 + k t)
+    // and rho = rho0 (1 + k t)^-d: 0.996 rho0 in 2D at t = 1 ms.
+    const double expected = 1000.0 * std::pow(1.0 + k * 1e-3, -kDim);
+    const double lo = centre(0) - 0.25 * n * kDx;
+    const double hi = centre(0) + 0.25 * n * kDx;
+    int checked = 0;
+    for (Index i = 0; i < floor.fluid_count(); ++i) {
+        EXPECT_EQ(floor.pressures[i], 0.0);
+        EXPECT_GE(reset.densities[i], 1000.0);
+        if (interior(floor.positions[i], lo, hi, 0.0)) {
+            // within 1 % of the drop (the scheme's time error; the operator is exact here)
+            EXPECT_NEAR(floor.densities[i], expected, 0.01 * (1000.0 - expected));
+            ++checked;
+        }
+        if (interior(reset.positions[i], lo, hi, 0.0)) {
+            EXPECT_EQ(reset.densities[i], 1000.0); // the expansion is lost
+        }
+    }
+    EXPECT_GT(checked, 0);
+}
+
+// The kernel fill (free_surface.hpp) of a block of water: the brute-force sum of w V0 over the
+// block, ~1 inside, below the threshold 0.85 on the top face and at corners, above it one row
+// below the top face.
+TEST(FluidTension, KernelFillFindsTheFreeSurface) {
+    constexpr int n = 14;
+    FluidInit init;
+    init.position = lattice(n, n, 0.0, 1);
+    init.density.assign(init.position.size(), 990.0); // the fill uses V0 = m / rho0 = dx^d
+    const FluidParameters p = parameters();
+    const fsi::core::GaussianKernel kernel(p.smoothing_length(), p.support_over_h);
+    FluidParticles particles = make_particles(init, p.rest_density, kVolume);
+    GhostSet ghosts;
+    NeighbourCache points(p.support_radius(), p.neighbour_skin * p.support_radius());
+    points.update(particles, ghosts, p, kernel, false, false);
+    std::vector<double> fill;
+    kernel_fill(points, particles, ghosts, kernel.value(0.0), p.rest_density, fill, false);
+    ASSERT_EQ(fill.size(), init.position.size());
+    const double v0 = 990.0 * kVolume / p.rest_density;
+    Vec top = Vec::Constant((n / 2 + 0.5) * kDx); // the middle of the top face
+    top(kVertical) = (n - 0.5) * kDx;
+    Index interior_i = -1, top_i = -1, below_i = -1, corner_i = 0;
+    for (Index i = 0; i < particles.count(); ++i) {
+        double brute = 0.0;
+        for (const Vec& xj : init.position) {
+            brute += kernel.value((xj - init.position[i]).norm()) * v0;
+        }
+        EXPECT_NEAR(fill[i], brute, 1e-12 * brute);
+        const Vec d = init.position[i] - top;
+        if (d.norm() < 0.6 * kDx) {
+            top_i = i;
+        } else if ((d + vertical(kDx)).norm() < 0.6 * kDx) {
+            below_i = i;
+        } else if ((d + vertical(0.5 * n * kDx)).norm() < 0.6 * kDx) {
+            interior_i = i;
+        }
+    }
+    ASSERT_GE(top_i, 0);
+    ASSERT_GE(below_i, 0);
+    ASSERT_GE(interior_i, 0);
+    EXPECT_GT(fill[interior_i], 0.99 * 0.99);
+    EXPECT_LT(fill[top_i], 0.85);
+    EXPECT_GT(fill[below_i], 0.85);
+    EXPECT_LT(fill[corner_i], fill[top_i]);
+}
+
+// Tension::free_surface on a still block stretched to 0.99 rho0 (no gravity): after a step the
+// particles at the surface (fill < 0.85) are at rho0 or above, p >= 0; the inside keeps its
+// tension (rho < rho0, p < 0) -- the density is changed at the surface only.
+TEST(FluidTension, FreeSurfaceConditionActsOnTheSurfaceOnly) {
+    constexpr int n = 14;
+    FluidInit init;
+    init.position = lattice(n, n, 0.0, 1);
+    init.density.assign(init.position.size(), 990.0);
+    FluidParameters p = parameters();
+    p.gravity = Vec::Zero();
+    p.tension = Tension::free_surface;
+    FluidModel solver(p, init, WallInit{}, WallMotion{});
+    solver.step(1e-5);
+    int surface = 0;
+    int inside = 0;
+    for (Index i = 0; i < solver.fluid_count(); ++i) {
+        const Vec x = solver.positions()[i];
+        const bool deep = interior(x, 4.0 * kDx, (n - 4.0) * kDx, 0.0);
+        const bool edge = !interior(x, 1.0 * kDx, (n - 1.0) * kDx, 0.0);
+        if (edge) {
+            EXPECT_GE(solver.densities()[i], 1000.0);
+            EXPECT_GE(solver.pressures()[i], 0.0);
+            ++surface;
+        }
+        if (deep) {
+            EXPECT_LT(solver.densities()[i], 1000.0);
+            EXPECT_LT(solver.pressures()[i], 0.0);
+            ++inside;
+        }
+    }
+    EXPECT_GT(surface, 0);
+    EXPECT_GT(inside, 0);
 }
 
 TEST(FluidPairForces, ConserveLinearMomentumToRoundOff) {

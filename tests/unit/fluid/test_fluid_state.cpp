@@ -41,6 +41,10 @@ FluidParameters parameters(TimeIntegrator integrator = TimeIntegrator::predictor
     p.sort_interval = 5;
     p.ghost_shape = GhostShape::own_kind; // wall shape tensors computed once, at the start
     p.domain = Box{Vec::Constant(-1.0), Vec::Constant(2.0)};
+    // The shipped free-surface treatment: its kernel fill outlives a step (the next EOS reads
+    // it) and crosses the sort, the filter and the checkpoint with the particles.
+    p.tension = Tension::free_surface;
+    p.pressure_floor = 0.0;
     return p;
 }
 

@@ -8,6 +8,7 @@
 #include "fsi/fluid/physics.hpp"
 
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 namespace fsi::fluid {
@@ -39,6 +40,26 @@ enum class PressureGradient : std::uint8_t { ulph = 0, sph = 1 };
 // (default); or velocity Verlet with one evaluation per step (the rates at the end of a step
 // are those at the start of the next), the cheaper scheme common in SPH codes.
 enum class TimeIntegrator : std::uint8_t { predictor_corrector = 0, velocity_verlet = 1 };
+
+// Treatment of tension (p < 0) in the fluid, applied where the pressure is computed from the
+// density (apply_equation_of_state):
+//   none:           p = Tait(rho) (2-6), tension as the EOS gives it (the paper);
+//   reset_density:  rho := max(rho, rho0) after every update, then p = Tait(rho) >= 0 -- the
+//                   continuity state itself is changed (every expansion is thrown away);
+//   pressure_floor: p = max(Tait(rho), pressure_floor), rho untouched: the bound is a
+//                   property of the EOS only (a fluid that sustains no more tension than
+//                   -pressure_floor), the density keeps what the continuity equation says;
+//   free_surface:   the free-surface condition p = 0 where it holds: particles whose kernel
+//                   fill (free_surface.hpp) is below free_surface_fill have their density
+//                   raised to rho0 if below it (p >= 0 there); everywhere else p = Tait(rho),
+//                   tension included (artificial_stress against the tensile instability),
+//                   bounded below by pressure_floor if one is given.
+enum class Tension : std::uint8_t {
+    none = 0,
+    reset_density = 1,
+    pressure_floor = 2,
+    free_surface = 3
+};
 
 struct FluidParameters {
     double dx = 0.01;                  // initial particle spacing [m]
@@ -73,10 +94,14 @@ struct FluidParameters {
     // Ghost pressures below zero (tension at a wetted wall near the free surface) would pull
     // fluid into the wall; clamp them to 0 (default) or keep (2-42) as it is.
     bool clamp_negative_wall_pressure = true;
-    // No tension in the fluid: densities below rho0 are reset to rho0 (so p >= 0) after every
-    // update (free-surface flows, where a surface particle would otherwise stick to a wall or
-    // stretch in a jet until the density collapses).
-    bool clamp_negative_pressure = false;
+    // What the fluid does under tension (apply_equation_of_state; docs/fluid.md "Tension").
+    Tension tension = Tension::none;
+    // p_min of Tension::pressure_floor [Pa], <= 0 (the case key's default there: 0); with
+    // Tension::free_surface the floor of the particles not at the surface. -max: no floor.
+    double pressure_floor = -std::numeric_limits<double>::max();
+    // Tension::free_surface: a particle with kernel fill below this is at the free surface
+    // (0.85: between the top row of a flat surface, 0.73, and the row below it, 0.97).
+    double free_surface_fill = 0.85;
     Box domain; // particles leaving it stop the run, except through an open top (below)
     // Open top: the domain's top face (domain.upper(kVertical)) is open air, not a wall. A
     // fluid particle of finite state found above it, inside the domain along every other axis,
