@@ -26,7 +26,7 @@ FluidModel::FluidModel(const FluidParameters& parameters, const FluidInit& fluid
       particles_(make_particles(fluid, parameters.rest_density, v0_)),
       points_(parameters.support_radius(), parameters.neighbour_skin * parameters.support_radius()),
       scheme_(parameters, kernel_, m0_) {
-    core::use_default_loop_schedule(); // the loops' schedule(runtime)
+    core::use_default_loop_schedule(); // static blocks for schedule(runtime), unless OMP_SCHEDULE
     apply_equation_of_state(particles_, params_, parallel_);
     if (params_.sort_interval < 0) {
         throw core::Error("fluid: sort_interval = " + std::to_string(params_.sort_interval) +
