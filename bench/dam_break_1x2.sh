@@ -6,7 +6,8 @@
 # load hits every variant alike; compare the figures of one invocation only.
 #
 #   bench/dam_break_1x2.sh [--rounds N] [--t-end T] [--threads N] WORK_DIR VARIANT...
-#   VARIANT = NAME=BUILD_DIR[:INTEGRATOR]    (INTEGRATOR: predictor_corrector (default) | verlet)
+#   VARIANT = NAME=BUILD_DIR[:INTEGRATOR]    (INTEGRATOR: predictor_corrector | verlet; without
+#             it the case's default, and no fluid.integrator key for builds that predate it)
 #
 # e.g. bench/dam_break_1x2.sh output/speed base=../base/build/dev new=build/dev \
 #          new_verlet=build/dev:verlet
@@ -44,10 +45,13 @@ while [ "$round" -le "$ROUNDS" ]; do
         name=${variant%%=*}
         spec=${variant#*=}
         build=${spec%%:*}
-        integrator=predictor_corrector
-        [ "$spec" != "$build" ] && integrator=${spec#*:}
+        # The integrator key only when the variant names one (a build from before the key
+        # would refuse it).
+        integrator_key=""
+        [ "$spec" != "$build" ] && integrator_key="--set fluid.integrator=${spec#*:}"
         load=$(cut -d' ' -f1 /proc/loadavg)
         out=$WORK/${name}_$round
+        # shellcheck disable=SC2086
         OMP_NUM_THREADS=$THREADS /usr/bin/time -v -o "$out.time" \
             "$build/fluid_solver/fluid_solver" --case "$ROOT/cases/dam_break_tall.toml" \
             --output "$out" --force --quiet \
@@ -56,7 +60,7 @@ while [ "$round" -le "$ROUNDS" ]; do
             --set fluid.tank.headroom=6 --set fluid.dx=0.01 --set fluid.sound_speed=88.6 \
             --set fluid.expected_max_velocity=8.86 --set case.t_end="$T_END" \
             --set case.output_interval=0.1 --set case.probe_interval=0.01 \
-            --set fluid.integrator="$integrator" >"$out.log" 2>&1 || {
+            $integrator_key >"$out.log" 2>&1 || {
             echo "dam_break_1x2.sh: run $name round $round failed; see $out.log" >&2
             exit 1
         }
