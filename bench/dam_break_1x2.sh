@@ -5,24 +5,28 @@
 # Builds (and integrators) are run interleaved, ROUNDS times, so that a change of the machine's
 # load hits every variant alike; compare the figures of one invocation only.
 #
-#   bench/dam_break_1x2.sh [--rounds N] [--t-end T] [--threads N] WORK_DIR VARIANT...
+#   bench/dam_break_1x2.sh [--rounds N] [--t-end T] [--threads N] [--case FILE] WORK_DIR VARIANT...
 #   VARIANT = NAME=BUILD_DIR[:INTEGRATOR]    (INTEGRATOR: predictor_corrector | verlet; without
 #             it the case's default, and no fluid.integrator key for builds that predate it)
 #
 # e.g. bench/dam_break_1x2.sh output/speed base=../base/build/dev new=build/dev \
 #          new_verlet=build/dev:verlet
 # Prints one line per run (wall, user, steps, load average before it) and, per variant, the
-# median wall time and its ratio to the first variant's.
+# median wall time and its ratio to the first variant's. Every variant reads this checkout's
+# cases/dam_break_tall.toml (or --case FILE): a build older than one of its keys refuses it,
+# so compare such a build with a copy of the case file it knows.
 set -eu
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
 ROUNDS=2
 T_END=0.3
 THREADS=2
+CASE=$ROOT/cases/dam_break_tall.toml
 while [ $# -gt 0 ]; do
     case $1 in
     --rounds) ROUNDS=$2; shift 2 ;;
     --t-end) T_END=$2; shift 2 ;;
     --threads) THREADS=$2; shift 2 ;;
+    --case) CASE=$2; shift 2 ;;
     *) break ;;
     esac
 done
@@ -53,7 +57,7 @@ while [ "$round" -le "$ROUNDS" ]; do
         out=$WORK/${name}_$round
         # shellcheck disable=SC2086
         OMP_NUM_THREADS=$THREADS /usr/bin/time -v -o "$out.time" \
-            "$build/fluid_solver/fluid_solver" --case "$ROOT/cases/dam_break_tall.toml" \
+            "$build/fluid_solver/fluid_solver" --case "$CASE" \
             --output "$out" --force --quiet \
             --set fluid.column.width=1 --set fluid.column.height=2 \
             --set fluid.column.tank_length=4 --set fluid.column.tank_height=3 \
