@@ -2,11 +2,11 @@
 #include "fsi/fluid/fluid_model.hpp"
 #include "fsi/fluid/fluid_probes.hpp"
 
+#include "fluid_test_scene.hpp"
 #include "fsi/core/error.hpp"
 #include "fsi/fluid/free_surface.hpp"
 #include "fsi/fluid/ghost_set.hpp"
 #include "fsi/fluid/neighbour_cache.hpp"
-#include "test_lattice.hpp"
 #include "test_vectors.hpp"
 
 #include <gtest/gtest.h>
@@ -32,22 +32,11 @@ constexpr double kDx = 0.01;
 constexpr double kVolume = kDim == 2 ? kDx * kDx : kDx * kDx * kDx;
 
 FluidParameters parameters() {
-    FluidParameters p;
-    p.dx = kDx;
-    p.rest_density = 1000.0;
-    p.sound_speed = 20.0;
-    p.viscosity = 1e-2;
-    p.artificial_viscosity = 0.1;
-    p.gravity = vertical(-9.81);
-    p.density_filter_interval = 0;
-    p.domain = Box{Vec::Constant(-1.0), Vec::Constant(2.0)};
-    return p;
+    return fsi::testing::fluid_test_parameters();
 }
 
-// nx x ny cell-centred lattice from the origin, nx along x and ny up (in 3D nx x nx x ny, nx
-// across too), each point moved by up to jitter * dx.
 std::vector<Vec> lattice(int nx, int ny, double jitter, unsigned seed, Vec origin = Vec::Zero()) {
-    return fsi::testing::jittered_lattice(nx, ny, nx, kDx, jitter, seed, origin);
+    return fsi::testing::fluid_lattice(nx, ny, jitter, seed, origin);
 }
 
 // Every horizontal coordinate of x inside (lo + margin, hi - margin).
@@ -60,18 +49,7 @@ bool horizontally_inside(const Vec& x, double lo, double hi, double margin) {
     return true;
 }
 
-// Random velocities and densities (within 1 % of rho0) for a non-trivial state.
-FluidInit disordered_fluid(int nx, int ny, unsigned seed) {
-    FluidInit init;
-    init.position = lattice(nx, ny, 0.25, seed);
-    std::mt19937 rng(seed + 1);
-    std::uniform_real_distribution<double> u(-1.0, 1.0);
-    for (std::size_t k = 0; k < init.position.size(); ++k) {
-        init.velocity.push_back(fsi::testing::vec_from([&](int) { return u(rng); }));
-        init.density.push_back(1000.0 * (1.0 + 0.01 * u(rng)));
-    }
-    return init;
-}
+using fsi::testing::disordered_fluid;
 
 bool interior(const Vec& x, double lo, double hi, double margin) {
     return (x.array() > lo + margin).all() && (x.array() < hi - margin).all();

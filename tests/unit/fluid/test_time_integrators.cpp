@@ -4,7 +4,7 @@
 // time.
 #include "fsi/fluid/fluid_model.hpp"
 
-#include "test_lattice.hpp"
+#include "fluid_test_scene.hpp"
 #include "test_vectors.hpp"
 
 #include <gtest/gtest.h>
@@ -28,15 +28,7 @@ constexpr double kDx = 0.01;
 constexpr double kVolume = kDim == 2 ? kDx * kDx : kDx * kDx * kDx;
 
 FluidParameters parameters(TimeIntegrator integrator) {
-    FluidParameters p;
-    p.dx = kDx;
-    p.rest_density = 1000.0;
-    p.sound_speed = 20.0;
-    p.viscosity = 1e-2;
-    p.artificial_viscosity = 0.1;
-    p.gravity = vertical(-9.81);
-    p.density_filter_interval = 0;
-    p.domain = Box{Vec::Constant(-1.0), Vec::Constant(2.0)};
+    FluidParameters p = fsi::testing::fluid_test_parameters();
     p.integrator = integrator;
     return p;
 }
@@ -45,23 +37,11 @@ std::string name(TimeIntegrator integrator) {
     return integrator == TimeIntegrator::velocity_verlet ? "verlet" : "predictor_corrector";
 }
 
-// nx x ny cell-centred lattice (nx across in 3D too), each point moved by up to jitter * dx.
 std::vector<Vec> lattice(int nx, int ny, double jitter, unsigned seed, Vec origin = Vec::Zero()) {
-    return fsi::testing::jittered_lattice(nx, ny, nx, kDx, jitter, seed, origin);
+    return fsi::testing::fluid_lattice(nx, ny, jitter, seed, origin);
 }
 
-// A jittered block with random velocities (amplitude `speed`) and densities within 1 % of rho0.
-FluidInit disordered_fluid(int nx, int ny, unsigned seed, double speed) {
-    FluidInit init;
-    init.position = lattice(nx, ny, 0.25, seed);
-    std::mt19937 rng(seed + 1);
-    std::uniform_real_distribution<double> u(-1.0, 1.0);
-    for (std::size_t k = 0; k < init.position.size(); ++k) {
-        init.velocity.push_back(fsi::testing::vec_from([&](int) { return speed * u(rng); }));
-        init.density.push_back(1000.0 * (1.0 + 0.01 * u(rng)));
-    }
-    return init;
-}
+using fsi::testing::disordered_fluid;
 
 class Integrators : public ::testing::TestWithParam<TimeIntegrator> {};
 
