@@ -134,6 +134,19 @@ void read_tension(const core::ConfigTable& fluid, FluidParameters& p) {
     refuse_unless(fluid, "pressure_floor",
                   p.tension == Tension::pressure_floor || p.tension == Tension::free_surface,
                   "pressure_floor\" or \"free_surface", tension);
+    const std::string shifting = fluid.choice_or("shifting", "none", {"none", "fickian"});
+    p.shifting = shifting == "fickian" ? Shifting::fickian : Shifting::none;
+    if (fluid.has("shifting_coefficient") && p.shifting == Shifting::none) {
+        fluid.fail("shifting_coefficient", "is read only with shifting = \"fickian\"");
+    }
+    if (fluid.has("shifting_fill") && p.shifting == Shifting::none) {
+        fluid.fail("shifting_fill", "is read only with shifting = \"fickian\"");
+    }
+    if (p.shifting == Shifting::fickian) {
+        p.shifting_coefficient =
+            fluid.number_or("shifting_coefficient", 2.0, core::in_range(0.0, 10.0));
+        p.shifting_fill = fluid.number_or("shifting_fill", 1.02, core::in_range(0.0, 2.0));
+    }
     refuse_unless(fluid, "free_surface_fill", p.tension == Tension::free_surface, "free_surface",
                   tension);
     if (p.tension == Tension::pressure_floor) {

@@ -4,6 +4,7 @@
 #include "fsi/core/loop_schedule.hpp"
 #include "fsi/fluid/density_filter_pass.hpp"
 #include "fsi/fluid/free_surface.hpp"
+#include "fsi/fluid/particle_shifting.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -100,7 +101,7 @@ void FluidModel::evaluate_rates() {
 
 void FluidModel::evaluate_at(double t) {
     update_points(t);
-    if (params_.tension == Tension::free_surface) {
+    if (params_.tension == Tension::free_surface || params_.shifting == Shifting::fickian) {
         kernel_fill(points_, particles_, ghosts_, kernel_.value(0.0), params_.rest_density,
                     particles_.fill, parallel_);
     }

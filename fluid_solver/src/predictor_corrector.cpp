@@ -3,6 +3,7 @@
 // step.
 #include "fsi/core/error.hpp"
 #include "fsi/fluid/fluid_model.hpp"
+#include "fsi/fluid/particle_shifting.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -53,6 +54,23 @@ bool FluidModel::apply_guards(double t) {
     return wall_guard_.events + solid_guard_.events != events;
 }
 
+// Particle shifting (particle_shifting.hpp) of the positions of the step, with the lists,
+// weights and kernel fill of the last evaluation (predictor-corrector: the mid-step one, after
+// the corrector; Verlet: the step start's, before the evaluation at the new positions, so that
+// the end-of-step rates are those of the shifted state). Before the guards, so that their
+// events count what the shifting left to do.
+void FluidModel::apply_shifting(double dt) {
+    if (params_.shifting != Shifting::fickian) {
+        return;
+    }
+    concentration_gradient(points_, particles_, ghosts_, kernel_, params_.rest_density,
+                           shift_gradient_, parallel_);
+    const double largest =
+        shift_particles(particles_, shift_gradient_, particles_.fill, params_.shifting_fill,
+                        params_.shifting_coefficient, h_, dt, parallel_);
+    largest_shift_ = std::max(largest_shift_, largest);
+}
+
 // Predictor-corrector (2-47): rates at n, half a step, rates at n + 1/2, the whole step.
 void FluidModel::predictor_corrector_stages(double dt) {
     evaluate_at(time_);
@@ -62,6 +80,7 @@ void FluidModel::predictor_corrector_stages(double dt) {
     check_stage(time_ + 0.5 * dt);
     evaluate_at(time_ + 0.5 * dt);
     corrector(dt);
+    apply_shifting(dt);
     wrap_periodic(particles_, params_);
     apply_guards(time_ + dt);
 }
@@ -89,6 +108,7 @@ void FluidModel::verlet_stages(double dt) {
         p.v[i] = p.v_start[i] + dt * dvdt_start_[i];
         p.rho[i] = p.rho_start[i] + dt * drhodt_start_[i];
     }
+    apply_shifting(dt); // before the evaluation at x_{n+1}: its rates stay those of the state
     wrap_periodic(p, params_);
     apply_equation_of_state(p, params_, parallel_);
     check_stage(time_ + dt);

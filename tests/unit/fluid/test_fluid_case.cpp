@@ -270,5 +270,30 @@ TEST(FluidCase, BadTensionKeysAreRefusedNamingTheKey) {
     EXPECT_NE(unknown.find("pressure_floor"), std::string::npos) << unknown; // lists the choices
 }
 
+TEST(FluidCase, ShiftingIsReadWithItsCoefficientAndFill) {
+    EXPECT_EQ(build(tank_case("")).parameters.shifting, Shifting::none);
+    const FluidCase on = build(with_fluid_keys("shifting = \"fickian\"\n"));
+    EXPECT_EQ(on.parameters.shifting, Shifting::fickian);
+    EXPECT_EQ(on.parameters.shifting_coefficient, 2.0);
+    EXPECT_EQ(on.parameters.shifting_fill, 1.02);
+    const FluidCase set = build(with_fluid_keys(
+        "shifting = \"fickian\"\nshifting_coefficient = 1.5\nshifting_fill = 0.98\n"));
+    EXPECT_EQ(set.parameters.shifting_coefficient, 1.5);
+    EXPECT_EQ(set.parameters.shifting_fill, 0.98);
+}
+
+TEST(FluidCase, BadShiftingKeysAreRefusedNamingTheKey) {
+    const std::string unknown = error_of(with_fluid_keys("shifting = \"lind\"\n"));
+    EXPECT_NE(unknown.find("shifting"), std::string::npos) << unknown;
+    EXPECT_NE(unknown.find("fickian"), std::string::npos) << unknown; // lists the choices
+    const std::string unused = error_of(with_fluid_keys("shifting_coefficient = 2.0\n"));
+    EXPECT_NE(unused.find("shifting_coefficient"), std::string::npos) << unused;
+    const std::string unused_fill = error_of(with_fluid_keys("shifting_fill = 1.0\n"));
+    EXPECT_NE(unused_fill.find("shifting_fill"), std::string::npos) << unused_fill;
+    const std::string negative = error_of(
+        with_fluid_keys("shifting = \"fickian\"\nshifting_coefficient = -1.0\n"));
+    EXPECT_NE(negative.find("shifting_coefficient"), std::string::npos) << negative;
+}
+
 } // namespace
 } // namespace fsi::fluid

@@ -105,6 +105,9 @@ class GaussianKernel {
     double value_squared_in_support(double r2) const {
         return alpha_ * (exp_vectorisable(-r2 * inverse_h2_) - offset_);
     }
+    // alpha c, the constant subtracted to make w vanish at the support: w + alpha c is the
+    // untruncated Gaussian alpha exp(-r^2/h^2), so dw/dr = -(2 r / h^2) (w + alpha c).
+    double truncation() const { return alpha_ * offset_; }
     // dw/dr (used by the textbook-SPH comparison operators).
     double derivative(double r) const {
         if (r >= support_) {

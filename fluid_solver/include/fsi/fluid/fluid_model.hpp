@@ -33,6 +33,7 @@
 #include "fsi/fluid/fluid_particles.hpp"
 #include "fsi/fluid/ghost_set.hpp"
 #include "fsi/fluid/neighbour_cache.hpp"
+#include "fsi/fluid/particle_shifting.hpp"
 #include "fsi/fluid/point_fields.hpp"
 #include "fsi/fluid/solid_guard.hpp"
 #include "fsi/fluid/thin_structures.hpp"
@@ -138,6 +139,8 @@ class FluidModel {
     std::int64_t guard_events() const { return wall_guard_.events; }
     // Deepest position beyond a tank face that the wall guard found since the start [m].
     double guard_depth() const { return wall_guard_.depth; }
+    // Particle shifting: the largest shift of one particle in one step since the start [m].
+    double largest_shift() const { return largest_shift_; }
     // Solid-guard events since the start (fluid particles put back out of the solid) and the
     // deepest penetration into the solid corrected so far [m] (first-order estimate).
     std::int64_t solid_guard_events() const { return solid_guard_.events; }
@@ -190,6 +193,7 @@ class FluidModel {
     void verlet_stages(double dt);
     void check_stage(double t) const;
     bool apply_guards(double t);
+    void apply_shifting(double dt);
     // Takes the particles that left through the open top out of every per-fluid array (the
     // point fields' fluid rows, the guard's scratch) and rebuilds the points and lists at t.
     void remove_escaped(double t);
@@ -217,6 +221,8 @@ class FluidModel {
     double removed_mass_ = 0.0; // their mass
     std::vector<RemovedParticle> last_removed_;
     std::vector<std::uint8_t> escaped_; // per fluid particle: leaves at the end of this step
+    std::vector<Vec> shift_gradient_;   // particle shifting: grad C (scratch)
+    double largest_shift_ = 0.0;        // the largest shift of one particle in one step [m]
 
     FluidParticles particles_;
     SpatialSort sort_;

@@ -61,6 +61,10 @@ enum class Tension : std::uint8_t {
     free_surface = 3
 };
 
+// Particle shifting (particle_shifting.hpp): none (the paper), or Fickian shifting down the
+// gradient of the kernel fill with the coefficient of Skillen et al. (2013).
+enum class Shifting : std::uint8_t { none = 0, fickian = 1 };
+
 struct FluidParameters {
     double dx = 0.01;                  // initial particle spacing [m]
     double rest_density = 1000.0;      // rho0 [kg/m^3]
@@ -102,6 +106,12 @@ struct FluidParameters {
     // Tension::free_surface: a particle with kernel fill below this is at the free surface
     // (0.85: between the top row of a flat surface, 0.73, and the row below it, 0.97).
     double free_surface_fill = 0.85;
+    // Particle shifting after each step (not in the paper; particle_shifting.hpp), with its
+    // coefficient A of delta x = -A h |v| dt grad C; particles with a kernel fill below
+    // free_surface_fill are at the surface and not shifted.
+    Shifting shifting = Shifting::none;
+    double shifting_coefficient = 2.0;
+    double shifting_fill = 1.02;
     Box domain; // particles leaving it stop the run, except through an open top (below)
     // Open top: the domain's top face (domain.upper(kVertical)) is open air, not a wall. A
     // fluid particle of finite state found above it, inside the domain along every other axis,
