@@ -339,6 +339,12 @@ def dambreak(args):
                 and all(abs(m) >= 0.5 * a for m, a in shifts),
                 f"every refinement moves the tip front the same way: mean Z_h/2 - Z_h = {text}",
                 failures)
+    # The wall guard is a net the shipped case must not need: with particle shifting no
+    # particle reaches a wall face (docs/fluid.md "Particle shifting"; before it, 683 / 4668 /
+    # 11634 events at a/dx = 10 / 20 / 40). A case run without shifting fails here.
+    for s in series:
+        verdict(s["guard"] == 0, f"a/dx = {s['a'] / s['dx']:.0f}: no wall-guard event "
+                f"({s['guard']:.0f})", failures)
     finest = series[-1]
     print(f"mean |dZ| of the finest run against MM Table 2 = {finest['dz']:.4f}, the "
           f"experiments' own scatter {spread:.3f} (reported, not asserted: see above)")
@@ -418,6 +424,9 @@ def square(args):
     verdict(not s["guard_depth"] > SQUARE_GUARD_DEPTH,
             f"deepest particle beyond a wall face {s['guard_depth']:.2g} dx <= "
             f"{SQUARE_GUARD_DEPTH:g} dx", failures)
+    # No particle reaches a wall face: the wall guard is a net the shipped case does not use
+    # (with particle shifting; 241031 events before it, docs/fluid.md "Particle shifting").
+    verdict(s["guard"] == 0, f"no wall-guard event ({s['guard']:.0f})", failures)
     # The residual height against the (third-hand) square-column points: within the difference
     # the model keeps from Martin & Moyce's own table in the tall column at every resolution
     # (fluid_dam_break_tall_validation, a/dx = 10, 20, 40 to 0.25 s: mean |dH| 0.0335, 0.0329,
