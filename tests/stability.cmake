@@ -25,10 +25,10 @@ if(TARGET fluid_solver)
     COMMAND sh -c "${_fluid} --case ${_still} --output ${FSI_STAB_OUT}/still --force --quiet --set fluid.dx=0.02 --set case.t_end=20 --set case.output_interval=0.1 --set case.probe_interval=0.01 && ${FSI_STAB_SH} still ${FSI_STAB_OUT}/still --check")
   set_tests_properties(stability_still_water PROPERTIES LABELS "stability;verification" TIMEOUT 900
     ENVIRONMENT OMP_NUM_THREADS=1)
-  # The same at dx = H/20 (label slow). FAILS at present: two slowly growing circulation cells
-  # raise the kinetic energy 1.8 times between the windows (docs/stability.md, test 1). No
-  # density-filter variant (fluid.density_filter = shepard | hydrostatic | mls, interval 5 or
-  # 20 or 100, off) passes both resolutions: the table in docs/stability.md §1.
+  # The same at dx = H/20 (label slow). Without a tension treatment it failed: two slowly
+  # growing circulation cells raised the kinetic energy 1.8 times between the windows, under
+  # every density-filter variant; the surface rows' tension drove them. With the case's
+  # treatment of the free-surface cases (p >= 0) the ratio is 0.85 (docs/stability.md, test 1).
   add_test(NAME stability_still_water_fine
     COMMAND sh -c "${_fluid} --case ${_still} --output ${FSI_STAB_OUT}/still_fine --force --quiet --set fluid.dx=0.01 --set case.t_end=20 --set case.output_interval=0.1 --set case.probe_interval=0.01 && ${FSI_STAB_SH} still ${FSI_STAB_OUT}/still_fine --check")
   set_tests_properties(stability_still_water_fine PROPERTIES LABELS "stability;slow" TIMEOUT 3600
@@ -70,10 +70,11 @@ if(TARGET fluid_solver)
   set_tests_properties(stability_fluid_rejects_time_step PROPERTIES LABELS "stability;verification"
     TIMEOUT 60 PASS_REGULAR_EXPRESSION "fluid.time_step = 0.01 s exceeds the stable limit [0-9.e-]+ s.*exit=2")
   # 5. Fluid blow-up: the largest admissible CFL number (1.0, four times the default) makes
-  # still water blow up; stopped within 1000 steps with time, step, particle and cause, exit 1,
+  # still water with the paper's equation of state blow up (with the shipped cases' p >= 0 the
+  # same step is stable: tests/stability/still_water_paper_eos.toml); stopped within 1000 steps with time, step, particle and cause, exit 1,
   # and fluid.h5 ends with the state of the step before the failing one.
   add_test(NAME stability_fluid_blowup
-    COMMAND ${FSI_STAB_PY} blowup --program fluid --h5 ${FSI_STAB_OUT}/fluid_blowup/fluid.h5 --last-good --early-steps 1000 --check -- ${_fluid} --case ${_still} --output ${FSI_STAB_OUT}/fluid_blowup --force --quiet --set fluid.dx=0.02 --set fluid.cfl=1.0)
+    COMMAND ${FSI_STAB_PY} blowup --program fluid --h5 ${FSI_STAB_OUT}/fluid_blowup/fluid.h5 --last-good --early-steps 1000 --check -- ${_fluid} --case ${FSI_STAB_DATA}/still_water_paper_eos.toml --output ${FSI_STAB_OUT}/fluid_blowup --force --quiet --set fluid.dx=0.02 --set fluid.cfl=1.0)
   set_tests_properties(stability_fluid_blowup PROPERTIES LABELS "stability;verification"
     TIMEOUT 120 ENVIRONMENT OMP_NUM_THREADS=1)
 endif()
