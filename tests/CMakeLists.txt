@@ -32,6 +32,11 @@ foreach(area core fluid solid coupling)
   endif()
 endforeach()
 
+# The vector kernels' test reads the fluid library's private kernel header.
+if(TARGET fluid_test_simd_kernels)
+  target_include_directories(fluid_test_simd_kernels PRIVATE ${PROJECT_SOURCE_DIR}/fluid_solver/src)
+endif()
+
 # Integration, verification and validation tests are registered by each area's own file
 # (tests/<area>.cmake), so that parts of the project can be worked on independently.
 # Labels: integration (real processes), verification (analytic/convergence, bounded time),

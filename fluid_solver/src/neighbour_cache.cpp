@@ -3,6 +3,7 @@
 #include "fsi/core/error.hpp"
 #include "fsi/fluid/fluid_particles.hpp"
 #include "fsi/fluid/ghost_set.hpp"
+#include "simd_kernels.hpp"
 
 #include <algorithm>
 
@@ -278,7 +279,8 @@ void NeighbourCache::build_candidate_pairs(bool parallel) {
 // Without images: each pair once. Pass 1 tests the candidate pairs (i, k), k > i, of every row
 // (pairs of two ghosts only with ghost_pairs), marks them listed or not, compacts the listed
 // ones at the start of the row's pair range, and computes their weights (queued over several
-// rows for one vectorised loop). Pass 2 counts the listed candidates of every row through
+// rows for one vectorised loop; the distances and the weights are the run-time selected kernels
+// of simd_kernels.hpp). Pass 2 counts the listed candidates of every row through
 // their pairs (the CSR offsets follow), pass 3 writes each row's list in candidate order with
 // the weight and the pair of every entry, reading the pairs of the other end where the row is
 // the upper one: a row writes only its own entries, reads are near (the other end's pairs),
@@ -311,10 +313,7 @@ void NeighbourCache::filter_pairs(Index n_fluid, const core::GaussianKernel& ker
         double queue_r2[kQueue];
         const auto store_weights = [&] {
             double value[kQueue];
-#pragma omp simd
-            for (Index t = 0; t < queued; ++t) {
-                value[t] = kernel.value_squared_in_support(queue_r2[t]);
-            }
+            simd::kernel_weights(kernel, queue_r2, value, queued);
             for (Index t = 0; t < queued; ++t) {
                 pair_weight[queue_pair[t]] = value[t];
             }
@@ -331,8 +330,10 @@ void NeighbourCache::filter_pairs(Index n_fluid, const core::GaussianKernel& ker
                 if (queued + (u1 - u0) > kQueue) {
                     store_weights();
                 }
+                double chunk_r2[kChunk];
+                simd::squared_distances(xp, neighbour + u0, u1 - u0, xi, chunk_r2);
                 for (Index u = u0; u < u1; ++u) {
-                    const double r2 = core::squared_distance(xp[neighbour[u]], xi);
+                    const double r2 = chunk_r2[u - u0];
                     const bool keep = (r2 < support2) & kinds;
                     listed[u] = keep;
                     row_listed[count] = u;

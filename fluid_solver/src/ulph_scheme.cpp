@@ -6,6 +6,7 @@
 #include "fsi/fluid/physics.hpp"
 #include "fsi/fluid/point_fields.hpp"
 #include "pair_forces.hpp"
+#include "simd_kernels.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -364,6 +365,9 @@ void UlphScheme::wall_shear_stress(const FluidParticles& particles, GhostSet& gh
 // list order, so the sums are those of a gather from both ends, the same bits as the general
 // loops, for any number of threads (no atomics, no reordered sums).
 //
+// The pair forces of a row are the run-time selected kernel simd::row_pair_forces (the bits of
+// detail::plain_pair_force, several pairs per instruction).
+//
 // One sweep per thread over its contiguous block of fluid rows: row i computes its pairs, and
 // then all entries of row i are known if no candidate lies below the block (the pairs (k, i),
 // k < i, were computed by the earlier rows of the block), so row i sums them at once, while
@@ -418,23 +422,14 @@ void UlphScheme::plain_force_passes(FluidParticles& particles, GhostSet& ghosts,
     };
 #pragma omp parallel if (parallel)
     {
-        // A private copy: the stores of the pair forces cannot alias it, so its pointers stay
-        // in registers across the loop.
-        const detail::PlainPairData own = d;
         const Index threads = omp_get_num_threads();
         const Index thread = omp_get_thread_num();
         const Index first = static_cast<Index>(static_cast<std::int64_t>(nf) * thread / threads);
         const Index last =
             static_cast<Index>(static_cast<std::int64_t>(nf) * (thread + 1) / threads);
         for (Index i = first; i < last; ++i) {
-            const Vec xi = own.x[i];
-            const Index* const row = listed + row_offset[i];
-            for (Index t = 0; t < listed_count[i]; ++t) {
-                const Index u = row[t];
-                const Index k = neighbour[u];
-                pair_force[u] = detail::plain_pair_force<kArtificialViscosity, kLaplacian>(
-                    own, i, k, own.x[k] - xi, pair_weight[u]);
-            }
+            simd::row_pair_forces<kArtificialViscosity, kLaplacian>(
+                d, i, listed + row_offset[i], listed_count[i], neighbour, pair_weight, pair_force);
             if (lowest[i] >= first) {
                 sum_row(i);
             }

@@ -1,0 +1,298 @@
+#include "simd_kernels.hpp"
+
+#include "fsi/core/neighbour_search.hpp"
+#include "fsi/core/simd_level.hpp"
+
+#if defined(__x86_64__) || defined(__i386__)
+#include <immintrin.h>
+#endif
+
+// Compiled with -ffp-contract=off (fluid_solver/CMakeLists.txt): the AVX2 and AVX-512
+// versions have FMA instructions at hand, and a contracted a * b + c would round once instead
+// of twice. The weights and the distances are GCC auto-vectorised loops (`omp simd`); each
+// body is written once, inlined into three functions that differ only in their target
+// attribute. No "tune=" or "arch=" in the attributes: GCC does not inline functions without
+// them (the kernel's and Eigen's accessors) into functions with another tuning.
+#if defined(__GNUC__) && (defined(__x86_64__) || defined(__i386__))
+#define FSI_SIMD_VERSIONS 1
+#define FSI_TARGET_AVX2 __attribute__((target("avx2,fma")))
+#define FSI_TARGET_AVX512                                                                          \
+    __attribute__((target("avx512f,avx512dq,avx512vl,avx2,fma,prefer-vector-width=512")))
+#else
+#define FSI_SIMD_VERSIONS 0
+#endif
+
+namespace fsi::fluid::simd {
+
+namespace {
+
+[[gnu::always_inline]] inline void kernel_weights_body(const core::GaussianKernel& kernel,
+                                                       const double* r2, double* w, Index n) {
+    const core::GaussianKernel local = kernel;
+#pragma omp simd
+    for (Index t = 0; t < n; ++t) {
+        w[t] = local.value_squared_in_support(r2[t]);
+    }
+}
+
+[[gnu::always_inline]] inline void squared_distances_body(const Vec* x, const Index* neighbour,
+                                                          Index n, const Vec& xi, double* r2) {
+    if constexpr (core::kDim == 2) {
+        const double* const xd = reinterpret_cast<const double*>(x);
+        const double xi0 = xi(0);
+        const double xi1 = xi(1);
+#pragma omp simd
+        for (Index t = 0; t < n; ++t) {
+            const Index k = neighbour[t];
+            const double d0 = xd[2 * k] - xi0;
+            const double d1 = xd[2 * k + 1] - xi1;
+            r2[t] = d0 * d0 + d1 * d1;
+        }
+    } else {
+        for (Index t = 0; t < n; ++t) {
+            r2[t] = core::squared_distance(x[neighbour[t]], xi);
+        }
+    }
+}
+
+// The baseline: detail::plain_pair_force (Eigen, SSE2 on the 2-vectors), the loop of the
+// momentum pass before these kernels.
+template <bool kArtificialViscosity, bool kLaplacian>
+void row_pair_forces_sse2(const detail::PlainPairData& d, Index i, const Index* pairs, Index n,
+                          const Index* neighbour, const double* weight, Vec* force) {
+    const Vec xi = d.x[i];
+    for (Index t = 0; t < n; ++t) {
+        const Index u = pairs[t];
+        const Index k = neighbour[u];
+        force[u] = detail::plain_pair_force<kArtificialViscosity, kLaplacian>(d, i, k, d.x[k] - xi,
+                                                                              weight[u]);
+    }
+}
+
+void kernel_weights_sse2(const core::GaussianKernel& kernel, const double* r2, double* w, Index n) {
+    kernel_weights_body(kernel, r2, w, n);
+}
+void squared_distances_sse2(const Vec* x, const Index* neighbour, Index n, const Vec& xi,
+                            double* r2) {
+    squared_distances_body(x, neighbour, n, xi, r2);
+}
+
+#if FSI_SIMD_VERSIONS
+FSI_TARGET_AVX2 void kernel_weights_avx2(const core::GaussianKernel& kernel, const double* r2,
+                                         double* w, Index n) {
+    kernel_weights_body(kernel, r2, w, n);
+}
+FSI_TARGET_AVX2 void squared_distances_avx2(const Vec* x, const Index* neighbour, Index n,
+                                            const Vec& xi, double* r2) {
+    squared_distances_body(x, neighbour, n, xi, r2);
+}
+FSI_TARGET_AVX512 void kernel_weights_avx512(const core::GaussianKernel& kernel, const double* r2,
+                                             double* w, Index n) {
+    kernel_weights_body(kernel, r2, w, n);
+}
+FSI_TARGET_AVX512 void squared_distances_avx512(const Vec* x, const Index* neighbour, Index n,
+                                                const Vec& xi, double* r2) {
+    squared_distances_body(x, neighbour, n, xi, r2);
+}
+#endif
+
+// AVX2: four pairs per instruction, written with intrinsics. The fields of the four
+// neighbours are read as whole rows (a 2x2 matrix is one 32-byte load, a 2-vector half of
+// one) and transposed in registers, lane j = pair j; GCC's auto-vectorised form of the same
+// loop (a gather per coefficient) was slower than the Eigen loop. The operations are those of
+// detail::plain_pair_force in the same order (no FMA: _mm256_mul_pd / _mm256_add_pd).
+#if FSI_SIMD_VERSIONS && FSI_DIM == 2
+// Lanes (p0.c, p1.c, p2.c, p3.c) of the 2-vectors at p + 2 k_j, c = 0 and 1.
+FSI_TARGET_AVX2 inline void load_vec4(const double* p, const Index* k, __m256d& c0, __m256d& c1) {
+    const __m256d a02 = _mm256_insertf128_pd(_mm256_castpd128_pd256(_mm_loadu_pd(p + 2 * k[0])),
+                                             _mm_loadu_pd(p + 2 * k[2]), 1);
+    const __m256d a13 = _mm256_insertf128_pd(_mm256_castpd128_pd256(_mm_loadu_pd(p + 2 * k[1])),
+                                             _mm_loadu_pd(p + 2 * k[3]), 1);
+    c0 = _mm256_unpacklo_pd(a02, a13);
+    c1 = _mm256_unpackhi_pd(a02, a13);
+}
+
+// Lanes of the 2x2 matrices (column-major m00, m10, m01, m11) at p + 4 k_j.
+FSI_TARGET_AVX2 inline void load_mat4(const double* p, const Index* k, __m256d& m00, __m256d& m10,
+                                      __m256d& m01, __m256d& m11) {
+    const __m256d r0 = _mm256_loadu_pd(p + 4 * k[0]);
+    const __m256d r1 = _mm256_loadu_pd(p + 4 * k[1]);
+    const __m256d r2 = _mm256_loadu_pd(p + 4 * k[2]);
+    const __m256d r3 = _mm256_loadu_pd(p + 4 * k[3]);
+    const __m256d t0 = _mm256_unpacklo_pd(r0, r1); // p0.m00 p1.m00 p0.m01 p1.m01
+    const __m256d t1 = _mm256_unpackhi_pd(r0, r1); // p0.m10 p1.m10 p0.m11 p1.m11
+    const __m256d t2 = _mm256_unpacklo_pd(r2, r3);
+    const __m256d t3 = _mm256_unpackhi_pd(r2, r3);
+    m00 = _mm256_permute2f128_pd(t0, t2, 0x20);
+    m01 = _mm256_permute2f128_pd(t0, t2, 0x31);
+    m10 = _mm256_permute2f128_pd(t1, t3, 0x20);
+    m11 = _mm256_permute2f128_pd(t1, t3, 0x31);
+}
+
+template <bool kArtificialViscosity, bool kLaplacian>
+FSI_TARGET_AVX2 void row_pair_forces_avx2(const detail::PlainPairData& d, Index i,
+                                          const Index* pairs, Index n, const Index* neighbour,
+                                          const double* weight, Vec* force) {
+    const double* const x = reinterpret_cast<const double*>(d.x);
+    const double* const sigma = reinterpret_cast<const double*>(d.sigma_minv);
+    const double* const minv = reinterpret_cast<const double*>(d.minv);
+    const double* const cont = reinterpret_cast<const double*>(d.cont_v);
+    const double* const visc = reinterpret_cast<const double*>(d.visc_v);
+    double* const out = reinterpret_cast<double*>(force);
+    const __m256d xi0 = _mm256_set1_pd(x[2 * i]);
+    const __m256d xi1 = _mm256_set1_pd(x[2 * i + 1]);
+    const __m256d sa00 = _mm256_set1_pd(sigma[4 * i]);
+    const __m256d sa10 = _mm256_set1_pd(sigma[4 * i + 1]);
+    const __m256d sa01 = _mm256_set1_pd(sigma[4 * i + 2]);
+    const __m256d sa11 = _mm256_set1_pd(sigma[4 * i + 3]);
+    const __m256d ma00 = _mm256_set1_pd(minv[4 * i]);
+    const __m256d ma10 = _mm256_set1_pd(minv[4 * i + 1]);
+    const __m256d ma01 = _mm256_set1_pd(minv[4 * i + 2]);
+    const __m256d ma11 = _mm256_set1_pd(minv[4 * i + 3]);
+    const __m256d ca0 = _mm256_set1_pd(cont[2 * i]);
+    const __m256d ca1 = _mm256_set1_pd(cont[2 * i + 1]);
+    const __m256d va0 = _mm256_set1_pd(visc[2 * i]);
+    const __m256d va1 = _mm256_set1_pd(visc[2 * i + 1]);
+    const __m256d vol_a = _mm256_set1_pd(d.vol[i]);
+    const __m256d av_scale = _mm256_set1_pd(d.av_scale);
+    const __m256d av_eps = _mm256_set1_pd(d.av_eps);
+    const __m256d mu = _mm256_set1_pd(d.viscosity);
+    const __m256d half = _mm256_set1_pd(0.5);
+    const __m256d zero = _mm256_setzero_pd();
+    for (Index t0 = 0; t0 < n; t0 += 4) {
+        // The last group repeats its first pair in the lanes past the row (not stored).
+        const Index lanes = n - t0 < 4 ? n - t0 : 4;
+        Index u[4];
+        Index k[4];
+        for (Index j = 0; j < 4; ++j) {
+            u[j] = pairs[t0 + (j < lanes ? j : 0)];
+            k[j] = neighbour[u[j]];
+        }
+        __m256d x0;
+        __m256d x1;
+        load_vec4(x, k, x0, x1);
+        x0 = _mm256_sub_pd(x0, xi0);
+        x1 = _mm256_sub_pd(x1, xi1);
+        __m256d s00;
+        __m256d s10;
+        __m256d s01;
+        __m256d s11;
+        load_mat4(sigma, k, s00, s10, s01, s11);
+        s00 = _mm256_add_pd(sa00, s00);
+        s10 = _mm256_add_pd(sa10, s10);
+        s01 = _mm256_add_pd(sa01, s01);
+        s11 = _mm256_add_pd(sa11, s11);
+        __m256d g0 = _mm256_add_pd(_mm256_mul_pd(s00, x0), _mm256_mul_pd(s01, x1));
+        __m256d g1 = _mm256_add_pd(_mm256_mul_pd(s10, x0), _mm256_mul_pd(s11, x1));
+        __m256d m00;
+        __m256d m10;
+        __m256d m01;
+        __m256d m11;
+        load_mat4(minv, k, m00, m10, m01, m11);
+        m00 = _mm256_add_pd(ma00, m00);
+        m10 = _mm256_add_pd(ma10, m10);
+        m01 = _mm256_add_pd(ma01, m01);
+        m11 = _mm256_add_pd(ma11, m11);
+        if constexpr (kArtificialViscosity) {
+            __m256d c0;
+            __m256d c1;
+            load_vec4(cont, k, c0, c1);
+            const __m256d vx = _mm256_add_pd(_mm256_mul_pd(_mm256_sub_pd(c0, ca0), x0),
+                                             _mm256_mul_pd(_mm256_sub_pd(c1, ca1), x1));
+            const __m256d r2 = _mm256_add_pd(_mm256_mul_pd(x0, x0), _mm256_mul_pd(x1, x1));
+            // min_no_branch(vx, 0.0): minsd(0, vx) = 0 < vx ? 0 : vx, as vminpd(0, vx).
+            const __m256d pi = _mm256_div_pd(_mm256_min_pd(zero, vx), _mm256_add_pd(r2, av_eps));
+            const __m256d c = _mm256_mul_pd(_mm256_mul_pd(av_scale, pi), half);
+            // Eigen evaluates c (M x) as (c M) x.
+            g0 = _mm256_add_pd(g0, _mm256_add_pd(_mm256_mul_pd(_mm256_mul_pd(c, m00), x0),
+                                                 _mm256_mul_pd(_mm256_mul_pd(c, m01), x1)));
+            g1 = _mm256_add_pd(g1, _mm256_add_pd(_mm256_mul_pd(_mm256_mul_pd(c, m10), x0),
+                                                 _mm256_mul_pd(_mm256_mul_pd(c, m11), x1)));
+        }
+        if constexpr (kLaplacian) {
+            __m256d v0;
+            __m256d v1;
+            load_vec4(visc, k, v0, v1);
+            // (mu tr(M)) / 2: a division by 2 and a product with 0.5 are the same bits.
+            const __m256d l = _mm256_mul_pd(_mm256_mul_pd(mu, _mm256_add_pd(m00, m11)), half);
+            g0 = _mm256_add_pd(g0, _mm256_mul_pd(l, _mm256_sub_pd(v0, va0)));
+            g1 = _mm256_add_pd(g1, _mm256_mul_pd(l, _mm256_sub_pd(v1, va1)));
+        }
+        const __m256d vol_b = _mm256_set_pd(d.vol[k[3]], d.vol[k[2]], d.vol[k[1]], d.vol[k[0]]);
+        const __m256d w = _mm256_set_pd(weight[u[3]], weight[u[2]], weight[u[1]], weight[u[0]]);
+        const __m256d scale = _mm256_mul_pd(_mm256_mul_pd(vol_a, vol_b), w);
+        g0 = _mm256_mul_pd(g0, scale);
+        g1 = _mm256_mul_pd(g1, scale);
+        const __m256d f02 = _mm256_unpacklo_pd(g0, g1); // pair 0 (low), pair 2 (high)
+        const __m256d f13 = _mm256_unpackhi_pd(g0, g1);
+        _mm_storeu_pd(out + 2 * u[0], _mm256_castpd256_pd128(f02));
+        if (lanes > 1) {
+            _mm_storeu_pd(out + 2 * u[1], _mm256_castpd256_pd128(f13));
+        }
+        if (lanes > 2) {
+            _mm_storeu_pd(out + 2 * u[2], _mm256_extractf128_pd(f02, 1));
+        }
+        if (lanes > 3) {
+            _mm_storeu_pd(out + 2 * u[3], _mm256_extractf128_pd(f13, 1));
+        }
+    }
+}
+#endif
+
+} // namespace
+
+void kernel_weights(const core::GaussianKernel& kernel, const double* r2, double* w, Index n) {
+#if FSI_SIMD_VERSIONS
+    switch (core::simd_level()) {
+    case core::SimdLevel::avx512:
+        return kernel_weights_avx512(kernel, r2, w, n);
+    case core::SimdLevel::avx2:
+        return kernel_weights_avx2(kernel, r2, w, n);
+    case core::SimdLevel::sse2:
+        break;
+    }
+#endif
+    kernel_weights_sse2(kernel, r2, w, n);
+}
+
+void squared_distances(const Vec* x, const Index* neighbour, Index n, const Vec& xi, double* r2) {
+#if FSI_SIMD_VERSIONS
+    switch (core::simd_level()) {
+    case core::SimdLevel::avx512:
+        return squared_distances_avx512(x, neighbour, n, xi, r2);
+    case core::SimdLevel::avx2:
+        return squared_distances_avx2(x, neighbour, n, xi, r2);
+    case core::SimdLevel::sse2:
+        break;
+    }
+#endif
+    squared_distances_sse2(x, neighbour, n, xi, r2);
+}
+
+template <bool kArtificialViscosity, bool kLaplacian>
+void row_pair_forces(const detail::PlainPairData& d, Index i, const Index* pairs, Index n,
+                     const Index* neighbour, const double* weight, Vec* force) {
+#if FSI_SIMD_VERSIONS && FSI_DIM == 2
+    switch (core::simd_level()) {
+    case core::SimdLevel::avx512: // the AVX2 kernel, four lanes
+    case core::SimdLevel::avx2:
+        return row_pair_forces_avx2<kArtificialViscosity, kLaplacian>(d, i, pairs, n, neighbour,
+                                                                      weight, force);
+    case core::SimdLevel::sse2:
+        break;
+    }
+#endif
+    row_pair_forces_sse2<kArtificialViscosity, kLaplacian>(d, i, pairs, n, neighbour, weight,
+                                                           force);
+}
+
+template void row_pair_forces<false, false>(const detail::PlainPairData&, Index, const Index*,
+                                            Index, const Index*, const double*, Vec*);
+template void row_pair_forces<false, true>(const detail::PlainPairData&, Index, const Index*, Index,
+                                           const Index*, const double*, Vec*);
+template void row_pair_forces<true, false>(const detail::PlainPairData&, Index, const Index*, Index,
+                                           const Index*, const double*, Vec*);
+template void row_pair_forces<true, true>(const detail::PlainPairData&, Index, const Index*, Index,
+                                          const Index*, const double*, Vec*);
+
+} // namespace fsi::fluid::simd

@@ -1,0 +1,32 @@
+#pragma once
+// The vector kernels of the fluid's pair loops, compiled for SSE2, AVX2 and AVX-512 and chosen
+// at run time (core::simd_level(), FSI_SIMD). Private to the fluid library.
+//
+// Each kernel is a loop over the pairs or weights of one row (or of a queue of them), called
+// from the OpenMP loops: the target attributes of the versions apply to these functions, not
+// to the outlined bodies of the parallel loops. The data are read as arrays of doubles (Vec
+// and Mat are plain arrays of 2 and 4 doubles), so that GCC vectorises across pairs, a pair
+// per lane, with gathers. Every lane does the operations of the scalar (Eigen) expressions in
+// the same order, and the file is compiled without contraction into fused multiply-adds
+// (-ffp-contract=off): all versions give the bits of the scalar code, pair by pair.
+
+#include "fsi/core/kernel.hpp"
+#include "fsi/core/types.hpp"
+#include "pair_forces.hpp"
+
+namespace fsi::fluid::simd {
+
+// w[t] = kernel.value_squared_in_support(r2[t]) for t < n.
+void kernel_weights(const core::GaussianKernel& kernel, const double* r2, double* w, Index n);
+
+// r2[t] = core::squared_distance(x[neighbour[t]], xi) for t < n.
+void squared_distances(const Vec* x, const Index* neighbour, Index n, const Vec& xi, double* r2);
+
+// The plain pair forces of row i: for t < n, with u = pairs[t] and k = neighbour[u],
+// force[u] = detail::plain_pair_force<kArtificialViscosity, kLaplacian>(d, i, k, x_k - x_i,
+// weight[u]).
+template <bool kArtificialViscosity, bool kLaplacian>
+void row_pair_forces(const detail::PlainPairData& d, Index i, const Index* pairs, Index n,
+                     const Index* neighbour, const double* weight, Vec* force);
+
+} // namespace fsi::fluid::simd
