@@ -130,9 +130,9 @@ FSI_TARGET_AVX2 inline void load_mat4(const double* p, const Index* k, __m256d& 
 }
 
 template <bool kArtificialViscosity, bool kLaplacian>
-FSI_TARGET_AVX2 void row_pair_forces_avx2(const detail::PlainPairData& d, Index i,
-                                          const Index* pairs, Index n, const Index* neighbour,
-                                          const double* weight, Vec* force) {
+[[gnu::always_inline]] FSI_TARGET_AVX2 inline void
+row_pair_forces_avx2_body(const detail::PlainPairData& d, Index i, const Index* pairs, Index n,
+                          const Index* neighbour, const double* weight, Vec* force) {
     const double* const x = reinterpret_cast<const double*>(d.x);
     const double* const sigma = reinterpret_cast<const double*>(d.sigma_minv);
     const double* const minv = reinterpret_cast<const double*>(d.minv);
@@ -237,6 +237,24 @@ FSI_TARGET_AVX2 void row_pair_forces_avx2(const detail::PlainPairData& d, Index 
         }
     }
 }
+
+template <bool kArtificialViscosity, bool kLaplacian>
+FSI_TARGET_AVX2 void row_pair_forces_avx2(const detail::PlainPairData& d, Index i,
+                                          const Index* pairs, Index n, const Index* neighbour,
+                                          const double* weight, Vec* force) {
+    row_pair_forces_avx2_body<kArtificialViscosity, kLaplacian>(d, i, pairs, n, neighbour, weight,
+                                                                force);
+}
+
+// The same four-lane kernel with AVX-512VL's 32 vector registers (the AVX2 version spills
+// its row constants to the stack).
+template <bool kArtificialViscosity, bool kLaplacian>
+FSI_TARGET_AVX512 void row_pair_forces_avx512(const detail::PlainPairData& d, Index i,
+                                              const Index* pairs, Index n, const Index* neighbour,
+                                              const double* weight, Vec* force) {
+    row_pair_forces_avx2_body<kArtificialViscosity, kLaplacian>(d, i, pairs, n, neighbour, weight,
+                                                                force);
+}
 #endif
 
 } // namespace
@@ -274,7 +292,9 @@ void row_pair_forces(const detail::PlainPairData& d, Index i, const Index* pairs
                      const Index* neighbour, const double* weight, Vec* force) {
 #if FSI_SIMD_VERSIONS && FSI_DIM == 2
     switch (core::simd_level()) {
-    case core::SimdLevel::avx512: // the AVX2 kernel, four lanes
+    case core::SimdLevel::avx512:
+        return row_pair_forces_avx512<kArtificialViscosity, kLaplacian>(d, i, pairs, n, neighbour,
+                                                                        weight, force);
     case core::SimdLevel::avx2:
         return row_pair_forces_avx2<kArtificialViscosity, kLaplacian>(d, i, pairs, n, neighbour,
                                                                       weight, force);
