@@ -302,7 +302,7 @@ void NeighbourCache::filter_pairs(Index n_fluid, const core::GaussianKernel& ker
     std::uint8_t* const listed = pair_listed_.data();
     const Vec* const xp = x.data();
     constexpr Index kMask = Pairs::kUpperEnd - 1;
-    constexpr Index kChunk = 64;
+    constexpr Index kChunk = simd::kTestChunk;
     constexpr Index kQueue = 256;
     list.offsets.resize(static_cast<std::size_t>(n) + 1);
     list.offsets[0] = 0;
@@ -330,18 +330,11 @@ void NeighbourCache::filter_pairs(Index n_fluid, const core::GaussianKernel& ker
                 if (queued + (u1 - u0) > kQueue) {
                     store_weights();
                 }
-                double chunk_r2[kChunk];
-                simd::squared_distances(xp, neighbour + u0, u1 - u0, xi, chunk_r2);
-                for (Index u = u0; u < u1; ++u) {
-                    const double r2 = chunk_r2[u - u0];
-                    const bool keep = (r2 < support2) & kinds;
-                    listed[u] = keep;
-                    row_listed[count] = u;
-                    queue_pair[queued] = u;
-                    queue_r2[queued] = r2;
-                    count += keep;
-                    queued += keep;
-                }
+                const Index kept =
+                    simd::test_pairs(xp, neighbour, u0, u1, xi, support2, kinds, listed,
+                                     row_listed + count, queue_pair + queued, queue_r2 + queued);
+                count += kept;
+                queued += kept;
             }
             listed_count[i] = count;
         }

@@ -55,6 +55,28 @@ namespace {
     }
 }
 
+// The pair test with the distances of `distances` (a squared_distances version) and a
+// branch-free compaction (the cursor advances by the test).
+template <class Distances>
+[[gnu::always_inline]] inline Index
+test_pairs_body(Distances distances, const Vec* x, const Index* neighbour, Index u0, Index u1,
+                const Vec& xi, double support2, bool kinds, std::uint8_t* listed, Index* row_listed,
+                Index* queue_pair, double* queue_r2) {
+    double chunk_r2[kTestChunk];
+    distances(x, neighbour + u0, u1 - u0, xi, chunk_r2);
+    Index kept = 0;
+    for (Index u = u0; u < u1; ++u) {
+        const double r2 = chunk_r2[u - u0];
+        const bool keep = (r2 < support2) & kinds;
+        listed[u] = keep;
+        row_listed[kept] = u;
+        queue_pair[kept] = u;
+        queue_r2[kept] = r2;
+        kept += keep;
+    }
+    return kept;
+}
+
 // The baseline: detail::plain_pair_force (Eigen, SSE2 on the 2-vectors), the loop of the
 // momentum pass before these kernels.
 template <bool kArtificialViscosity, bool kLaplacian>
@@ -257,6 +279,60 @@ FSI_TARGET_AVX512 void row_pair_forces_avx512(const detail::PlainPairData& d, In
 }
 #endif
 
+#if FSI_SIMD_VERSIONS && FSI_DIM == 2
+// AVX-512: eight candidate pairs per instruction, the positions read as 2-vectors and
+// de-interleaved in registers, the kept lanes compacted with vcompress (in registers, then a
+// masked store: the memory form is slow on some CPUs). The same distance expression and
+// comparison as the scalar test.
+FSI_TARGET_AVX512 Index test_pairs_avx512(const Vec* x, const Index* neighbour, Index u0, Index u1,
+                                          const Vec& xi, double support2, bool kinds,
+                                          std::uint8_t* listed, Index* row_listed,
+                                          Index* queue_pair, double* queue_r2) {
+    const double* const xd = reinterpret_cast<const double*>(x);
+    const __m512d xi0 = _mm512_set1_pd(xi(0));
+    const __m512d xi1 = _mm512_set1_pd(xi(1));
+    const __m512d limit = _mm512_set1_pd(support2);
+    const __m512i even = _mm512_setr_epi64(0, 2, 4, 6, 8, 10, 12, 14);
+    const __m512i odd = _mm512_setr_epi64(1, 3, 5, 7, 9, 11, 13, 15);
+    const __m256i step = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+    const __mmask8 kinds_mask = kinds ? 0xff : 0;
+    Index kept = 0;
+    for (Index u = u0; u < u1; u += 8) {
+        const Index lanes = u1 - u < 8 ? u1 - u : 8;
+        const __mmask8 valid = static_cast<__mmask8>((1u << lanes) - 1u);
+        Index k[8];
+        for (Index j = 0; j < 8; ++j) {
+            k[j] = neighbour[u + (j < lanes ? j : 0)];
+        }
+        __m512d a = _mm512_castpd128_pd512(_mm_loadu_pd(xd + 2 * k[0]));
+        a = _mm512_insertf64x2(a, _mm_loadu_pd(xd + 2 * k[1]), 1);
+        a = _mm512_insertf64x2(a, _mm_loadu_pd(xd + 2 * k[2]), 2);
+        a = _mm512_insertf64x2(a, _mm_loadu_pd(xd + 2 * k[3]), 3);
+        __m512d b = _mm512_castpd128_pd512(_mm_loadu_pd(xd + 2 * k[4]));
+        b = _mm512_insertf64x2(b, _mm_loadu_pd(xd + 2 * k[5]), 1);
+        b = _mm512_insertf64x2(b, _mm_loadu_pd(xd + 2 * k[6]), 2);
+        b = _mm512_insertf64x2(b, _mm_loadu_pd(xd + 2 * k[7]), 3);
+        const __m512d d0 = _mm512_sub_pd(_mm512_permutex2var_pd(a, even, b), xi0);
+        const __m512d d1 = _mm512_sub_pd(_mm512_permutex2var_pd(a, odd, b), xi1);
+        const __m512d r2 = _mm512_add_pd(_mm512_mul_pd(d0, d0), _mm512_mul_pd(d1, d1));
+        const __mmask8 keep = _mm512_mask_cmp_pd_mask(static_cast<__mmask8>(valid & kinds_mask), r2,
+                                                      limit, _CMP_LT_OQ);
+        for (Index j = 0; j < lanes; ++j) {
+            listed[u + j] = static_cast<std::uint8_t>((keep >> j) & 1u);
+        }
+        const int m = __builtin_popcount(keep);
+        const __mmask8 out = static_cast<__mmask8>((1u << m) - 1u);
+        const __m256i uv = _mm256_add_epi32(_mm256_set1_epi32(u), step);
+        const __m256i cu = _mm256_maskz_compress_epi32(keep, uv);
+        _mm256_mask_storeu_epi32(row_listed + kept, out, cu);
+        _mm256_mask_storeu_epi32(queue_pair + kept, out, cu);
+        _mm512_mask_storeu_pd(queue_r2 + kept, out, _mm512_maskz_compress_pd(keep, r2));
+        kept += m;
+    }
+    return kept;
+}
+#endif
+
 } // namespace
 
 void kernel_weights(const core::GaussianKernel& kernel, const double* r2, double* w, Index n) {
@@ -285,6 +361,30 @@ void squared_distances(const Vec* x, const Index* neighbour, Index n, const Vec&
     }
 #endif
     squared_distances_sse2(x, neighbour, n, xi, r2);
+}
+
+Index test_pairs(const Vec* x, const Index* neighbour, Index u0, Index u1, const Vec& xi,
+                 double support2, bool kinds, std::uint8_t* listed, Index* row_listed,
+                 Index* queue_pair, double* queue_r2) {
+#if FSI_SIMD_VERSIONS
+    switch (core::simd_level()) {
+    case core::SimdLevel::avx512:
+#if FSI_DIM == 2
+        return test_pairs_avx512(x, neighbour, u0, u1, xi, support2, kinds, listed, row_listed,
+                                 queue_pair, queue_r2);
+#else
+        return test_pairs_body(squared_distances_avx512, x, neighbour, u0, u1, xi, support2, kinds,
+                               listed, row_listed, queue_pair, queue_r2);
+#endif
+    case core::SimdLevel::avx2:
+        return test_pairs_body(squared_distances_avx2, x, neighbour, u0, u1, xi, support2, kinds,
+                               listed, row_listed, queue_pair, queue_r2);
+    case core::SimdLevel::sse2:
+        break;
+    }
+#endif
+    return test_pairs_body(squared_distances_sse2, x, neighbour, u0, u1, xi, support2, kinds,
+                           listed, row_listed, queue_pair, queue_r2);
 }
 
 template <bool kArtificialViscosity, bool kLaplacian>

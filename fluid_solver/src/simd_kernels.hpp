@@ -14,6 +14,8 @@
 #include "fsi/core/types.hpp"
 #include "pair_forces.hpp"
 
+#include <cstdint>
+
 namespace fsi::fluid::simd {
 
 // w[t] = kernel.value_squared_in_support(r2[t]) for t < n.
@@ -21,6 +23,15 @@ void kernel_weights(const core::GaussianKernel& kernel, const double* r2, double
 
 // r2[t] = core::squared_distance(x[neighbour[t]], xi) for t < n.
 void squared_distances(const Vec* x, const Index* neighbour, Index n, const Vec& xi, double* r2);
+
+// The pair test of the filter for the candidate pairs u in [u0, u1), u1 - u0 <= kTestChunk, of
+// row i at xi: r2 = core::squared_distance(x[neighbour[u]], xi), keep = (r2 < support2) & kinds,
+// listed[u] = keep, and the kept u appended to row_listed and queue_pair, their r2 to queue_r2
+// (each array from its element 0, with room for u1 - u0 entries). Returns the number kept.
+inline constexpr Index kTestChunk = 64;
+Index test_pairs(const Vec* x, const Index* neighbour, Index u0, Index u1, const Vec& xi,
+                 double support2, bool kinds, std::uint8_t* listed, Index* row_listed,
+                 Index* queue_pair, double* queue_r2);
 
 // The plain pair forces of row i: for t < n, with u = pairs[t] and k = neighbour[u],
 // force[u] = detail::plain_pair_force<kArtificialViscosity, kLaplacian>(d, i, k, x_k - x_i,
