@@ -243,7 +243,7 @@ void NeighbourCache::build_candidate_pairs(bool parallel) {
     pairs.listed.resize(pair_count);
     pairs.weight.resize(pair_count);
     pairs.listed_count.resize(static_cast<std::size_t>(n));
-    pair_listed_.resize(pair_count);
+    pair_listed_.resize(pair_count + 3); // 3 bytes of padding: simd::count_listed
     candidate_pair_.resize(total);
     const Index* const row = transposed_row_.data();
     const Index* const transposed = transposed_candidate_.data();
@@ -341,11 +341,8 @@ void NeighbourCache::filter_pairs(Index n_fluid, const core::GaussianKernel& ker
         store_weights();
 #pragma omp for schedule(runtime)
         for (Index i = 0; i < n; ++i) {
-            Index count = 0;
-            for (Index c = candidate_offset[i]; c < candidate_offset[i + 1]; ++c) {
-                count += listed[pair_of[c] & kMask];
-            }
-            list.offsets[i + 1] = count;
+            list.offsets[i + 1] = simd::count_listed(pair_of, candidate_offset[i],
+                                                     candidate_offset[i + 1], listed, kMask);
         }
     }
     for (Index i = 0; i < n; ++i) {
@@ -358,27 +355,12 @@ void NeighbourCache::filter_pairs(Index n_fluid, const core::GaussianKernel& ker
     double* const w = weight.data();
     Index* const of_entry = pairs.of_entry.data();
     const Index* const offset = list.offsets.data();
-    // Pass 3: chunks of a row's candidates compacted in a stack buffer (branch-free), then
-    // written to the row.
+    // Pass 3: each row's listed candidates written in order (simd::write_row).
 #pragma omp parallel for if (parallel) schedule(runtime)
     for (Index i = 0; i < n; ++i) {
-        Index q = offset[i];
-        for (Index c0 = candidate_offset[i]; c0 < candidate_offset[i + 1]; c0 += kChunk) {
-            const Index c1 = std::min(c0 + kChunk, candidate_offset[i + 1]);
-            Index kept[kChunk];
-            Index m = 0;
-            for (Index c = c0; c < c1; ++c) {
-                kept[m] = c;
-                m += listed[pair_of[c] & kMask];
-            }
-            for (Index t = 0; t < m; ++t) {
-                const Index p = pair_of[kept[t]];
-                indices[q + t] = candidate[kept[t]];
-                w[q + t] = pair_weight[p & kMask];
-                of_entry[q + t] = p;
-            }
-            q += m;
-        }
+        const Index q = offset[i];
+        simd::write_row(candidate, pair_of, candidate_offset[i], candidate_offset[i + 1], listed,
+                        kMask, pair_weight, indices + q, w + q, of_entry + q);
     }
 }
 

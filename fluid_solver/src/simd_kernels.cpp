@@ -77,6 +77,41 @@ test_pairs_body(Distances distances, const Vec* x, const Index* neighbour, Index
     return kept;
 }
 
+[[gnu::always_inline]] inline Index count_listed_body(const Index* pair_of, Index c0, Index c1,
+                                                      const std::uint8_t* listed, Index mask) {
+    Index count = 0;
+    for (Index c = c0; c < c1; ++c) {
+        count += listed[pair_of[c] & mask];
+    }
+    return count;
+}
+
+// Chunks of the candidates compacted in a stack buffer (branch-free), then written.
+[[gnu::always_inline]] inline Index write_row_body(const Index* candidate, const Index* pair_of,
+                                                   Index c0, Index c1, const std::uint8_t* listed,
+                                                   Index mask, const double* pair_weight,
+                                                   Index* indices, double* w, Index* of_entry) {
+    constexpr Index kChunk = 64;
+    Index q = 0;
+    for (Index b0 = c0; b0 < c1; b0 += kChunk) {
+        const Index b1 = b0 + kChunk < c1 ? b0 + kChunk : c1;
+        Index kept[kChunk];
+        Index m = 0;
+        for (Index c = b0; c < b1; ++c) {
+            kept[m] = c;
+            m += listed[pair_of[c] & mask];
+        }
+        for (Index t = 0; t < m; ++t) {
+            const Index p = pair_of[kept[t]];
+            indices[q + t] = candidate[kept[t]];
+            w[q + t] = pair_weight[p & mask];
+            of_entry[q + t] = p;
+        }
+        q += m;
+    }
+    return q;
+}
+
 // The baseline: detail::plain_pair_force (Eigen, SSE2 on the 2-vectors), the loop of the
 // momentum pass before these kernels.
 template <bool kArtificialViscosity, bool kLaplacian>
@@ -333,6 +368,58 @@ FSI_TARGET_AVX512 Index test_pairs_avx512(const Vec* x, const Index* neighbour, 
 }
 #endif
 
+#if FSI_SIMD_VERSIONS
+// AVX-512: eight candidates per instruction, their flags read with a gather of 4-byte words
+// (the low byte is the flag), the listed ones compacted with vcompress in registers and masked
+// stores, their weights gathered.
+FSI_TARGET_AVX512 inline __mmask8 listed_mask(const Index* pair_of, Index c, Index lanes,
+                                              const std::uint8_t* listed, __m256i mask,
+                                              __m256i& p) {
+    const __mmask8 valid = static_cast<__mmask8>((1u << lanes) - 1u);
+    p = _mm256_maskz_loadu_epi32(valid, pair_of + c);
+    const __m256i flags = _mm256_mmask_i32gather_epi32(_mm256_setzero_si256(), valid,
+                                                       _mm256_and_si256(p, mask), listed, 1);
+    return _mm256_mask_test_epi32_mask(valid, flags, _mm256_set1_epi32(0xff));
+}
+
+FSI_TARGET_AVX512 Index count_listed_avx512(const Index* pair_of, Index c0, Index c1,
+                                            const std::uint8_t* listed, Index mask) {
+    const __m256i m = _mm256_set1_epi32(mask);
+    Index count = 0;
+    for (Index c = c0; c < c1; c += 8) {
+        __m256i p;
+        const Index lanes = c1 - c < 8 ? c1 - c : 8;
+        count += __builtin_popcount(listed_mask(pair_of, c, lanes, listed, m, p));
+    }
+    return count;
+}
+
+FSI_TARGET_AVX512 Index write_row_avx512(const Index* candidate, const Index* pair_of, Index c0,
+                                         Index c1, const std::uint8_t* listed, Index mask,
+                                         const double* pair_weight, Index* indices, double* w,
+                                         Index* of_entry) {
+    const __m256i m = _mm256_set1_epi32(mask);
+    Index q = 0;
+    for (Index c = c0; c < c1; c += 8) {
+        __m256i p;
+        const Index lanes = c1 - c < 8 ? c1 - c : 8;
+        const __mmask8 keep = listed_mask(pair_of, c, lanes, listed, m, p);
+        const int kept = __builtin_popcount(keep);
+        const __mmask8 out = static_cast<__mmask8>((1u << kept) - 1u);
+        const __m256i pk = _mm256_maskz_compress_epi32(keep, p);
+        const __m256i ck =
+            _mm256_maskz_compress_epi32(keep, _mm256_maskz_loadu_epi32(keep, candidate + c));
+        const __m512d wk = _mm512_mask_i32gather_pd(_mm512_setzero_pd(), out,
+                                                    _mm256_and_si256(pk, m), pair_weight, 8);
+        _mm256_mask_storeu_epi32(of_entry + q, out, pk);
+        _mm256_mask_storeu_epi32(indices + q, out, ck);
+        _mm512_mask_storeu_pd(w + q, out, wk);
+        q += kept;
+    }
+    return q;
+}
+#endif
+
 } // namespace
 
 void kernel_weights(const core::GaussianKernel& kernel, const double* r2, double* w, Index n) {
@@ -385,6 +472,29 @@ Index test_pairs(const Vec* x, const Index* neighbour, Index u0, Index u1, const
 #endif
     return test_pairs_body(squared_distances_sse2, x, neighbour, u0, u1, xi, support2, kinds,
                            listed, row_listed, queue_pair, queue_r2);
+}
+
+Index count_listed(const Index* pair_of, Index c0, Index c1, const std::uint8_t* listed,
+                   Index mask) {
+#if FSI_SIMD_VERSIONS
+    if (core::simd_level() == core::SimdLevel::avx512) {
+        return count_listed_avx512(pair_of, c0, c1, listed, mask);
+    }
+#endif
+    return count_listed_body(pair_of, c0, c1, listed, mask);
+}
+
+Index write_row(const Index* candidate, const Index* pair_of, Index c0, Index c1,
+                const std::uint8_t* listed, Index mask, const double* pair_weight, Index* indices,
+                double* w, Index* of_entry) {
+#if FSI_SIMD_VERSIONS
+    if (core::simd_level() == core::SimdLevel::avx512) {
+        return write_row_avx512(candidate, pair_of, c0, c1, listed, mask, pair_weight, indices, w,
+                                of_entry);
+    }
+#endif
+    return write_row_body(candidate, pair_of, c0, c1, listed, mask, pair_weight, indices, w,
+                          of_entry);
 }
 
 template <bool kArtificialViscosity, bool kLaplacian>

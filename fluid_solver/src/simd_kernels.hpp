@@ -33,6 +33,19 @@ Index test_pairs(const Vec* x, const Index* neighbour, Index u0, Index u1, const
                  double support2, bool kinds, std::uint8_t* listed, Index* row_listed,
                  Index* queue_pair, double* queue_r2);
 
+// The rows of the filter's lists, for the candidates c in [c0, c1) of a row, each with its pair
+// p = pair_of[c] (kUpperEnd bit included; mask = kUpperEnd - 1) and the pair's flag
+// listed[p & mask]. listed must have 3 readable bytes past its last flag (the AVX-512 versions
+// read the flags as 4-byte words).
+// count_listed: the number of listed candidates.
+Index count_listed(const Index* pair_of, Index c0, Index c1, const std::uint8_t* listed,
+                   Index mask);
+// write_row: the listed candidates in order: indices[t] = candidate[c], w[t] =
+// pair_weight[p & mask], of_entry[t] = p; returns their number.
+Index write_row(const Index* candidate, const Index* pair_of, Index c0, Index c1,
+                const std::uint8_t* listed, Index mask, const double* pair_weight, Index* indices,
+                double* w, Index* of_entry);
+
 // The plain pair forces of row i: for t < n, with u = pairs[t] and k = neighbour[u],
 // force[u] = detail::plain_pair_force<kArtificialViscosity, kLaplacian>(d, i, k, x_k - x_i,
 // weight[u]).
