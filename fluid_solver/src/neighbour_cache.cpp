@@ -302,6 +302,7 @@ void NeighbourCache::filter_pairs(Index n_fluid, const core::GaussianKernel& ker
     std::uint8_t* const listed = pair_listed_.data();
     const Vec* const xp = x.data();
     constexpr Index kMask = Pairs::kUpperEnd - 1;
+    const core::SimdLevel level = core::simd_level();
     constexpr Index kChunk = simd::kTestChunk;
     constexpr Index kQueue = 256;
     list.offsets.resize(static_cast<std::size_t>(n) + 1);
@@ -313,7 +314,7 @@ void NeighbourCache::filter_pairs(Index n_fluid, const core::GaussianKernel& ker
         double queue_r2[kQueue];
         const auto store_weights = [&] {
             double value[kQueue];
-            simd::kernel_weights(kernel, queue_r2, value, queued);
+            simd::kernel_weights(level, kernel, queue_r2, value, queued);
             for (Index t = 0; t < queued; ++t) {
                 pair_weight[queue_pair[t]] = value[t];
             }
@@ -331,7 +332,7 @@ void NeighbourCache::filter_pairs(Index n_fluid, const core::GaussianKernel& ker
                     store_weights();
                 }
                 const Index kept =
-                    simd::test_pairs(xp, neighbour, u0, u1, xi, support2, kinds, listed,
+                    simd::test_pairs(level, xp, neighbour, u0, u1, xi, support2, kinds, listed,
                                      row_listed + count, queue_pair + queued, queue_r2 + queued);
                 count += kept;
                 queued += kept;
@@ -341,7 +342,7 @@ void NeighbourCache::filter_pairs(Index n_fluid, const core::GaussianKernel& ker
         store_weights();
 #pragma omp for schedule(runtime)
         for (Index i = 0; i < n; ++i) {
-            list.offsets[i + 1] = simd::count_listed(pair_of, candidate_offset[i],
+            list.offsets[i + 1] = simd::count_listed(level, pair_of, candidate_offset[i],
                                                      candidate_offset[i + 1], listed, kMask);
         }
     }
@@ -359,8 +360,8 @@ void NeighbourCache::filter_pairs(Index n_fluid, const core::GaussianKernel& ker
 #pragma omp parallel for if (parallel) schedule(runtime)
     for (Index i = 0; i < n; ++i) {
         const Index q = offset[i];
-        simd::write_row(candidate, pair_of, candidate_offset[i], candidate_offset[i + 1], listed,
-                        kMask, pair_weight, indices + q, w + q, of_entry + q);
+        simd::write_row(level, candidate, pair_of, candidate_offset[i], candidate_offset[i + 1],
+                        listed, kMask, pair_weight, indices + q, w + q, of_entry + q);
     }
 }
 

@@ -1,164 +1,36 @@
 #include "simd_kernels.hpp"
 
-#include "fsi/core/neighbour_search.hpp"
-#include "fsi/core/simd_level.hpp"
-
 #if defined(__x86_64__) || defined(__i386__)
 #include <immintrin.h>
 #endif
 
 // Compiled with -ffp-contract=off (fluid_solver/CMakeLists.txt): the AVX2 and AVX-512
 // versions have FMA instructions at hand, and a contracted a * b + c would round once instead
-// of twice. The weights and the distances are GCC auto-vectorised loops (`omp simd`); each
-// body is written once, inlined into three functions that differ only in their target
-// attribute. No "tune=" or "arch=" in the attributes: GCC does not inline functions without
-// them (the kernel's and Eigen's accessors) into functions with another tuning.
-#if defined(__GNUC__) && (defined(__x86_64__) || defined(__i386__))
-#define FSI_SIMD_VERSIONS 1
-#define FSI_TARGET_AVX2 __attribute__((target("avx2,fma")))
-#define FSI_TARGET_AVX512                                                                          \
-    __attribute__((target("avx512f,avx512dq,avx512vl,avx2,fma,prefer-vector-width=512")))
-#else
-#define FSI_SIMD_VERSIONS 0
-#endif
+// of twice. The weights are the scalar loop auto-vectorised per target (`omp simd`), the other
+// kernels intrinsics. No "tune=" or "arch=" in the attributes: GCC does not inline functions
+// without them (the kernel's and Eigen's accessors) into functions with another tuning.
+// FSI_WIDE_KERNELS and the target macros: simd_kernels.hpp.
 
 namespace fsi::fluid::simd {
 
-namespace {
+#if FSI_WIDE_KERNELS
 
-[[gnu::always_inline]] inline void kernel_weights_body(const core::GaussianKernel& kernel,
-                                                       const double* r2, double* w, Index n) {
-    const core::GaussianKernel local = kernel;
-#pragma omp simd
-    for (Index t = 0; t < n; ++t) {
-        w[t] = local.value_squared_in_support(r2[t]);
-    }
-}
-
-[[gnu::always_inline]] inline void squared_distances_body(const Vec* x, const Index* neighbour,
-                                                          Index n, const Vec& xi, double* r2) {
-    if constexpr (core::kDim == 2) {
-        const double* const xd = reinterpret_cast<const double*>(x);
-        const double xi0 = xi(0);
-        const double xi1 = xi(1);
-#pragma omp simd
-        for (Index t = 0; t < n; ++t) {
-            const Index k = neighbour[t];
-            const double d0 = xd[2 * k] - xi0;
-            const double d1 = xd[2 * k + 1] - xi1;
-            r2[t] = d0 * d0 + d1 * d1;
-        }
-    } else {
-        for (Index t = 0; t < n; ++t) {
-            r2[t] = core::squared_distance(x[neighbour[t]], xi);
-        }
-    }
-}
-
-// The pair test with the distances of `distances` (a squared_distances version) and a
-// branch-free compaction (the cursor advances by the test).
-template <class Distances>
-[[gnu::always_inline]] inline Index
-test_pairs_body(Distances distances, const Vec* x, const Index* neighbour, Index u0, Index u1,
-                const Vec& xi, double support2, bool kinds, std::uint8_t* listed, Index* row_listed,
-                Index* queue_pair, double* queue_r2) {
-    double chunk_r2[kTestChunk];
-    distances(x, neighbour + u0, u1 - u0, xi, chunk_r2);
-    Index kept = 0;
-    for (Index u = u0; u < u1; ++u) {
-        const double r2 = chunk_r2[u - u0];
-        const bool keep = (r2 < support2) & kinds;
-        listed[u] = keep;
-        row_listed[kept] = u;
-        queue_pair[kept] = u;
-        queue_r2[kept] = r2;
-        kept += keep;
-    }
-    return kept;
-}
-
-[[gnu::always_inline]] inline Index count_listed_body(const Index* pair_of, Index c0, Index c1,
-                                                      const std::uint8_t* listed, Index mask) {
-    Index count = 0;
-    for (Index c = c0; c < c1; ++c) {
-        count += listed[pair_of[c] & mask];
-    }
-    return count;
-}
-
-// Chunks of the candidates compacted in a stack buffer (branch-free), then written.
-[[gnu::always_inline]] inline Index write_row_body(const Index* candidate, const Index* pair_of,
-                                                   Index c0, Index c1, const std::uint8_t* listed,
-                                                   Index mask, const double* pair_weight,
-                                                   Index* indices, double* w, Index* of_entry) {
-    constexpr Index kChunk = 64;
-    Index q = 0;
-    for (Index b0 = c0; b0 < c1; b0 += kChunk) {
-        const Index b1 = b0 + kChunk < c1 ? b0 + kChunk : c1;
-        Index kept[kChunk];
-        Index m = 0;
-        for (Index c = b0; c < b1; ++c) {
-            kept[m] = c;
-            m += listed[pair_of[c] & mask];
-        }
-        for (Index t = 0; t < m; ++t) {
-            const Index p = pair_of[kept[t]];
-            indices[q + t] = candidate[kept[t]];
-            w[q + t] = pair_weight[p & mask];
-            of_entry[q + t] = p;
-        }
-        q += m;
-    }
-    return q;
-}
-
-// The baseline: detail::plain_pair_force (Eigen, SSE2 on the 2-vectors), the loop of the
-// momentum pass before these kernels.
-template <bool kArtificialViscosity, bool kLaplacian>
-void row_pair_forces_sse2(const detail::PlainPairData& d, Index i, const Index* pairs, Index n,
-                          const Index* neighbour, const double* weight, Vec* force) {
-    const Vec xi = d.x[i];
-    for (Index t = 0; t < n; ++t) {
-        const Index u = pairs[t];
-        const Index k = neighbour[u];
-        force[u] = detail::plain_pair_force<kArtificialViscosity, kLaplacian>(d, i, k, d.x[k] - xi,
-                                                                              weight[u]);
-    }
-}
-
-void kernel_weights_sse2(const core::GaussianKernel& kernel, const double* r2, double* w, Index n) {
-    kernel_weights_body(kernel, r2, w, n);
-}
-void squared_distances_sse2(const Vec* x, const Index* neighbour, Index n, const Vec& xi,
-                            double* r2) {
-    squared_distances_body(x, neighbour, n, xi, r2);
-}
-
-#if FSI_SIMD_VERSIONS
 FSI_TARGET_AVX2 void kernel_weights_avx2(const core::GaussianKernel& kernel, const double* r2,
                                          double* w, Index n) {
-    kernel_weights_body(kernel, r2, w, n);
-}
-FSI_TARGET_AVX2 void squared_distances_avx2(const Vec* x, const Index* neighbour, Index n,
-                                            const Vec& xi, double* r2) {
-    squared_distances_body(x, neighbour, n, xi, r2);
+    kernel_weights_scalar(kernel, r2, w, n);
 }
 FSI_TARGET_AVX512 void kernel_weights_avx512(const core::GaussianKernel& kernel, const double* r2,
                                              double* w, Index n) {
-    kernel_weights_body(kernel, r2, w, n);
+    kernel_weights_scalar(kernel, r2, w, n);
 }
-FSI_TARGET_AVX512 void squared_distances_avx512(const Vec* x, const Index* neighbour, Index n,
-                                                const Vec& xi, double* r2) {
-    squared_distances_body(x, neighbour, n, xi, r2);
-}
-#endif
+
+namespace {
 
 // AVX2: four pairs per instruction, written with intrinsics. The fields of the four
 // neighbours are read as whole rows (a 2x2 matrix is one 32-byte load, a 2-vector half of
 // one) and transposed in registers, lane j = pair j; GCC's auto-vectorised form of the same
 // loop (a gather per coefficient) was slower than the Eigen loop. The operations are those of
 // detail::plain_pair_force in the same order (no FMA: _mm256_mul_pd / _mm256_add_pd).
-#if FSI_SIMD_VERSIONS && FSI_DIM == 2
 // Lanes (p0.c, p1.c, p2.c, p3.c) of the 2-vectors at p + 2 k_j, c = 0 and 1.
 FSI_TARGET_AVX2 inline void load_vec4(const double* p, const Index* k, __m256d& c0, __m256d& c1) {
     const __m256d a02 = _mm256_insertf128_pd(_mm256_castpd128_pd256(_mm_loadu_pd(p + 2 * k[0])),
@@ -295,6 +167,8 @@ row_pair_forces_avx2_body(const detail::PlainPairData& d, Index i, const Index* 
     }
 }
 
+} // namespace
+
 template <bool kArtificialViscosity, bool kLaplacian>
 FSI_TARGET_AVX2 void row_pair_forces_avx2(const detail::PlainPairData& d, Index i,
                                           const Index* pairs, Index n, const Index* neighbour,
@@ -312,9 +186,7 @@ FSI_TARGET_AVX512 void row_pair_forces_avx512(const detail::PlainPairData& d, In
     row_pair_forces_avx2_body<kArtificialViscosity, kLaplacian>(d, i, pairs, n, neighbour, weight,
                                                                 force);
 }
-#endif
 
-#if FSI_SIMD_VERSIONS && FSI_DIM == 2
 // AVX-512: eight candidate pairs per instruction, the positions read as 2-vectors and
 // de-interleaved in registers, the kept lanes compacted with vcompress (in registers, then a
 // masked store: the memory form is slow on some CPUs). The same distance expression and
@@ -366,9 +238,7 @@ FSI_TARGET_AVX512 Index test_pairs_avx512(const Vec* x, const Index* neighbour, 
     }
     return kept;
 }
-#endif
 
-#if FSI_SIMD_VERSIONS
 // AVX-512: eight candidates per instruction, their flags read with a gather of 4-byte words
 // (the low byte is the flag), the listed ones compacted with vcompress in registers and masked
 // stores, their weights gathered.
@@ -418,111 +288,18 @@ FSI_TARGET_AVX512 Index write_row_avx512(const Index* candidate, const Index* pa
     }
     return q;
 }
-#endif
 
-} // namespace
+#define FSI_INSTANTIATE(A, L)                                                                      \
+    template void row_pair_forces_avx2<A, L>(const detail::PlainPairData&, Index, const Index*,    \
+                                             Index, const Index*, const double*, Vec*);            \
+    template void row_pair_forces_avx512<A, L>(const detail::PlainPairData&, Index, const Index*,  \
+                                               Index, const Index*, const double*, Vec*);
+FSI_INSTANTIATE(false, false)
+FSI_INSTANTIATE(false, true)
+FSI_INSTANTIATE(true, false)
+FSI_INSTANTIATE(true, true)
+#undef FSI_INSTANTIATE
 
-void kernel_weights(const core::GaussianKernel& kernel, const double* r2, double* w, Index n) {
-#if FSI_SIMD_VERSIONS
-    switch (core::simd_level()) {
-    case core::SimdLevel::avx512:
-        return kernel_weights_avx512(kernel, r2, w, n);
-    case core::SimdLevel::avx2:
-        return kernel_weights_avx2(kernel, r2, w, n);
-    case core::SimdLevel::sse2:
-        break;
-    }
 #endif
-    kernel_weights_sse2(kernel, r2, w, n);
-}
-
-void squared_distances(const Vec* x, const Index* neighbour, Index n, const Vec& xi, double* r2) {
-#if FSI_SIMD_VERSIONS
-    switch (core::simd_level()) {
-    case core::SimdLevel::avx512:
-        return squared_distances_avx512(x, neighbour, n, xi, r2);
-    case core::SimdLevel::avx2:
-        return squared_distances_avx2(x, neighbour, n, xi, r2);
-    case core::SimdLevel::sse2:
-        break;
-    }
-#endif
-    squared_distances_sse2(x, neighbour, n, xi, r2);
-}
-
-Index test_pairs(const Vec* x, const Index* neighbour, Index u0, Index u1, const Vec& xi,
-                 double support2, bool kinds, std::uint8_t* listed, Index* row_listed,
-                 Index* queue_pair, double* queue_r2) {
-#if FSI_SIMD_VERSIONS
-    switch (core::simd_level()) {
-    case core::SimdLevel::avx512:
-#if FSI_DIM == 2
-        return test_pairs_avx512(x, neighbour, u0, u1, xi, support2, kinds, listed, row_listed,
-                                 queue_pair, queue_r2);
-#else
-        return test_pairs_body(squared_distances_avx512, x, neighbour, u0, u1, xi, support2, kinds,
-                               listed, row_listed, queue_pair, queue_r2);
-#endif
-    case core::SimdLevel::avx2:
-        return test_pairs_body(squared_distances_avx2, x, neighbour, u0, u1, xi, support2, kinds,
-                               listed, row_listed, queue_pair, queue_r2);
-    case core::SimdLevel::sse2:
-        break;
-    }
-#endif
-    return test_pairs_body(squared_distances_sse2, x, neighbour, u0, u1, xi, support2, kinds,
-                           listed, row_listed, queue_pair, queue_r2);
-}
-
-Index count_listed(const Index* pair_of, Index c0, Index c1, const std::uint8_t* listed,
-                   Index mask) {
-#if FSI_SIMD_VERSIONS
-    if (core::simd_level() == core::SimdLevel::avx512) {
-        return count_listed_avx512(pair_of, c0, c1, listed, mask);
-    }
-#endif
-    return count_listed_body(pair_of, c0, c1, listed, mask);
-}
-
-Index write_row(const Index* candidate, const Index* pair_of, Index c0, Index c1,
-                const std::uint8_t* listed, Index mask, const double* pair_weight, Index* indices,
-                double* w, Index* of_entry) {
-#if FSI_SIMD_VERSIONS
-    if (core::simd_level() == core::SimdLevel::avx512) {
-        return write_row_avx512(candidate, pair_of, c0, c1, listed, mask, pair_weight, indices, w,
-                                of_entry);
-    }
-#endif
-    return write_row_body(candidate, pair_of, c0, c1, listed, mask, pair_weight, indices, w,
-                          of_entry);
-}
-
-template <bool kArtificialViscosity, bool kLaplacian>
-void row_pair_forces(const detail::PlainPairData& d, Index i, const Index* pairs, Index n,
-                     const Index* neighbour, const double* weight, Vec* force) {
-#if FSI_SIMD_VERSIONS && FSI_DIM == 2
-    switch (core::simd_level()) {
-    case core::SimdLevel::avx512:
-        return row_pair_forces_avx512<kArtificialViscosity, kLaplacian>(d, i, pairs, n, neighbour,
-                                                                        weight, force);
-    case core::SimdLevel::avx2:
-        return row_pair_forces_avx2<kArtificialViscosity, kLaplacian>(d, i, pairs, n, neighbour,
-                                                                      weight, force);
-    case core::SimdLevel::sse2:
-        break;
-    }
-#endif
-    row_pair_forces_sse2<kArtificialViscosity, kLaplacian>(d, i, pairs, n, neighbour, weight,
-                                                           force);
-}
-
-template void row_pair_forces<false, false>(const detail::PlainPairData&, Index, const Index*,
-                                            Index, const Index*, const double*, Vec*);
-template void row_pair_forces<false, true>(const detail::PlainPairData&, Index, const Index*, Index,
-                                           const Index*, const double*, Vec*);
-template void row_pair_forces<true, false>(const detail::PlainPairData&, Index, const Index*, Index,
-                                           const Index*, const double*, Vec*);
-template void row_pair_forces<true, true>(const detail::PlainPairData&, Index, const Index*, Index,
-                                          const Index*, const double*, Vec*);
 
 } // namespace fsi::fluid::simd

@@ -405,6 +405,7 @@ void UlphScheme::plain_force_passes(FluidParticles& particles, GhostSet& ghosts,
     const double* const m = particles.m.data();
     Vec* const reaction = ghosts.reaction.data();
     constexpr Index kMask = Pairs::kUpperEnd - 1;
+    const core::SimdLevel level = core::simd_level();
     // The force of entry q: f_ik of its pair, times -1 at the upper end (the sign from a table,
     // not a branch: the two ends alternate at random along a list).
     static constexpr double kSign[2] = {1.0, -1.0};
@@ -422,6 +423,9 @@ void UlphScheme::plain_force_passes(FluidParticles& particles, GhostSet& ghosts,
     };
 #pragma omp parallel if (parallel)
     {
+        // A private copy: the stores of the pair forces cannot alias it, so its pointers stay
+        // in registers across the loop.
+        const detail::PlainPairData own = d;
         const Index threads = omp_get_num_threads();
         const Index thread = omp_get_thread_num();
         const Index first = static_cast<Index>(static_cast<std::int64_t>(nf) * thread / threads);
@@ -429,7 +433,8 @@ void UlphScheme::plain_force_passes(FluidParticles& particles, GhostSet& ghosts,
             static_cast<Index>(static_cast<std::int64_t>(nf) * (thread + 1) / threads);
         for (Index i = first; i < last; ++i) {
             simd::row_pair_forces<kArtificialViscosity, kLaplacian>(
-                d, i, listed + row_offset[i], listed_count[i], neighbour, pair_weight, pair_force);
+                level, own, i, listed + row_offset[i], listed_count[i], neighbour, pair_weight,
+                pair_force);
             if (lowest[i] >= first) {
                 sum_row(i);
             }

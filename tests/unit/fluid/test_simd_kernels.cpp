@@ -1,7 +1,7 @@
 // The run-time selected vector kernels of the fluid (simd_kernels.hpp): every instruction-set
 // level the CPU supports gives the bits of the scalar expressions (the kernel weight, the
-// squared distance, detail::plain_pair_force), pair by pair, on a disordered particle block,
-// and a whole rate evaluation is the same bits at every level.
+// pair test, the rows of the lists, detail::plain_pair_force), pair by pair, on a disordered
+// particle block, and a whole rate evaluation is the same bits at every level.
 #include "fluid_test_scene.hpp"
 #include "fsi/core/neighbour_search.hpp"
 #include "fsi/core/simd_level.hpp"
@@ -144,12 +144,12 @@ void expect_pair_forces_of_every_level(const Block& b) {
         }
     }
     for (const SimdLevel level : supported_levels()) {
-        const LevelScope scope(level);
         std::vector<Vec> force(static_cast<std::size_t>(pairs), unset);
         for (Index i = 0; i < rows; ++i) {
             simd::row_pair_forces<kArtificialViscosity, kLaplacian>(
-                d, i, listed.data() + listed_offset[i], listed_offset[i + 1] - listed_offset[i],
-                b.neighbour.data(), b.weight.data(), force.data());
+                level, d, i, listed.data() + listed_offset[i],
+                listed_offset[i + 1] - listed_offset[i], b.neighbour.data(), b.weight.data(),
+                force.data());
         }
         double scale = 0.0;
         for (Index u = 0; u < pairs; ++u) {
@@ -171,39 +171,34 @@ TEST(FluidSimdKernels, PairForcesOfEveryLevelAreTheBitsOfTheScalarForce) {
     expect_pair_forces_of_every_level<true, true>(b);
 }
 
-TEST(FluidSimdKernels, DistancesAndWeightsOfEveryLevelAreTheBitsOfTheScalarOnes) {
+TEST(FluidSimdKernels, WeightsOfEveryLevelAreTheBitsOfTheScalarOnes) {
     const Block b = disordered_block();
     const fsi::core::GaussianKernel kernel(1.2 * fsi::testing::kFluidDx);
     const double support2 = kernel.support_radius() * kernel.support_radius();
-    const Index rows = static_cast<Index>(b.row_offset.size()) - 1;
-    for (const SimdLevel level : supported_levels()) {
-        const LevelScope scope(level);
-        std::int64_t in_support = 0;
-        for (Index i = 0; i < rows; ++i) {
-            const Index n = b.row_offset[i + 1] - b.row_offset[i];
-            const Index* const row = b.neighbour.data() + b.row_offset[i];
-            std::vector<double> r2(static_cast<std::size_t>(n) + 1, -1.0);
-            simd::squared_distances(b.x.data(), row, n, b.x[i], r2.data());
-            ASSERT_EQ(r2[n], -1.0); // nothing written past the row
-            std::vector<double> inside;
-            for (Index t = 0; t < n; ++t) {
-                ASSERT_EQ(r2[t], fsi::core::squared_distance(b.x[row[t]], b.x[i]))
-                    << "row " << i << ", level " << fsi::core::simd_level_name(level);
-                if (r2[t] < support2) {
-                    inside.push_back(r2[t]);
-                }
-            }
-            const Index m = static_cast<Index>(inside.size());
-            std::vector<double> w(inside.size() + 1, -1.0);
-            simd::kernel_weights(kernel, inside.data(), w.data(), m);
-            ASSERT_EQ(w[m], -1.0);
-            for (Index t = 0; t < m; ++t) {
-                ASSERT_EQ(w[t], kernel.value_squared_in_support(inside[t]))
-                    << "row " << i << ", level " << fsi::core::simd_level_name(level);
-            }
-            in_support += m;
+    // The squared distances within the support of every pair, queued as in the filter (up to
+    // 256, remainders of every length).
+    std::vector<double> r2;
+    for (std::size_t u = 0; u < b.neighbour.size(); ++u) {
+        const Index i = static_cast<Index>(
+            std::upper_bound(b.row_offset.begin(), b.row_offset.end(), static_cast<Index>(u)) -
+            b.row_offset.begin() - 1);
+        const double value = fsi::core::squared_distance(b.x[b.neighbour[u]], b.x[i]);
+        if (value < support2) {
+            r2.push_back(value);
         }
-        EXPECT_GT(in_support, 1000);
+    }
+    ASSERT_GT(r2.size(), 2000u);
+    for (const SimdLevel level : supported_levels()) {
+        for (std::size_t t0 = 0; t0 < r2.size(); t0 += 256) {
+            const Index m = static_cast<Index>(std::min<std::size_t>(256 - t0 % 7, r2.size() - t0));
+            std::vector<double> w(static_cast<std::size_t>(m) + 1, -1.0);
+            simd::kernel_weights(level, kernel, r2.data() + t0, w.data(), m);
+            ASSERT_EQ(w[m], -1.0); // nothing written past the queue
+            for (Index t = 0; t < m; ++t) {
+                ASSERT_EQ(w[t], kernel.value_squared_in_support(r2[t0 + t]))
+                    << "weight " << t0 + t << ", level " << fsi::core::simd_level_name(level);
+            }
+        }
     }
 }
 
@@ -216,7 +211,6 @@ TEST(FluidSimdKernels, PairTestOfEveryLevelKeepsThePairsOfTheScalarTest) {
     const Index rows = static_cast<Index>(b.row_offset.size()) - 1;
     const std::size_t pairs = b.neighbour.size();
     for (const SimdLevel level : supported_levels()) {
-        const LevelScope scope(level);
         std::int64_t kept_total = 0;
         std::int64_t dropped_total = 0;
         for (Index i = 0; i < rows; ++i) {
@@ -228,8 +222,8 @@ TEST(FluidSimdKernels, PairTestOfEveryLevelKeepsThePairsOfTheScalarTest) {
                 std::vector<Index> queue_pair(simd::kTestChunk, -1);
                 std::vector<double> queue_r2(simd::kTestChunk, -1.0);
                 const Index kept = simd::test_pairs(
-                    b.x.data(), b.neighbour.data(), u0, u1, b.x[i], support2, kinds, listed.data(),
-                    row_listed.data(), queue_pair.data(), queue_r2.data());
+                    level, b.x.data(), b.neighbour.data(), u0, u1, b.x[i], support2, kinds,
+                    listed.data(), row_listed.data(), queue_pair.data(), queue_r2.data());
                 Index expected = 0;
                 for (Index u = u0; u < u1; ++u) {
                     const double r2 = fsi::core::squared_distance(b.x[b.neighbour[u]], b.x[i]);
