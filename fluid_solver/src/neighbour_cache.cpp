@@ -243,7 +243,7 @@ void NeighbourCache::build_candidate_pairs(bool parallel) {
     pairs.listed.resize(pair_count);
     pairs.weight.resize(pair_count);
     pairs.listed_count.resize(static_cast<std::size_t>(n));
-    pair_listed_.resize(pair_count + 3); // 3 bytes of padding: simd::count_listed
+    pair_listed_.resize(pair_count);
     candidate_pair_.resize(total);
     const Index* const row = transposed_row_.data();
     const Index* const transposed = transposed_candidate_.data();
@@ -279,14 +279,13 @@ void NeighbourCache::build_candidate_pairs(bool parallel) {
 // Without images: each pair once. Pass 1 tests the candidate pairs (i, k), k > i, of every row
 // (pairs of two ghosts only with ghost_pairs), marks them listed or not, compacts the listed
 // ones at the start of the row's pair range, and computes their weights (queued over several
-// rows for one vectorised loop; the distances and the weights are the run-time selected kernels
-// of simd_kernels.hpp). Pass 2 counts the listed candidates of every row through
-// their pairs (the CSR offsets follow), pass 3 writes each row's list in candidate order with
-// the weight and the pair of every entry, reading the pairs of the other end where the row is
-// the upper one: a row writes only its own entries, reads are near (the other end's pairs),
-// and no pair is tested or weighted twice. The lists and weights are the bits of
-// filter_each_row: the same test and, as |x_k - x_i|^2 = |x_i - x_k|^2 bit for bit, the same
-// decision and weight from either end.
+// rows for one vectorised loop, the run-time selected kernel simd::kernel_weights). Pass 2 counts
+// the listed candidates of every row through their pairs (the CSR offsets follow), pass 3 writes
+// each row's list in candidate order with the weight and the pair of every entry, reading the pairs
+// of the other end where the row is the upper one: a row writes only its own entries, reads are
+// near (the other end's pairs), and no pair is tested or weighted twice. The lists and weights are
+// the bits of filter_each_row: the same test and, as |x_k - x_i|^2 = |x_i - x_k|^2 bit for bit, the
+// same decision and weight from either end.
 void NeighbourCache::filter_pairs(Index n_fluid, const core::GaussianKernel& kernel,
                                   bool ghost_pairs, bool parallel) {
     const Index n = static_cast<Index>(candidates.offsets.size()) - 1;
@@ -303,7 +302,7 @@ void NeighbourCache::filter_pairs(Index n_fluid, const core::GaussianKernel& ker
     const Vec* const xp = x.data();
     constexpr Index kMask = Pairs::kUpperEnd - 1;
     const core::SimdLevel level = core::simd_level();
-    constexpr Index kChunk = simd::kTestChunk;
+    constexpr Index kChunk = 64;
     constexpr Index kQueue = 256;
     list.offsets.resize(static_cast<std::size_t>(n) + 1);
     list.offsets[0] = 0;
@@ -331,19 +330,27 @@ void NeighbourCache::filter_pairs(Index n_fluid, const core::GaussianKernel& ker
                 if (queued + (u1 - u0) > kQueue) {
                     store_weights();
                 }
-                const Index kept =
-                    simd::test_pairs(level, xp, neighbour, u0, u1, xi, support2, kinds, listed,
-                                     row_listed + count, queue_pair + queued, queue_r2 + queued);
-                count += kept;
-                queued += kept;
+                for (Index u = u0; u < u1; ++u) {
+                    const double r2 = core::squared_distance(xp[neighbour[u]], xi);
+                    const bool keep = (r2 < support2) & kinds;
+                    listed[u] = keep;
+                    row_listed[count] = u;
+                    queue_pair[queued] = u;
+                    queue_r2[queued] = r2;
+                    count += keep;
+                    queued += keep;
+                }
             }
             listed_count[i] = count;
         }
         store_weights();
 #pragma omp for schedule(runtime)
         for (Index i = 0; i < n; ++i) {
-            list.offsets[i + 1] = simd::count_listed(level, pair_of, candidate_offset[i],
-                                                     candidate_offset[i + 1], listed, kMask);
+            Index count = 0;
+            for (Index c = candidate_offset[i]; c < candidate_offset[i + 1]; ++c) {
+                count += listed[pair_of[c] & kMask];
+            }
+            list.offsets[i + 1] = count;
         }
     }
     for (Index i = 0; i < n; ++i) {
@@ -356,12 +363,27 @@ void NeighbourCache::filter_pairs(Index n_fluid, const core::GaussianKernel& ker
     double* const w = weight.data();
     Index* const of_entry = pairs.of_entry.data();
     const Index* const offset = list.offsets.data();
-    // Pass 3: each row's listed candidates written in order (simd::write_row).
+    // Pass 3: chunks of a row's candidates compacted in a stack buffer (branch-free), then
+    // written to the row.
 #pragma omp parallel for if (parallel) schedule(runtime)
     for (Index i = 0; i < n; ++i) {
-        const Index q = offset[i];
-        simd::write_row(level, candidate, pair_of, candidate_offset[i], candidate_offset[i + 1],
-                        listed, kMask, pair_weight, indices + q, w + q, of_entry + q);
+        Index q = offset[i];
+        for (Index c0 = candidate_offset[i]; c0 < candidate_offset[i + 1]; c0 += kChunk) {
+            const Index c1 = std::min(c0 + kChunk, candidate_offset[i + 1]);
+            Index kept[kChunk];
+            Index m = 0;
+            for (Index c = c0; c < c1; ++c) {
+                kept[m] = c;
+                m += listed[pair_of[c] & kMask];
+            }
+            for (Index t = 0; t < m; ++t) {
+                const Index p = pair_of[kept[t]];
+                indices[q + t] = candidate[kept[t]];
+                w[q + t] = pair_weight[p & kMask];
+                of_entry[q + t] = p;
+            }
+            q += m;
+        }
     }
 }
 

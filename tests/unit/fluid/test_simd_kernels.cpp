@@ -1,7 +1,7 @@
 // The run-time selected vector kernels of the fluid (simd_kernels.hpp): every instruction-set
-// level the CPU supports gives the bits of the scalar expressions (the kernel weight, the
-// pair test, the rows of the lists, detail::plain_pair_force), pair by pair, on a disordered
-// particle block, and a whole rate evaluation is the same bits at every level.
+// level the CPU supports gives the bits of the scalar expressions (the kernel weight and the
+// pair force detail::plain_pair_force), pair by pair, on a disordered particle block, and a
+// whole rate evaluation is the same bits at every level.
 #include "fluid_test_scene.hpp"
 #include "fsi/core/neighbour_search.hpp"
 #include "fsi/core/simd_level.hpp"
@@ -199,57 +199,6 @@ TEST(FluidSimdKernels, WeightsOfEveryLevelAreTheBitsOfTheScalarOnes) {
                     << "weight " << t0 + t << ", level " << fsi::core::simd_level_name(level);
             }
         }
-    }
-}
-
-// The filter's pair test: the flags, the kept pairs in candidate order and their r2, at every
-// level, for rows of every length (chunks of up to kTestChunk pairs, tails of every size).
-TEST(FluidSimdKernels, PairTestOfEveryLevelKeepsThePairsOfTheScalarTest) {
-    const Block b = disordered_block();
-    const double support = 3.6 * fsi::testing::kFluidDx;
-    const double support2 = support * support;
-    const Index rows = static_cast<Index>(b.row_offset.size()) - 1;
-    const std::size_t pairs = b.neighbour.size();
-    for (const SimdLevel level : supported_levels()) {
-        std::int64_t kept_total = 0;
-        std::int64_t dropped_total = 0;
-        for (Index i = 0; i < rows; ++i) {
-            const bool kinds = i % 7 != 3; // rows whose pairs are all dropped too
-            for (Index u0 = b.row_offset[i]; u0 < b.row_offset[i + 1]; u0 += simd::kTestChunk) {
-                const Index u1 = std::min(u0 + simd::kTestChunk, b.row_offset[i + 1]);
-                std::vector<std::uint8_t> listed(pairs, 7);
-                std::vector<Index> row_listed(simd::kTestChunk, -1);
-                std::vector<Index> queue_pair(simd::kTestChunk, -1);
-                std::vector<double> queue_r2(simd::kTestChunk, -1.0);
-                const Index kept = simd::test_pairs(
-                    level, b.x.data(), b.neighbour.data(), u0, u1, b.x[i], support2, kinds,
-                    listed.data(), row_listed.data(), queue_pair.data(), queue_r2.data());
-                Index expected = 0;
-                for (Index u = u0; u < u1; ++u) {
-                    const double r2 = fsi::core::squared_distance(b.x[b.neighbour[u]], b.x[i]);
-                    const bool keep = r2 < support2 && kinds;
-                    ASSERT_EQ(listed[u], keep ? 1 : 0)
-                        << "pair " << u << ", level " << fsi::core::simd_level_name(level);
-                    if (keep) {
-                        ASSERT_LT(expected, kept);
-                        ASSERT_EQ(row_listed[expected], u);
-                        ASSERT_EQ(queue_pair[expected], u);
-                        ASSERT_EQ(queue_r2[expected], r2);
-                        ++expected;
-                    }
-                }
-                ASSERT_EQ(kept, expected);
-                for (std::size_t u = 0; u < pairs; ++u) {
-                    if (static_cast<Index>(u) < u0 || static_cast<Index>(u) >= u1) {
-                        ASSERT_EQ(listed[u], 7) << "flag written outside the chunk";
-                    }
-                }
-                kept_total += kept;
-                dropped_total += (u1 - u0) - kept;
-            }
-        }
-        EXPECT_GT(kept_total, 1000);
-        EXPECT_GT(dropped_total, 1000);
     }
 }
 
