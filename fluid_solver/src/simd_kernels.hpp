@@ -95,20 +95,6 @@ inline void kernel_weights(SimdLevel level, const core::GaussianKernel& kernel, 
     }
 }
 
-template <bool kArtificialViscosity, bool kLaplacian>
-inline void row_pair_forces(SimdLevel level, const detail::PlainPairData& d, Index i,
-                            const Index* pairs, Index n, const Index* neighbour,
-                            const double* weight, Vec* force) {
-    if (kWideKernels && level == SimdLevel::avx512) {
-        row_pair_forces_avx512<kArtificialViscosity, kLaplacian>(d, i, pairs, n, neighbour, weight,
-                                                                 force);
-    } else if (kWideKernels && level == SimdLevel::avx2) {
-        row_pair_forces_avx2<kArtificialViscosity, kLaplacian>(d, i, pairs, n, neighbour, weight,
-                                                               force);
-    } else {
-        row_pair_forces_scalar<kArtificialViscosity, kLaplacian>(d, i, pairs, n, neighbour, weight,
-                                                                 force);
-    }
-}
+// (row_pair_forces: UlphScheme::plain_force_passes chooses the version once per sweep.)
 
 } // namespace fsi::fluid::simd

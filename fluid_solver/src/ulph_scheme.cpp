@@ -431,13 +431,31 @@ void UlphScheme::plain_force_passes(FluidParticles& particles, GhostSet& ghosts,
         const Index first = static_cast<Index>(static_cast<std::int64_t>(nf) * thread / threads);
         const Index last =
             static_cast<Index>(static_cast<std::int64_t>(nf) * (thread + 1) / threads);
-        for (Index i = first; i < last; ++i) {
-            simd::row_pair_forces<kArtificialViscosity, kLaplacian>(
-                level, own, i, listed + row_offset[i], listed_count[i], neighbour, pair_weight,
-                pair_force);
-            if (lowest[i] >= first) {
-                sum_row(i);
+        // The level chosen once per sweep: the SSE2 sweep is the loop of before, inlined.
+        const auto sweep = [&](auto&& row_forces) {
+            for (Index i = first; i < last; ++i) {
+                row_forces(i, listed + row_offset[i], listed_count[i]);
+                if (lowest[i] >= first) {
+                    sum_row(i);
+                }
             }
+        };
+        using simd::SimdLevel;
+        if (simd::kWideKernels && level == SimdLevel::avx512) {
+            sweep([&](Index i, const Index* row, Index n) {
+                simd::row_pair_forces_avx512<kArtificialViscosity, kLaplacian>(
+                    own, i, row, n, neighbour, pair_weight, pair_force);
+            });
+        } else if (simd::kWideKernels && level == SimdLevel::avx2) {
+            sweep([&](Index i, const Index* row, Index n) {
+                simd::row_pair_forces_avx2<kArtificialViscosity, kLaplacian>(
+                    own, i, row, n, neighbour, pair_weight, pair_force);
+            });
+        } else {
+            sweep([&](Index i, const Index* row, Index n) {
+                simd::row_pair_forces_scalar<kArtificialViscosity, kLaplacian>(
+                    own, i, row, n, neighbour, pair_weight, pair_force);
+            });
         }
 #pragma omp barrier
         for (Index i = first; i < last; ++i) {

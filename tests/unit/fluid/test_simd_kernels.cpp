@@ -146,10 +146,18 @@ void expect_pair_forces_of_every_level(const Block& b) {
     for (const SimdLevel level : supported_levels()) {
         std::vector<Vec> force(static_cast<std::size_t>(pairs), unset);
         for (Index i = 0; i < rows; ++i) {
-            simd::row_pair_forces<kArtificialViscosity, kLaplacian>(
-                level, d, i, listed.data() + listed_offset[i],
-                listed_offset[i + 1] - listed_offset[i], b.neighbour.data(), b.weight.data(),
-                force.data());
+            const Index* const row = listed.data() + listed_offset[i];
+            const Index n = listed_offset[i + 1] - listed_offset[i];
+            if (simd::kWideKernels && level == SimdLevel::avx512) {
+                simd::row_pair_forces_avx512<kArtificialViscosity, kLaplacian>(
+                    d, i, row, n, b.neighbour.data(), b.weight.data(), force.data());
+            } else if (simd::kWideKernels && level == SimdLevel::avx2) {
+                simd::row_pair_forces_avx2<kArtificialViscosity, kLaplacian>(
+                    d, i, row, n, b.neighbour.data(), b.weight.data(), force.data());
+            } else {
+                simd::row_pair_forces_scalar<kArtificialViscosity, kLaplacian>(
+                    d, i, row, n, b.neighbour.data(), b.weight.data(), force.data());
+            }
         }
         double scale = 0.0;
         for (Index u = 0; u < pairs; ++u) {
