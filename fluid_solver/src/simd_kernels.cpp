@@ -31,6 +31,7 @@ namespace {
 // one) and transposed in registers, lane j = pair j; GCC's auto-vectorised form of the same
 // loop (a gather per coefficient) was slower than the Eigen loop. The operations are those of
 // detail::plain_pair_force in the same order (no FMA: _mm256_mul_pd / _mm256_add_pd).
+
 // Lanes (p0.c, p1.c, p2.c, p3.c) of the 2-vectors at p + 2 k_j, c = 0 and 1.
 FSI_TARGET_AVX2 inline void load_vec4(const double* p, const Index* k, __m256d& c0, __m256d& c1) {
     const __m256d a02 = _mm256_insertf128_pd(_mm256_castpd128_pd256(_mm_loadu_pd(p + 2 * k[0])),
@@ -41,9 +42,22 @@ FSI_TARGET_AVX2 inline void load_vec4(const double* p, const Index* k, __m256d& 
     c1 = _mm256_unpackhi_pd(a02, a13);
 }
 
-// Lanes of the 2x2 matrices (column-major m00, m10, m01, m11) at p + 4 k_j.
-FSI_TARGET_AVX2 inline void load_mat4(const double* p, const Index* k, __m256d& m00, __m256d& m10,
-                                      __m256d& m01, __m256d& m11) {
+// The four coefficients of 2x2 matrices (column-major m00, m10, m01, m11), a matrix per lane.
+struct Mat4 {
+    __m256d m00;
+    __m256d m10;
+    __m256d m01;
+    __m256d m11;
+};
+
+// Every lane: the matrix at p (a row's own).
+[[gnu::always_inline]] FSI_TARGET_AVX2 inline Mat4 broadcast_mat(const double* p) {
+    return {_mm256_set1_pd(p[0]), _mm256_set1_pd(p[1]), _mm256_set1_pd(p[2]), _mm256_set1_pd(p[3])};
+}
+
+// Lane j: a_j + the matrix at p + 4 k_j (the four rows transposed in registers).
+[[gnu::always_inline]] FSI_TARGET_AVX2 inline Mat4 add_mat4(const Mat4& a, const double* p,
+                                                            const Index* k) {
     const __m256d r0 = _mm256_loadu_pd(p + 4 * k[0]);
     const __m256d r1 = _mm256_loadu_pd(p + 4 * k[1]);
     const __m256d r2 = _mm256_loadu_pd(p + 4 * k[2]);
@@ -52,10 +66,10 @@ FSI_TARGET_AVX2 inline void load_mat4(const double* p, const Index* k, __m256d& 
     const __m256d t1 = _mm256_unpackhi_pd(r0, r1); // p0.m10 p1.m10 p0.m11 p1.m11
     const __m256d t2 = _mm256_unpacklo_pd(r2, r3);
     const __m256d t3 = _mm256_unpackhi_pd(r2, r3);
-    m00 = _mm256_permute2f128_pd(t0, t2, 0x20);
-    m01 = _mm256_permute2f128_pd(t0, t2, 0x31);
-    m10 = _mm256_permute2f128_pd(t1, t3, 0x20);
-    m11 = _mm256_permute2f128_pd(t1, t3, 0x31);
+    return {_mm256_add_pd(a.m00, _mm256_permute2f128_pd(t0, t2, 0x20)),
+            _mm256_add_pd(a.m10, _mm256_permute2f128_pd(t1, t3, 0x20)),
+            _mm256_add_pd(a.m01, _mm256_permute2f128_pd(t0, t2, 0x31)),
+            _mm256_add_pd(a.m11, _mm256_permute2f128_pd(t1, t3, 0x31))};
 }
 
 template <bool kArtificialViscosity, bool kLaplacian>
@@ -70,14 +84,8 @@ row_pair_forces_avx2_body(const detail::PlainPairData& d, Index i, const Index* 
     double* const out = reinterpret_cast<double*>(force);
     const __m256d xi0 = _mm256_set1_pd(x[2 * i]);
     const __m256d xi1 = _mm256_set1_pd(x[2 * i + 1]);
-    const __m256d sa00 = _mm256_set1_pd(sigma[4 * i]);
-    const __m256d sa10 = _mm256_set1_pd(sigma[4 * i + 1]);
-    const __m256d sa01 = _mm256_set1_pd(sigma[4 * i + 2]);
-    const __m256d sa11 = _mm256_set1_pd(sigma[4 * i + 3]);
-    const __m256d ma00 = _mm256_set1_pd(minv[4 * i]);
-    const __m256d ma10 = _mm256_set1_pd(minv[4 * i + 1]);
-    const __m256d ma01 = _mm256_set1_pd(minv[4 * i + 2]);
-    const __m256d ma11 = _mm256_set1_pd(minv[4 * i + 3]);
+    const Mat4 sigma_a = broadcast_mat(sigma + 4 * i);
+    const Mat4 minv_a = broadcast_mat(minv + 4 * i);
     const __m256d ca0 = _mm256_set1_pd(cont[2 * i]);
     const __m256d ca1 = _mm256_set1_pd(cont[2 * i + 1]);
     const __m256d va0 = _mm256_set1_pd(visc[2 * i]);
@@ -102,26 +110,10 @@ row_pair_forces_avx2_body(const detail::PlainPairData& d, Index i, const Index* 
         load_vec4(x, k, x0, x1);
         x0 = _mm256_sub_pd(x0, xi0);
         x1 = _mm256_sub_pd(x1, xi1);
-        __m256d s00;
-        __m256d s10;
-        __m256d s01;
-        __m256d s11;
-        load_mat4(sigma, k, s00, s10, s01, s11);
-        s00 = _mm256_add_pd(sa00, s00);
-        s10 = _mm256_add_pd(sa10, s10);
-        s01 = _mm256_add_pd(sa01, s01);
-        s11 = _mm256_add_pd(sa11, s11);
-        __m256d g0 = _mm256_add_pd(_mm256_mul_pd(s00, x0), _mm256_mul_pd(s01, x1));
-        __m256d g1 = _mm256_add_pd(_mm256_mul_pd(s10, x0), _mm256_mul_pd(s11, x1));
-        __m256d m00;
-        __m256d m10;
-        __m256d m01;
-        __m256d m11;
-        load_mat4(minv, k, m00, m10, m01, m11);
-        m00 = _mm256_add_pd(ma00, m00);
-        m10 = _mm256_add_pd(ma10, m10);
-        m01 = _mm256_add_pd(ma01, m01);
-        m11 = _mm256_add_pd(ma11, m11);
+        const Mat4 s = add_mat4(sigma_a, sigma, k);
+        __m256d g0 = _mm256_add_pd(_mm256_mul_pd(s.m00, x0), _mm256_mul_pd(s.m01, x1));
+        __m256d g1 = _mm256_add_pd(_mm256_mul_pd(s.m10, x0), _mm256_mul_pd(s.m11, x1));
+        const Mat4 m = add_mat4(minv_a, minv, k);
         if constexpr (kArtificialViscosity) {
             __m256d c0;
             __m256d c1;
@@ -133,17 +125,17 @@ row_pair_forces_avx2_body(const detail::PlainPairData& d, Index i, const Index* 
             const __m256d pi = _mm256_div_pd(_mm256_min_pd(zero, vx), _mm256_add_pd(r2, av_eps));
             const __m256d c = _mm256_mul_pd(_mm256_mul_pd(av_scale, pi), half);
             // Eigen evaluates c (M x) as (c M) x.
-            g0 = _mm256_add_pd(g0, _mm256_add_pd(_mm256_mul_pd(_mm256_mul_pd(c, m00), x0),
-                                                 _mm256_mul_pd(_mm256_mul_pd(c, m01), x1)));
-            g1 = _mm256_add_pd(g1, _mm256_add_pd(_mm256_mul_pd(_mm256_mul_pd(c, m10), x0),
-                                                 _mm256_mul_pd(_mm256_mul_pd(c, m11), x1)));
+            g0 = _mm256_add_pd(g0, _mm256_add_pd(_mm256_mul_pd(_mm256_mul_pd(c, m.m00), x0),
+                                                 _mm256_mul_pd(_mm256_mul_pd(c, m.m01), x1)));
+            g1 = _mm256_add_pd(g1, _mm256_add_pd(_mm256_mul_pd(_mm256_mul_pd(c, m.m10), x0),
+                                                 _mm256_mul_pd(_mm256_mul_pd(c, m.m11), x1)));
         }
         if constexpr (kLaplacian) {
             __m256d v0;
             __m256d v1;
             load_vec4(visc, k, v0, v1);
             // (mu tr(M)) / 2: a division by 2 and a product with 0.5 are the same bits.
-            const __m256d l = _mm256_mul_pd(_mm256_mul_pd(mu, _mm256_add_pd(m00, m11)), half);
+            const __m256d l = _mm256_mul_pd(_mm256_mul_pd(mu, _mm256_add_pd(m.m00, m.m11)), half);
             g0 = _mm256_add_pd(g0, _mm256_mul_pd(l, _mm256_sub_pd(v0, va0)));
             g1 = _mm256_add_pd(g1, _mm256_mul_pd(l, _mm256_sub_pd(v1, va1)));
         }

@@ -4,12 +4,14 @@
 //
 // Each kernel handles the pairs or weights of one row (or of a queue of them) and is called
 // from the OpenMP loops: the target attributes of the wide versions (simd_kernels.cpp) apply
-// to these functions, not to the outlined bodies of the parallel loops. The dispatchers below
-// are inline and take the level read once per pass: at the SSE2 level (and for kernels
-// without a wide version at a level) the caller inlines the scalar body, the code of the
-// loops before these kernels. Every lane of a wide version does the operations of the scalar
-// (Eigen) expressions in the same order, without contraction into fused multiply-adds
+// to these functions, not to the outlined bodies of the parallel loops. The callers read the
+// level once per pass (kernel_weights below; the momentum pass chooses its row kernel once
+// per sweep); at the SSE2 level they inline the scalar body, the code of the loops before
+// these kernels. Every lane of a wide version does the operations of the scalar (Eigen)
+// expressions in the same order, without contraction into fused multiply-adds
 // (simd_kernels.cpp is compiled with -ffp-contract=off): all levels give the same bits.
+// Not in a -march=native build (FSI_NATIVE): there the scalar bodies, compiled with the
+// callers' flags, contract into FMA and the levels differ in the last bits.
 //
 // What each level runs (docs/performance.md, "Run-time SIMD kernels"):
 //   kernel_weights   AVX2 4 lanes, AVX-512 8 lanes (the polynomial exp, auto-vectorised)
@@ -94,7 +96,5 @@ inline void kernel_weights(SimdLevel level, const core::GaussianKernel& kernel, 
         kernel_weights_scalar(kernel, r2, w, n);
     }
 }
-
-// (row_pair_forces: UlphScheme::plain_force_passes chooses the version once per sweep.)
 
 } // namespace fsi::fluid::simd

@@ -23,6 +23,14 @@ using fsi::core::Vec;
 
 namespace {
 
+// In a -march=native build the scalar code contracts into FMA (simd_kernels.hpp): the levels
+// are not expected to agree bit for bit there.
+#if defined(__FMA__)
+#define FSI_SKIP_IF_NATIVE() GTEST_SKIP() << "-march=native build: the scalar code uses FMA"
+#else
+#define FSI_SKIP_IF_NATIVE() (void)0
+#endif
+
 std::vector<SimdLevel> supported_levels() {
     std::vector<SimdLevel> levels;
     for (const SimdLevel level : {SimdLevel::sse2, SimdLevel::avx2, SimdLevel::avx512}) {
@@ -172,6 +180,7 @@ void expect_pair_forces_of_every_level(const Block& b) {
 } // namespace
 
 TEST(FluidSimdKernels, PairForcesOfEveryLevelAreTheBitsOfTheScalarForce) {
+    FSI_SKIP_IF_NATIVE();
     const Block b = disordered_block();
     expect_pair_forces_of_every_level<false, false>(b);
     expect_pair_forces_of_every_level<false, true>(b);
@@ -180,6 +189,7 @@ TEST(FluidSimdKernels, PairForcesOfEveryLevelAreTheBitsOfTheScalarForce) {
 }
 
 TEST(FluidSimdKernels, WeightsOfEveryLevelAreTheBitsOfTheScalarOnes) {
+    FSI_SKIP_IF_NATIVE();
     const Block b = disordered_block();
     const fsi::core::GaussianKernel kernel(1.2 * fsi::testing::kFluidDx);
     const double support2 = kernel.support_radius() * kernel.support_radius();
@@ -213,6 +223,7 @@ TEST(FluidSimdKernels, WeightsOfEveryLevelAreTheBitsOfTheScalarOnes) {
 // A whole rate evaluation (filter, shape pass, pairs-once momentum pass with the artificial
 // viscosity and the stress-divergence viscous operator, ghost reactions) at every level.
 TEST(FluidSimdKernels, RatesAreTheSameBitsAtEveryLevel) {
+    FSI_SKIP_IF_NATIVE();
     const FluidInit init = fsi::testing::disordered_fluid(16, 12, 31);
     const std::vector<Vec> ghosts =
         fsi::testing::fluid_lattice(16, 4, 0.1, 6, fsi::testing::vertical(-4 * 0.01));
