@@ -279,13 +279,13 @@ void NeighbourCache::build_candidate_pairs(bool parallel) {
 // Without images: each pair once. Pass 1 tests the candidate pairs (i, k), k > i, of every row
 // (pairs of two ghosts only with ghost_pairs), marks them listed or not, compacts the listed
 // ones at the start of the row's pair range, and computes their weights (queued over several
-// rows for one vectorised loop, the run-time selected kernel simd::kernel_weights). Pass 2 counts
-// the listed candidates of every row through their pairs (the CSR offsets follow), pass 3 writes
-// each row's list in candidate order with the weight and the pair of every entry, reading the pairs
-// of the other end where the row is the upper one: a row writes only its own entries, reads are
-// near (the other end's pairs), and no pair is tested or weighted twice. The lists and weights are
-// the bits of filter_each_row: the same test and, as |x_k - x_i|^2 = |x_i - x_k|^2 bit for bit, the
-// same decision and weight from either end.
+// rows for one vectorised loop). Pass 2 counts the listed candidates of every row through
+// their pairs (the CSR offsets follow), pass 3 writes each row's list in candidate order with
+// the weight and the pair of every entry, reading the pairs of the other end where the row is
+// the upper one: a row writes only its own entries, reads are near (the other end's pairs),
+// and no pair is tested or weighted twice. The lists and weights are the bits of
+// filter_each_row: the same test and, as |x_k - x_i|^2 = |x_i - x_k|^2 bit for bit, the same
+// decision and weight from either end. The weights: the run-time selected simd::kernel_weights.
 void NeighbourCache::filter_pairs(Index n_fluid, const core::GaussianKernel& kernel,
                                   bool ghost_pairs, bool parallel) {
     const Index n = static_cast<Index>(candidates.offsets.size()) - 1;

@@ -365,8 +365,9 @@ void UlphScheme::wall_shear_stress(const FluidParticles& particles, GhostSet& gh
 // list order, so the sums are those of a gather from both ends, the same bits as the general
 // loops, for any number of threads (no atomics, no reordered sums).
 //
-// The pair forces of a row are the run-time selected kernel simd::row_pair_forces (the bits of
-// detail::plain_pair_force, several pairs per instruction).
+// The pair forces of a row: simd::row_pair_forces_scalar (the loop of detail::plain_pair_force)
+// or its AVX2 / AVX-512 versions, four pairs per instruction with the same bits, chosen at run
+// time once per sweep.
 //
 // One sweep per thread over its contiguous block of fluid rows: row i computes its pairs, and
 // then all entries of row i are known if no candidate lies below the block (the pairs (k, i),

@@ -1,10 +1,10 @@
 #pragma once
 // The instruction set of the fluid's vector kernels, chosen at run time. The portable build
-// targets any x86-64 (SSE2); the pair kernels (fluid_solver/src/simd_kernels.cpp) are
-// compiled three times, for SSE2, AVX2 and AVX-512 (F, DQ, VL), and every call takes the
-// version of the level set here. All versions do the same operations in the same order on each
-// lane (no fused multiply-add, no reordered sums), so the level changes the speed and never a
-// bit of the results.
+// targets any x86-64 (SSE2); the fluid's weight and pair-force kernels
+// (fluid_solver/src/simd_kernels.hpp) also have AVX2 and AVX-512 (F, DQ, VL) versions, and the
+// passes take the version of the level set here. All versions do the same operations in the same
+// order on each lane (no fused multiply-add, no reordered sums), so the level changes the speed and
+// never a bit of the results.
 //
 // Default: the widest level the CPU has. The environment variable FSI_SIMD chooses another
 // one: "sse2" (the baseline, as in builds without these kernels), "avx2", "avx512" or
