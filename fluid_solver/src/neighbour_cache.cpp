@@ -3,6 +3,7 @@
 #include "fsi/core/error.hpp"
 #include "fsi/fluid/fluid_particles.hpp"
 #include "fsi/fluid/ghost_set.hpp"
+#include "simd_kernels.hpp"
 
 #include <algorithm>
 
@@ -284,7 +285,7 @@ void NeighbourCache::build_candidate_pairs(bool parallel) {
 // the upper one: a row writes only its own entries, reads are near (the other end's pairs),
 // and no pair is tested or weighted twice. The lists and weights are the bits of
 // filter_each_row: the same test and, as |x_k - x_i|^2 = |x_i - x_k|^2 bit for bit, the same
-// decision and weight from either end.
+// decision and weight from either end. The weights: the run-time selected simd::kernel_weights.
 void NeighbourCache::filter_pairs(Index n_fluid, const core::GaussianKernel& kernel,
                                   bool ghost_pairs, bool parallel) {
     const Index n = static_cast<Index>(candidates.offsets.size()) - 1;
@@ -300,6 +301,7 @@ void NeighbourCache::filter_pairs(Index n_fluid, const core::GaussianKernel& ker
     std::uint8_t* const listed = pair_listed_.data();
     const Vec* const xp = x.data();
     constexpr Index kMask = Pairs::kUpperEnd - 1;
+    const core::SimdLevel level = core::simd_level();
     constexpr Index kChunk = 64;
     constexpr Index kQueue = 256;
     list.offsets.resize(static_cast<std::size_t>(n) + 1);
@@ -311,10 +313,7 @@ void NeighbourCache::filter_pairs(Index n_fluid, const core::GaussianKernel& ker
         double queue_r2[kQueue];
         const auto store_weights = [&] {
             double value[kQueue];
-#pragma omp simd
-            for (Index t = 0; t < queued; ++t) {
-                value[t] = kernel.value_squared_in_support(queue_r2[t]);
-            }
+            simd::kernel_weights(level, kernel, queue_r2, value, queued);
             for (Index t = 0; t < queued; ++t) {
                 pair_weight[queue_pair[t]] = value[t];
             }

@@ -6,6 +6,7 @@
 #include "fsi/fluid/physics.hpp"
 #include "fsi/fluid/point_fields.hpp"
 #include "pair_forces.hpp"
+#include "simd_kernels.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -364,6 +365,10 @@ void UlphScheme::wall_shear_stress(const FluidParticles& particles, GhostSet& gh
 // list order, so the sums are those of a gather from both ends, the same bits as the general
 // loops, for any number of threads (no atomics, no reordered sums).
 //
+// The pair forces of a row: simd::row_pair_forces_scalar (the loop of detail::plain_pair_force)
+// or its AVX2 / AVX-512 versions, four pairs per instruction with the same bits, chosen at run
+// time once per sweep.
+//
 // One sweep per thread over its contiguous block of fluid rows: row i computes its pairs, and
 // then all entries of row i are known if no candidate lies below the block (the pairs (k, i),
 // k < i, were computed by the earlier rows of the block), so row i sums them at once, while
@@ -401,6 +406,7 @@ void UlphScheme::plain_force_passes(FluidParticles& particles, GhostSet& ghosts,
     const double* const m = particles.m.data();
     Vec* const reaction = ghosts.reaction.data();
     constexpr Index kMask = Pairs::kUpperEnd - 1;
+    const core::SimdLevel level = core::simd_level();
     // The force of entry q: f_ik of its pair, times -1 at the upper end (the sign from a table,
     // not a branch: the two ends alternate at random along a list).
     static constexpr double kSign[2] = {1.0, -1.0};
@@ -426,18 +432,31 @@ void UlphScheme::plain_force_passes(FluidParticles& particles, GhostSet& ghosts,
         const Index first = static_cast<Index>(static_cast<std::int64_t>(nf) * thread / threads);
         const Index last =
             static_cast<Index>(static_cast<std::int64_t>(nf) * (thread + 1) / threads);
-        for (Index i = first; i < last; ++i) {
-            const Vec xi = own.x[i];
-            const Index* const row = listed + row_offset[i];
-            for (Index t = 0; t < listed_count[i]; ++t) {
-                const Index u = row[t];
-                const Index k = neighbour[u];
-                pair_force[u] = detail::plain_pair_force<kArtificialViscosity, kLaplacian>(
-                    own, i, k, own.x[k] - xi, pair_weight[u]);
+        // The level chosen once per sweep: the SSE2 sweep is the loop of before, inlined.
+        const auto sweep = [&](auto&& row_forces) {
+            for (Index i = first; i < last; ++i) {
+                row_forces(i, listed + row_offset[i], listed_count[i]);
+                if (lowest[i] >= first) {
+                    sum_row(i);
+                }
             }
-            if (lowest[i] >= first) {
-                sum_row(i);
-            }
+        };
+        using simd::SimdLevel;
+        if (simd::kWideKernels && level == SimdLevel::avx512) {
+            sweep([&](Index i, const Index* row, Index n) {
+                simd::row_pair_forces_avx512<kArtificialViscosity, kLaplacian>(
+                    own, i, row, n, neighbour, pair_weight, pair_force);
+            });
+        } else if (simd::kWideKernels && level == SimdLevel::avx2) {
+            sweep([&](Index i, const Index* row, Index n) {
+                simd::row_pair_forces_avx2<kArtificialViscosity, kLaplacian>(
+                    own, i, row, n, neighbour, pair_weight, pair_force);
+            });
+        } else {
+            sweep([&](Index i, const Index* row, Index n) {
+                simd::row_pair_forces_scalar<kArtificialViscosity, kLaplacian>(
+                    own, i, row, n, neighbour, pair_weight, pair_force);
+            });
         }
 #pragma omp barrier
         for (Index i = first; i < last; ++i) {
