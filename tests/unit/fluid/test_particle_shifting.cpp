@@ -11,6 +11,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <vector>
 
 using namespace fsi::fluid;
@@ -75,7 +76,19 @@ TEST(FluidShifting, ConcentrationGradientIsTheGradientOfTheKernelFill) {
     const std::vector<Vec> gradient = scene.gradient();
     const double step = 1e-6;
     double largest = 0.0;
+    int compared = 0;
+    const double support = scene.p.support_radius();
     for (Index i = 0; i < scene.particles.count(); ++i) {
+        // The truncated kernel's slope jumps at the support's edge: a difference across it
+        // is not a derivative, so particles with a neighbour that close to it are left out.
+        bool kink = false;
+        for (const Vec& xj : init.position) {
+            kink = kink || std::abs((xj - init.position[i]).norm() - support) < 10.0 * step;
+        }
+        if (kink) {
+            continue;
+        }
+        ++compared;
         Vec numeric = Vec::Zero();
         for (int d = 0; d < kDim; ++d) {
             Vec e = Vec::Zero();
@@ -88,6 +101,7 @@ TEST(FluidShifting, ConcentrationGradientIsTheGradientOfTheKernelFill) {
         EXPECT_LT((gradient[i] - numeric).norm(), 1e-6 * (1.0 + numeric.norm()) / kDx)
             << "particle " << i;
     }
+    EXPECT_GT(compared, 0.8 * scene.particles.count());
     EXPECT_GT(largest, 0.2 / kDx); // the jitter and the edges give gradients of ~0.5 / dx
 }
 
@@ -115,14 +129,17 @@ TEST(FluidShifting, RegularLatticeInsideIsNotShifted) {
 TEST(FluidShifting, CrowdedParticleMovesAwayAndSurfaceParticleStays) {
     const int n = 12;
     FluidInit init = block(n, 0.0, 1);
-    const Index a = (n / 2) * n + n / 2; // inside (x fastest in the lattice)
-    const Index b = a + 1;               // its neighbour along x
+    // inside: x fastest, then up, then (3D) across
+    const Index a = (kDim == 3 ? (n / 2) * n * n : 0) + (n / 2) * n + n / 2;
+    const Index b = a + 1; // its neighbour along x
     ASSERT_NEAR((init.position[b] - init.position[a]).norm(), kDx, 1e-12);
-    init.position[a](0) += 0.4 * kDx; // 0.6 dx from b
+    init.position[a](0) += 0.5 * kDx; // 0.5 dx from b
     Scene scene(init);
     const std::vector<Vec> gradient = scene.gradient();
     const std::vector<double> fill = scene.fill();
-    const double min_fill = FluidParameters{}.shifting_fill;
+    // Any fill above the regular lattice's (0.9998) is crowding; the default threshold 1.02
+    // was set on the 2D scenes (in 3D this one contact gives 1.017, docs/fluid.md).
+    const double min_fill = 1.0;
     EXPECT_GT(fill[a], min_fill); // crowded
     const Vec v = Vec::Constant(0.5);
     const double h = scene.p.smoothing_length();
@@ -137,10 +154,10 @@ TEST(FluidShifting, CrowdedParticleMovesAwayAndSurfaceParticleStays) {
     EXPECT_LT(fill[corner], 0.85);
     EXPECT_GT(gradient[corner].norm(), 0.2 / kDx);
     EXPECT_EQ(particle_shift(gradient[corner], v, fill[corner], min_fill, 2.0, h, dt), Vec::Zero());
-    int crowded = 0; // only a and the neighbours it came closer to
+    int crowded = 0; // only a and the particles whose support a moved in
     for (Index i = 0; i < scene.particles.count(); ++i) {
         if (fill[i] >= min_fill) {
-            EXPECT_LT((init.position[i] - init.position[a]).norm(), 2.0 * kDx) << i;
+            EXPECT_LT((init.position[i] - init.position[a]).norm(), scene.p.support_radius()) << i;
             ++crowded;
         }
     }
