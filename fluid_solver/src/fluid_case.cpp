@@ -112,6 +112,25 @@ void refuse_unless(const core::ConfigTable& fluid, std::string_view key, bool ap
     }
 }
 
+// fluid.shifting ("none" | "fickian", docs/fluid.md "Particle shifting"), with
+// fluid.shifting_coefficient (A, default 2) and fluid.shifting_fill (default 1.02), read only
+// with "fickian".
+void read_shifting(const core::ConfigTable& fluid, FluidParameters& p) {
+    const std::string shifting = fluid.choice_or("shifting", "none", {"none", "fickian"});
+    p.shifting = shifting == "fickian" ? Shifting::fickian : Shifting::none;
+    if (fluid.has("shifting_coefficient") && p.shifting == Shifting::none) {
+        fluid.fail("shifting_coefficient", "is read only with shifting = \"fickian\"");
+    }
+    if (fluid.has("shifting_fill") && p.shifting == Shifting::none) {
+        fluid.fail("shifting_fill", "is read only with shifting = \"fickian\"");
+    }
+    if (p.shifting == Shifting::fickian) {
+        p.shifting_coefficient =
+            fluid.number_or("shifting_coefficient", 2.0, core::in_range(0.0, 10.0));
+        p.shifting_fill = fluid.number_or("shifting_fill", 1.02, core::in_range(0.0, 2.0));
+    }
+}
+
 // fluid.tension ("none" | "reset_density" | "pressure_floor" | "free_surface"), with
 // fluid.pressure_floor [Pa] <= 0 for "pressure_floor" (default 0) and "free_surface" (default
 // none: tension inside the water), and fluid.free_surface_fill
@@ -134,19 +153,6 @@ void read_tension(const core::ConfigTable& fluid, FluidParameters& p) {
     refuse_unless(fluid, "pressure_floor",
                   p.tension == Tension::pressure_floor || p.tension == Tension::free_surface,
                   "pressure_floor\" or \"free_surface", tension);
-    const std::string shifting = fluid.choice_or("shifting", "none", {"none", "fickian"});
-    p.shifting = shifting == "fickian" ? Shifting::fickian : Shifting::none;
-    if (fluid.has("shifting_coefficient") && p.shifting == Shifting::none) {
-        fluid.fail("shifting_coefficient", "is read only with shifting = \"fickian\"");
-    }
-    if (fluid.has("shifting_fill") && p.shifting == Shifting::none) {
-        fluid.fail("shifting_fill", "is read only with shifting = \"fickian\"");
-    }
-    if (p.shifting == Shifting::fickian) {
-        p.shifting_coefficient =
-            fluid.number_or("shifting_coefficient", 2.0, core::in_range(0.0, 10.0));
-        p.shifting_fill = fluid.number_or("shifting_fill", 1.02, core::in_range(0.0, 2.0));
-    }
     refuse_unless(fluid, "free_surface_fill", p.tension == Tension::free_surface, "free_surface",
                   tension);
     if (p.tension == Tension::pressure_floor) {
@@ -209,6 +215,7 @@ bool read_parameters(const core::ConfigTable& fluid, FluidCase& scene) {
     p.artificial_stress_exponent =
         static_cast<int>(fluid.integer_or("artificial_stress_exponent", 4, 1, 8));
     read_tension(fluid, p);
+    read_shifting(fluid, p);
     p.clamp_negative_wall_pressure = fluid.boolean_or("clamp_negative_wall_pressure", true);
     scene.fixed_time_step = fluid.number_or("time_step", 0.0, core::non_negative("s"));
     return fluid.choice_or("initial_pressure", "hydrostatic", {"hydrostatic", "zero"}) ==
