@@ -8,11 +8,13 @@
 // the start of a run; later in a run the arrays only lose locality).
 // Counters (rates per second of wall time):
 //   items_per_second  fluid particle-steps,
-//   pairs_per_second  pair evaluations per force pass: listed pairs of the fluid particles
-//                     (fluid-fluid counted from both ends, fluid-ghost once) x the rate
-//                     evaluations (force passes) of each step,
-//   ns_per_particle_step, pairs_per_particle, searches_per_step (cell-list searches; the
-//   other evaluations reuse the Verlet candidates).
+//   pairs_per_second  pair evaluations per force pass: the pairs of the fluid particles
+//                     within the support (fluid-fluid counted from both ends, fluid-ghost
+//                     once) x the rate evaluations (force passes) of each step,
+//   ns_per_particle_step, pairs_per_particle (within the support), entries_per_particle (the
+//   list entries the passes compute: the Verlet candidates, those beyond the support with
+//   weight 0), searches_per_step (cell-list searches; the other evaluations reuse the Verlet
+//   candidates).
 //   OMP_NUM_THREADS=1 build/<dir>/bench/bench_fluid --benchmark_repetitions=3
 //   OMP_NUM_THREADS=2 build/<dir>/bench/bench_fluid --benchmark_repetitions=3
 #include "fsi/core/config.hpp"
@@ -22,6 +24,7 @@
 #include <benchmark/benchmark.h>
 
 #include <filesystem>
+#include <numeric>
 #include <string>
 #include <vector>
 
@@ -57,13 +60,19 @@ void fluid_step_tall_dam_break(benchmark::State& state, fsi::fluid::TimeIntegrat
     }
     const std::int64_t searches_before = solver.neighbour_search_count();
     std::int64_t pairs = 0;
+    std::int64_t entries = 0;
     const std::int64_t evaluations_before = solver.evaluation_count();
     for (auto _ : state) {
         const std::int64_t evaluations = solver.evaluation_count();
         solver.step(dt);
-        const auto& list = solver.neighbour_list();
-        pairs += (solver.evaluation_count() - evaluations) *
-                 static_cast<std::int64_t>(list.offsets[solver.fluid_count()]);
+        // The pairs within the support (the lists also hold the candidates beyond it, with
+        // weight 0, which the passes compute as well: entries_per_particle).
+        const auto counts = solver.support_counts();
+        const auto within =
+            std::accumulate(counts.begin(), counts.begin() + solver.fluid_count(), std::int64_t{0});
+        pairs += (solver.evaluation_count() - evaluations) * within;
+        entries += (solver.evaluation_count() - evaluations) *
+                   static_cast<std::int64_t>(solver.neighbour_list().offsets[solver.fluid_count()]);
     }
     const double steps = static_cast<double>(state.iterations());
     const double particle_steps = steps * static_cast<double>(solver.fluid_count());
@@ -74,6 +83,10 @@ void fluid_step_tall_dam_break(benchmark::State& state, fsi::fluid::TimeIntegrat
         benchmark::Counter(static_cast<double>(pairs), benchmark::Counter::kIsRate);
     state.counters["pairs_per_particle"] =
         static_cast<double>(pairs) /
+        (static_cast<double>(solver.evaluation_count() - evaluations_before) *
+         static_cast<double>(solver.fluid_count()));
+    state.counters["entries_per_particle"] =
+        static_cast<double>(entries) /
         (static_cast<double>(solver.evaluation_count() - evaluations_before) *
          static_cast<double>(solver.fluid_count()));
     state.counters["ns_per_particle_step"] = benchmark::Counter(

@@ -18,10 +18,11 @@ void NeighbourCache::update(const FluidParticles& particles, const GhostSet& gho
         pairs = Pairs{};
         filter_each_row(particles.count(), kernel, ghost_pairs, parallel);
     } else {
-        if (!candidate_pairs_valid_) {
-            build_candidate_pairs(parallel);
+        if (!candidate_pairs_valid_ || built_fluid_count_ != particles.count() ||
+            built_ghost_pairs_ != ghost_pairs) {
+            build_candidate_pairs(particles.count(), ghost_pairs, parallel);
         }
-        filter_pairs(particles.count(), kernel, ghost_pairs, parallel);
+        weigh_pairs(kernel, parallel);
     }
 }
 
@@ -182,20 +183,30 @@ void NeighbourCache::filter_each_row(Index n_fluid, const core::GaussianKernel& 
                                     "pairs in its two passes (inconsistent floating-point "
                                     "evaluation; build without -ffast-math)");
     }
+    support_count.resize(static_cast<std::size_t>(n));
+    for (Index i = 0; i < n; ++i) {
+        support_count[i] = offset[i + 1] - offset[i];
+    }
 }
 
-// The candidate pairs. The mirror of a candidate comes from the transpose of the candidate
-// lists: row i of the transpose holds the candidates (j, i) of the other rows, by ascending j
-// (rows are visited in order), so the mirror of candidate (i, k) is found by a binary search
-// for k in row i of the transpose. Once per search: O(candidates), the transpose serial, the
-// rest parallel. Throws when the lists are not symmetric (they are, with the one distance
-// expression of the search; this guards the assumption of filter_pairs): every candidate
-// (i, k), k > i, must find its mirror, and there must be as many of them as of the others.
-void NeighbourCache::build_candidate_pairs(bool parallel) {
+// The lists and their pairs, once per search. Row i lists its candidates in candidate order,
+// without the ghost ones when i is a ghost (unless ghost_pairs); the pairs are its entries (i, k)
+// with k > i. The mirror of a candidate comes from the transpose of the candidate lists: row i
+// of the transpose holds the candidates (j, i) of the other rows, by ascending j (rows are
+// visited in order), so the mirror of candidate (i, k) is found by a binary search for k in row
+// i of the transpose. O(candidates), the transpose serial, the rest parallel. Throws when the
+// candidates are not symmetric (they are, with the one distance expression of the search; this
+// guards the assumption of weigh_pairs): every candidate (i, k), k > i, must find its mirror,
+// and there must be as many of them as of the others.
+void NeighbourCache::build_candidate_pairs(Index n_fluid, bool ghost_pairs, bool parallel) {
     const Index n = static_cast<Index>(candidates.offsets.size()) - 1;
     const Index* const offset = candidates.offsets.data();
     const Index* const candidate = candidates.indices.data();
     const std::size_t total = candidates.indices.size();
+    // Entry (i, k) listed: not two ghosts, unless ghost_pairs.
+    const auto listed_entry = [&](Index i, Index k) {
+        return i < n_fluid || k < n_fluid || ghost_pairs;
+    };
     transposed_row_.resize(total);
     transposed_candidate_.resize(total);
     cursor_.assign(candidates.offsets.begin(), candidates.offsets.end() - 1);
@@ -215,22 +226,33 @@ void NeighbourCache::build_candidate_pairs(bool parallel) {
     pairs.row_offsets.resize(static_cast<std::size_t>(n) + 1);
     pairs.row_offsets[0] = 0;
     pairs.lowest_candidate.resize(static_cast<std::size_t>(n));
+    list.offsets.resize(static_cast<std::size_t>(n) + 1);
+    list.offsets[0] = 0;
     Index* const row_offset = pairs.row_offsets.data();
-#pragma omp parallel for if (parallel) schedule(runtime)
+    Index* const entry_offset = list.offsets.data();
+    Index upper_candidates = 0;
+#pragma omp parallel for if (parallel) schedule(runtime) reduction(+ : upper_candidates)
     for (Index i = 0; i < n; ++i) {
         Index upper = 0;
+        Index entries = 0;
         Index lowest = i;
         for (Index c = offset[i]; c < offset[i + 1]; ++c) {
-            upper += candidate[c] > i;
-            lowest = std::min(lowest, candidate[c]);
+            const Index k = candidate[c];
+            const bool listed = listed_entry(i, k);
+            upper_candidates += k > i;
+            upper += (k > i) & listed;
+            entries += listed;
+            lowest = std::min(lowest, k);
         }
         row_offset[i + 1] = upper;
+        entry_offset[i + 1] = entries;
         pairs.lowest_candidate[i] = lowest;
     }
     for (Index i = 0; i < n; ++i) {
         row_offset[i + 1] += row_offset[i];
+        entry_offset[i + 1] += entry_offset[i];
     }
-    symmetric = symmetric && 2 * static_cast<std::size_t>(row_offset[n]) == total;
+    symmetric = symmetric && 2 * static_cast<std::size_t>(upper_candidates) == total;
     if (!symmetric) {
         throw core::SimulationError("fluid: the Verlet candidate lists are not symmetric (a pair "
                                     "listed from one end only)");
@@ -239,18 +261,24 @@ void NeighbourCache::build_candidate_pairs(bool parallel) {
         throw core::SimulationError("fluid: more than 2^30 candidate pairs in one process");
     }
     const std::size_t pair_count = static_cast<std::size_t>(row_offset[n]);
+    const std::size_t entry_count = static_cast<std::size_t>(entry_offset[n]);
     pairs.neighbour.resize(pair_count);
     pairs.listed.resize(pair_count);
     pairs.weight.resize(pair_count);
     pairs.listed_count.resize(static_cast<std::size_t>(n));
-    pair_listed_.resize(pair_count);
+    pair_in_support_.resize(pair_count);
     candidate_pair_.resize(total);
+    list.indices.resize(entry_count);
+    pairs.of_entry.resize(entry_count);
+    weight.resize(entry_count);
+    support_count.resize(static_cast<std::size_t>(n));
     const Index* const row = transposed_row_.data();
     const Index* const transposed = transposed_candidate_.data();
     Index* const neighbour = pairs.neighbour.data();
+    Index* const listed_pair = pairs.listed.data();
     Index* const pair_of = candidate_pair_.data();
     // Each row numbers its pairs and writes the pair of both of their candidates (the mirror in
-    // another row: every candidate is written once).
+    // another row: every listed candidate is written once).
 #pragma omp parallel for if (parallel) schedule(runtime) reduction(&& : symmetric)
     for (Index i = 0; i < n; ++i) {
         const Index* const begin = row + offset[i];
@@ -262,127 +290,91 @@ void NeighbourCache::build_candidate_pairs(bool parallel) {
                 const Index* const p = std::lower_bound(begin, end, k);
                 const bool found = p != end && *p == k;
                 symmetric = symmetric && found;
-                neighbour[u] = k;
-                pair_of[c] = u;
-                pair_of[found ? transposed[p - row] : c] = u | Pairs::kUpperEnd;
-                ++u;
+                if (listed_entry(i, k)) {
+                    neighbour[u] = k;
+                    listed_pair[u] = u;
+                    pair_of[c] = u;
+                    pair_of[found ? transposed[p - row] : c] = u | Pairs::kUpperEnd;
+                    ++u;
+                }
             }
         }
+        pairs.listed_count[i] = u - row_offset[i];
     }
     if (!symmetric) {
         throw core::SimulationError("fluid: the Verlet candidate lists are not symmetric (a pair "
                                     "listed from one end only)");
     }
+    Index* const indices = list.indices.data();
+    Index* const of_entry = pairs.of_entry.data();
+#pragma omp parallel for if (parallel) schedule(runtime)
+    for (Index i = 0; i < n; ++i) {
+        Index q = entry_offset[i];
+        for (Index c = offset[i]; c < offset[i + 1]; ++c) {
+            const Index k = candidate[c];
+            if (listed_entry(i, k)) {
+                indices[q] = k;
+                of_entry[q] = pair_of[c];
+                ++q;
+            }
+        }
+    }
     candidate_pairs_valid_ = true;
+    built_fluid_count_ = n_fluid;
+    built_ghost_pairs_ = ghost_pairs;
 }
 
-// Without images: each pair once. Pass 1 tests the candidate pairs (i, k), k > i, of every row
-// (pairs of two ghosts only with ghost_pairs), marks them listed or not, compacts the listed
-// ones at the start of the row's pair range, and computes their weights (queued over several
-// rows for one vectorised loop). Pass 2 counts the listed candidates of every row through
-// their pairs (the CSR offsets follow), pass 3 writes each row's list in candidate order with
-// the weight and the pair of every entry, reading the pairs of the other end where the row is
-// the upper one: a row writes only its own entries, reads are near (the other end's pairs),
-// and no pair is tested or weighted twice. The lists and weights are the bits of
-// filter_each_row: the same test and, as |x_k - x_i|^2 = |x_i - x_k|^2 bit for bit, the same
-// decision and weight from either end. The weights: the run-time selected simd::kernel_weights.
-void NeighbourCache::filter_pairs(Index n_fluid, const core::GaussianKernel& kernel,
-                                  bool ghost_pairs, bool parallel) {
-    const Index n = static_cast<Index>(candidates.offsets.size()) - 1;
+// Without images: each pair weighed once per evaluation. Pass 1 computes |x_k - x_i|^2 of every
+// pair (i, k), k > i, from the row of its lower index (into the weight array, in pair order);
+// pass 2 turns blocks of them into weights and flags (the run-time selected
+// simd::masked_kernel_weights: the kernel within the support, 0 beyond it); pass 3 gives every
+// entry the weight of its pair and counts each row's entries within the support. The weights
+// are the bits of a fresh search's (filter_each_row): the same test and, as |x_k - x_i|^2 =
+// |x_i - x_k|^2 bit for bit, the same decision and weight from either end.
+void NeighbourCache::weigh_pairs(const core::GaussianKernel& kernel, bool parallel) {
+    const Index n = static_cast<Index>(list.offsets.size()) - 1;
     const double support2 = support * support;
-    const Index* const candidate = candidates.indices.data();
-    const Index* const candidate_offset = candidates.offsets.data();
-    const Index* const pair_of = candidate_pair_.data();
     const Index* const row_offset = pairs.row_offsets.data();
     const Index* const neighbour = pairs.neighbour.data();
-    Index* const listed_pair = pairs.listed.data();
-    Index* const listed_count = pairs.listed_count.data();
     double* const pair_weight = pairs.weight.data();
-    std::uint8_t* const listed = pair_listed_.data();
+    std::uint8_t* const in_support = pair_in_support_.data();
+    const Index* const offsets = list.offsets.data();
+    const Index* const of_entry = pairs.of_entry.data();
+    double* const w = weight.data();
+    Index* const count = support_count.data();
     const Vec* const xp = x.data();
+    const Index pair_count = row_offset[n];
     constexpr Index kMask = Pairs::kUpperEnd - 1;
+    constexpr Index kBlock = 512;
+    const Index blocks = (pair_count + kBlock - 1) / kBlock;
     const core::SimdLevel level = core::simd_level();
-    constexpr Index kChunk = 64;
-    constexpr Index kQueue = 256;
-    list.offsets.resize(static_cast<std::size_t>(n) + 1);
-    list.offsets[0] = 0;
 #pragma omp parallel if (parallel)
     {
-        Index queued = 0;
-        Index queue_pair[kQueue];
-        double queue_r2[kQueue];
-        const auto store_weights = [&] {
-            double value[kQueue];
-            simd::kernel_weights(level, kernel, queue_r2, value, queued);
-            for (Index t = 0; t < queued; ++t) {
-                pair_weight[queue_pair[t]] = value[t];
-            }
-            queued = 0;
-        };
 #pragma omp for schedule(runtime)
         for (Index i = 0; i < n; ++i) {
             const Vec xi = xp[i];
-            const bool kinds = i < n_fluid || ghost_pairs; // k > i: a ghost if i is one
-            Index* const row_listed = listed_pair + row_offset[i];
-            Index count = 0;
-            for (Index u0 = row_offset[i]; u0 < row_offset[i + 1]; u0 += kChunk) {
-                const Index u1 = std::min(u0 + kChunk, row_offset[i + 1]);
-                if (queued + (u1 - u0) > kQueue) {
-                    store_weights();
-                }
-                for (Index u = u0; u < u1; ++u) {
-                    const double r2 = core::squared_distance(xp[neighbour[u]], xi);
-                    const bool keep = (r2 < support2) & kinds;
-                    listed[u] = keep;
-                    row_listed[count] = u;
-                    queue_pair[queued] = u;
-                    queue_r2[queued] = r2;
-                    count += keep;
-                    queued += keep;
-                }
+            for (Index u = row_offset[i]; u < row_offset[i + 1]; ++u) {
+                pair_weight[u] = core::squared_distance(xp[neighbour[u]], xi);
             }
-            listed_count[i] = count;
         }
-        store_weights();
+#pragma omp for schedule(static)
+        for (Index b = 0; b < blocks; ++b) {
+            const Index u0 = b * kBlock;
+            const Index m = std::min(kBlock, pair_count - u0);
+            double r2[kBlock];
+            std::copy(pair_weight + u0, pair_weight + u0 + m, r2);
+            simd::masked_kernel_weights(level, kernel, support2, r2, pair_weight + u0,
+                                        in_support + u0, m);
+        }
 #pragma omp for schedule(runtime)
         for (Index i = 0; i < n; ++i) {
-            Index count = 0;
-            for (Index c = candidate_offset[i]; c < candidate_offset[i + 1]; ++c) {
-                count += listed[pair_of[c] & kMask];
+            Index inside = 0;
+            for (Index q = offsets[i]; q < offsets[i + 1]; ++q) {
+                const Index p = of_entry[q] & kMask;
+                w[q] = pair_weight[p];
+                inside += in_support[p];
             }
-            list.offsets[i + 1] = count;
-        }
-    }
-    for (Index i = 0; i < n; ++i) {
-        list.offsets[i + 1] += list.offsets[i];
-    }
-    list.indices.resize(static_cast<std::size_t>(list.offsets[n]));
-    weight.resize(list.indices.size());
-    pairs.of_entry.resize(list.indices.size());
-    Index* const indices = list.indices.data();
-    double* const w = weight.data();
-    Index* const of_entry = pairs.of_entry.data();
-    const Index* const offset = list.offsets.data();
-    // Pass 3: chunks of a row's candidates compacted in a stack buffer (branch-free), then
-    // written to the row.
-#pragma omp parallel for if (parallel) schedule(runtime)
-    for (Index i = 0; i < n; ++i) {
-        Index q = offset[i];
-        for (Index c0 = candidate_offset[i]; c0 < candidate_offset[i + 1]; c0 += kChunk) {
-            const Index c1 = std::min(c0 + kChunk, candidate_offset[i + 1]);
-            Index kept[kChunk];
-            Index m = 0;
-            for (Index c = c0; c < c1; ++c) {
-                kept[m] = c;
-                m += listed[pair_of[c] & kMask];
-            }
-            for (Index t = 0; t < m; ++t) {
-                const Index p = pair_of[kept[t]];
-                indices[q + t] = candidate[kept[t]];
-                w[q + t] = pair_weight[p & kMask];
-                of_entry[q + t] = p;
-            }
-            q += m;
+            count[i] = inside;
         }
     }
 }

@@ -23,6 +23,7 @@ void concentration_gradient(const NeighbourCache& points, const FluidParticles& 
     const double h = kernel.smoothing_length();
     const double offset = kernel.truncation(); // w + offset = alpha exp(-r^2/h^2)
     const double factor = 2.0 / (h * h);
+    const double support2 = points.support * points.support;
 #pragma omp parallel for if (parallel) schedule(runtime)
     for (Index i = 0; i < nf; ++i) {
         Vec sum = Vec::Zero();
@@ -30,7 +31,10 @@ void concentration_gradient(const NeighbourCache& points, const FluidParticles& 
             const Index k = indices[q];
             const Index o = origin[k];
             const double volume = o < nf ? mass[o] * inv_rho0 : ghost_volume[o - nf];
-            sum += (volume * (weights[q] + offset)) * (x[k] - x[i]);
+            const Vec xik = x[k] - x[i];
+            // alpha exp(-r^2/h^2) within the support only (an entry beyond it has weight 0).
+            const double inside = xik.squaredNorm() < support2 ? 1.0 : 0.0;
+            sum += (volume * ((weights[q] + offset) * inside)) * xik;
         }
         gradient[i] = factor * sum;
     }

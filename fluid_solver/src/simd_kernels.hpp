@@ -24,6 +24,8 @@
 #include "fsi/core/types.hpp"
 #include "pair_forces.hpp"
 
+#include <cstdint>
+
 namespace fsi::fluid::simd {
 
 using core::SimdLevel;
@@ -36,6 +38,22 @@ using core::SimdLevel;
 #pragma omp simd
     for (Index t = 0; t < n; ++t) {
         w[t] = kernel.value_squared_in_support(r2[t]);
+    }
+}
+
+// The weights of pairs at r2[t] from a Verlet list: w[t] = kernel.value_squared_in_support(r2[t])
+// within the support (r2[t] < support2; inside[t] = 1), 0 beyond it (inside[t] = 0).
+[[gnu::always_inline]] inline void masked_kernel_weights_scalar(const core::GaussianKernel& kernel,
+                                                                double support2, const double* r2,
+                                                                double* w, std::uint8_t* inside,
+                                                                Index n) {
+#pragma omp simd
+    for (Index t = 0; t < n; ++t) {
+        const double value = kernel.value_squared_in_support(r2[t]);
+        w[t] = r2[t] < support2 ? value : 0.0;
+    }
+    for (Index t = 0; t < n; ++t) {
+        inside[t] = r2[t] < support2;
     }
 }
 
@@ -75,6 +93,12 @@ FSI_TARGET_AVX2 void kernel_weights_avx2(const core::GaussianKernel& kernel, con
                                          double* w, Index n);
 FSI_TARGET_AVX512 void kernel_weights_avx512(const core::GaussianKernel& kernel, const double* r2,
                                              double* w, Index n);
+FSI_TARGET_AVX2 void masked_kernel_weights_avx2(const core::GaussianKernel& kernel, double support2,
+                                                const double* r2, double* w, std::uint8_t* inside,
+                                                Index n);
+FSI_TARGET_AVX512 void masked_kernel_weights_avx512(const core::GaussianKernel& kernel,
+                                                    double support2, const double* r2, double* w,
+                                                    std::uint8_t* inside, Index n);
 template <bool kArtificialViscosity, bool kLaplacian>
 FSI_TARGET_AVX2 void row_pair_forces_avx2(const detail::PlainPairData& d, Index i,
                                           const Index* pairs, Index n, const Index* neighbour,
@@ -94,6 +118,18 @@ inline void kernel_weights(SimdLevel level, const core::GaussianKernel& kernel, 
         kernel_weights_avx2(kernel, r2, w, n);
     } else {
         kernel_weights_scalar(kernel, r2, w, n);
+    }
+}
+
+inline void masked_kernel_weights(SimdLevel level, const core::GaussianKernel& kernel,
+                                  double support2, const double* r2, double* w,
+                                  std::uint8_t* inside, Index n) {
+    if (kWideKernels && level == SimdLevel::avx512) {
+        masked_kernel_weights_avx512(kernel, support2, r2, w, inside, n);
+    } else if (kWideKernels && level == SimdLevel::avx2) {
+        masked_kernel_weights_avx2(kernel, support2, r2, w, inside, n);
+    } else {
+        masked_kernel_weights_scalar(kernel, support2, r2, w, inside, n);
     }
 }
 

@@ -30,7 +30,8 @@ void ThinStructures::compute_side_axes(const NeighbourCache& points, GhostSet& g
         int count = 0;
         for (Index q = points.list.offsets[i]; q < points.list.offsets[i + 1]; ++q) {
             const Index o = points.origin[points.list.indices[q]];
-            if (o < nf || ghosts.kind[o - nf] != GhostKind::external) {
+            if (o < nf || ghosts.kind[o - nf] != GhostKind::external ||
+                !points.within_support(i, q)) {
                 continue;
             }
             const Vec xsj = points.x[points.list.indices[q]] - points.x[i];
@@ -66,7 +67,8 @@ void ThinStructures::block_cross_pairs(NeighbourCache& points, const GhostSet& g
         bool near_solid = false;
         for (Index q = begin; q < end && !near_solid; ++q) {
             const Index o = origin[list.indices[q]];
-            near_solid = o >= nf && ghosts.kind[o - nf] == GhostKind::external;
+            near_solid = o >= nf && ghosts.kind[o - nf] == GhostKind::external &&
+                         points.within_support(i, q);
         }
         if (!near_solid) {
             continue;
@@ -74,7 +76,7 @@ void ThinStructures::block_cross_pairs(NeighbourCache& points, const GhostSet& g
         const Vec xi = x[i];
         for (Index q = begin; q < end; ++q) {
             const Index k = list.indices[q];
-            if (origin[k] >= nf) {
+            if (origin[k] >= nf || !points.within_support(i, q)) {
                 continue;
             }
             const Vec xij = x[k] - xi;
@@ -82,7 +84,8 @@ void ThinStructures::block_cross_pairs(NeighbourCache& points, const GhostSet& g
             for (Index r = begin; r < end; ++r) {
                 const Index ks = list.indices[r];
                 const Index o = origin[ks];
-                if (o < nf || ghosts.kind[o - nf] != GhostKind::external) {
+                if (o < nf || ghosts.kind[o - nf] != GhostKind::external ||
+                    !points.within_support(i, r)) {
                     continue;
                 }
                 const Vec& n = ghosts.axis[o - nf];

@@ -171,7 +171,7 @@ void UlphScheme::ghost_shape_tensors(const GhostSet& ghosts, const NeighbourCach
             }
             const Vec xij = points.x[k] - points.x[i];
             shape += (points.weight[q] * ghosts.volume[o - nf]) * (xij * xij.transpose());
-            ++count;
+            count += points.within_support(i, q) ? 1 : 0;
         }
         fields.minv[i] =
             invert_shape_tensor(shape, count, params_.min_neighbours, params_.rcond_min, m0_)
@@ -299,8 +299,9 @@ Index UlphScheme::shape_pass(FluidParticles& particles, const NeighbourCache& po
                 visc_sum += (wv * (visc_v[o] - vi)) * xij.transpose();
             }
         }
-        const ShapeInverse inv = invert_shape_tensor(
-            shape, static_cast<int>(end - begin), params_.min_neighbours, params_.rcond_min, m0_);
+        const ShapeInverse inv =
+            invert_shape_tensor(shape, static_cast<int>(points.support_count[i]),
+                                params_.min_neighbours, params_.rcond_min, m0_);
         fields.minv[i] = inv.inverse;
         fallbacks += inv.fallback ? 1 : 0;
         const double div_v = (inv.inverse.array() * cont_sum.array()).sum();

@@ -1,7 +1,7 @@
-// The fluid's neighbour lists (Verlet candidates filtered at every evaluation, written straight
-// into the CSR rows with their weights) equal a fresh brute-force search at every step, and the
-// weights equal the kernel's std::exp value to round-off; without periodic images each pair is
-// filtered once and written to both ends.
+// The fluid's neighbour lists without periodic images: the Verlet candidates, fixed between
+// searches, weighed at every evaluation. The entries within the support equal a fresh
+// brute-force search at every step, their weights the kernel's std::exp value to round-off, and
+// the entries beyond it weigh exactly 0; each pair is weighed once and read by both ends.
 #include "fsi/core/kernel.hpp"
 #include "fsi/fluid/fluid_model.hpp"
 #include "fsi/fluid/fluid_particles.hpp"
@@ -56,7 +56,7 @@ TEST(FluidNeighbourFilter, ListsEqualAFreshSearchAndWeightsTheKernel) {
     // exp_vectorisable against std::exp and r2 / h^2 as a product: a few ulps of the peak.
     constexpr double kRoundOff = 1e-15;
     std::int64_t kept_changes = 0;
-    std::vector<Index> previous;
+    std::vector<Index> previous; // the entries within the support, row after row
     for (int step = 0; step < 30; ++step) {
         solver.step(2e-5);
         solver.evaluate_rates(); // the lists of the current positions (a step ends after its last
@@ -67,6 +67,7 @@ TEST(FluidNeighbourFilter, ListsEqualAFreshSearchAndWeightsTheKernel) {
         const auto w = solver.pair_weights();
         ASSERT_EQ(list.offsets.size(), static_cast<std::size_t>(n) + 1); // no ghosts
         ASSERT_EQ(w.size(), list.indices.size());
+        std::vector<Index> inside_all;
         for (Index i = 0; i < n; ++i) {
             std::vector<Index> expected;
             for (Index j = 0; j < n; ++j) {
@@ -74,19 +75,26 @@ TEST(FluidNeighbourFilter, ListsEqualAFreshSearchAndWeightsTheKernel) {
                     expected.push_back(j);
                 }
             }
-            std::vector<Index> got(list.of(i).begin(), list.of(i).end());
+            std::vector<Index> got;
             for (Index q = list.offsets[i]; q < list.offsets[i + 1]; ++q) {
                 const double r2 = fsi::core::squared_distance(x[list.indices[q]], x[i]);
-                ASSERT_NEAR(w[q], kernel.value_squared(r2), kRoundOff * kernel.value(0.0));
+                if (r2 < support2) {
+                    got.push_back(list.indices[q]);
+                    ASSERT_NEAR(w[q], kernel.value_squared(r2), kRoundOff * kernel.value(0.0));
+                } else {
+                    ASSERT_EQ(w[q], 0.0) << "row " << i << ": entry beyond the support";
+                }
             }
+            inside_all.insert(inside_all.end(), got.begin(), got.end());
             std::sort(got.begin(), got.end());
             ASSERT_EQ(got, expected) << "row " << i << " at step " << step;
         }
-        kept_changes += previous != list.indices;
-        previous = list.indices;
+        kept_changes += previous != inside_all;
+        previous = inside_all;
     }
-    // The lists were rebuilt from the same candidates while the pairs changed (Verlet reuse):
-    // fewer searches than the 90 evaluations (3 per loop), and the lists not constant.
+    // The lists were weighed on the same candidates while the pairs changed (Verlet reuse):
+    // fewer searches than the 90 evaluations (3 per loop), and the pairs within the support
+    // not constant.
     EXPECT_LT(solver.neighbour_search_count(), 3 * 30 / 2);
     EXPECT_GT(kept_changes, 5);
 }
@@ -109,14 +117,12 @@ WallInit wall_frame(int n) {
     return walls;
 }
 
-// The list row i expected from the candidates: those within the support, in candidate order
-// (ghost rows without ghost_pairs: their fluid neighbours only).
-std::vector<Index> expected_row(const NeighbourCache& cache, Index i, Index nf, bool ghost_pairs,
-                                double support2) {
+// The list row i expected from the candidates: all of them, in candidate order (ghost rows
+// without ghost_pairs: their fluid neighbours only).
+std::vector<Index> expected_row(const NeighbourCache& cache, Index i, Index nf, bool ghost_pairs) {
     std::vector<Index> row;
     for (const Index k : cache.candidates.of(i)) {
-        if (fsi::core::squared_distance(cache.x[k], cache.x[i]) < support2 &&
-            (i < nf || ghost_pairs || k < nf)) {
+        if (i < nf || ghost_pairs || k < nf) {
             row.push_back(k);
         }
     }
@@ -125,11 +131,12 @@ std::vector<Index> expected_row(const NeighbourCache& cache, Index i, Index nf, 
 
 } // namespace
 
-// Without periodic images each pair is filtered once, from the row of its lower index: the
-// lists are still the candidates within the support in candidate order (equal to a brute-force
-// search as sets), the two entries of a pair carry the same weight bit for bit, and every entry
-// names its pair: the pairs (i, k), k > i, listed by row i, in list order, with the weight of
-// the entry. Serial and parallel filters give the same arrays.
+// Without periodic images each pair is weighed once, from the row of its lower index: the lists
+// are the candidates in candidate order, the entries within the support equal a brute-force
+// search as sets (support_count of them, within_support true for them alone), the others weigh
+// 0, the two entries of a pair carry the same weight bit for bit, and every entry names its
+// pair: the pairs (i, k), k > i, of row i, in list order, with the weight of the entry. Serial
+// and parallel updates give the same arrays.
 TEST(FluidNeighbourFilter, PairsFilteredOnceGiveBothEndsTheirListsAndWeights) {
     using Pairs = NeighbourCache::Pairs;
     const int n = kDim == 2 ? 20 : 8;
@@ -163,6 +170,7 @@ TEST(FluidNeighbourFilter, PairsFilteredOnceGiveBothEndsTheirListsAndWeights) {
             ASSERT_EQ(serial.weight, parallel.weight);
             ASSERT_EQ(serial.pairs.of_entry, parallel.pairs.of_entry);
             ASSERT_EQ(serial.pairs.listed_count, parallel.pairs.listed_count);
+            ASSERT_EQ(serial.support_count, parallel.support_count);
             const auto& list = serial.list;
             const auto& w = serial.weight;
             const Pairs& pairs = serial.pairs;
@@ -171,7 +179,7 @@ TEST(FluidNeighbourFilter, PairsFilteredOnceGiveBothEndsTheirListsAndWeights) {
             std::size_t listed_pairs = 0;
             for (Index i = 0; i < nf + ng; ++i) {
                 const std::vector<Index> got(list.of(i).begin(), list.of(i).end());
-                ASSERT_EQ(got, expected_row(serial, i, nf, ghost_pairs, support2))
+                ASSERT_EQ(got, expected_row(serial, i, nf, ghost_pairs))
                     << "row " << i << ", update " << update;
                 std::vector<Index> brute;
                 for (Index k = 0; k < nf + ng; ++k) {
@@ -180,14 +188,28 @@ TEST(FluidNeighbourFilter, PairsFilteredOnceGiveBothEndsTheirListsAndWeights) {
                         brute.push_back(k);
                     }
                 }
-                std::vector<Index> sorted = got;
+                std::vector<Index> sorted;
+                for (Index q = list.offsets[i]; q < list.offsets[i + 1]; ++q) {
+                    const Index k = list.indices[q];
+                    const bool inside =
+                        fsi::core::squared_distance(serial.x[k], serial.x[i]) < support2;
+                    ASSERT_EQ(serial.within_support(i, q), inside);
+                    if (inside) {
+                        sorted.push_back(k);
+                    }
+                }
+                ASSERT_EQ(static_cast<std::size_t>(serial.support_count[i]), sorted.size());
                 std::sort(sorted.begin(), sorted.end());
                 ASSERT_EQ(sorted, brute) << "row " << i << ", update " << update;
                 std::vector<Index> upper; // the pairs of the entries (i, k), k > i, in order
                 for (Index q = list.offsets[i]; q < list.offsets[i + 1]; ++q) {
                     const Index k = list.indices[q];
                     const double r2 = fsi::core::squared_distance(serial.x[k], serial.x[i]);
-                    ASSERT_NEAR(w[q], kernel.value_squared(r2), 1e-15 * kernel.value(0.0));
+                    if (r2 < support2) {
+                        ASSERT_NEAR(w[q], kernel.value_squared(r2), 1e-15 * kernel.value(0.0));
+                    } else {
+                        ASSERT_EQ(w[q], 0.0);
+                    }
                     const Index pair = pairs.of_entry[q] & (Pairs::kUpperEnd - 1);
                     const bool upper_end = (pairs.of_entry[q] & Pairs::kUpperEnd) != 0;
                     const Index low = upper_end ? k : i; // the row that owns the pair
@@ -212,7 +234,7 @@ TEST(FluidNeighbourFilter, PairsFilteredOnceGiveBothEndsTheirListsAndWeights) {
                 }
                 listed_pairs += upper.size();
             }
-            // Each listed pair is listed by the row of its lower index once (two entries).
+            // Each pair is listed by the row of its lower index once (two entries).
             EXPECT_EQ(2 * listed_pairs, list.indices.size());
         }
         // The candidates were reused between searches.

@@ -146,10 +146,13 @@ class FluidModel {
     std::int64_t solid_guard_events() const { return solid_guard_.events; }
     double solid_guard_max_depth() const { return solid_guard_.max_depth; }
     // Neighbour list and kernel weights of the last evaluation (points: fluid, then ghosts,
-    // then periodic images; point_origin maps a point to its particle). A pair blocked across
-    // a thin solid (one_sided_external) is listed with weight 0.
+    // then periodic images; point_origin maps a point to its particle). Without periodic
+    // images the lists are the Verlet candidates: an entry beyond the support has weight 0,
+    // support_counts() gives each row's entries within it. A pair blocked across a thin solid
+    // (one_sided_external) is listed with weight 0.
     const core::NeighbourList& neighbour_list() const { return points_.list; }
     std::span<const double> pair_weights() const { return points_.weight; }
+    std::span<const Index> support_counts() const { return points_.support_count; }
     std::span<const Index> point_origin() const { return points_.origin; }
     // Fluid-fluid pairs (counted once) blocked across a solid at the last search.
     Index blocked_pair_count() const { return thin_.blocked_pairs; }

@@ -2,14 +2,21 @@
 // The points of an evaluation and their neighbour lists. Points: [0, nf) the fluid particles,
 // [nf, nf + ng) the ghosts, then the periodic images (origin[k] is the particle point k stands
 // for). Candidate pairs within support + skin are kept between searches (a Verlet list) and
-// searched again only when a point has moved by 0.45 skin; every update keeps the candidates
-// within the support, so the lists are those of a fresh search, in the same order, with the
-// kernel weight of every listed pair.
+// searched again only when a point has moved by 0.45 skin.
 //
-// Without periodic images the lists are symmetric (k is listed by i exactly when i is listed
-// by k: one distance test from both ends), and each pair is handled once: its weight is
-// computed by the row of its lower index and written to both entries, and the half list gives
-// the pair forces of the fluid rows once each, with the list position of both ends.
+// Without periodic images the lists ARE the candidates (ghost rows without their ghost
+// neighbours unless ghost_pairs), fixed from one search to the next, and each evaluation only
+// weighs them: an entry within the support has the kernel weight of a fresh search, an entry
+// beyond it weight 0 (so it adds an exact zero to every weighted sum; support_count[i] is the
+// number of row i's entries within the support, the neighbour count of a fresh search, and
+// within_support() the test of one entry for the sums that are not weighted). The lists are
+// symmetric (k is listed by i exactly when i is listed by k), and each pair is handled once: its
+// weight is computed by the row of its lower index and read by both entries, and the half list
+// gives the pair forces of the fluid rows once each, with the list position of both ends.
+//
+// With periodic images an image is listed but has no row, so the lists are not symmetric: each
+// evaluation keeps the candidates within the support, in candidate order (the lists of a fresh
+// search), with their weights.
 
 #include "fsi/core/kernel.hpp"
 #include "fsi/core/neighbour_search.hpp"
@@ -43,20 +50,25 @@ class NeighbourCache {
     std::vector<Vec> x;
     std::vector<Index> origin;
     core::NeighbourList list;
-    std::vector<double> weight; // kernel weight per listed pair
-    // The pairs, each once (without periodic images; empty with them). The candidates (i, k)
-    // with k > i of every row are numbered at each search, row by row in candidate order: the
-    // candidate pairs of row i are u in [row_offsets[i], row_offsets[i + 1]), with neighbour[u]
-    // = k. At each update, the listed ones among them come first in that range, in list
-    // order (listed_count[i] of them), each with its weight; every list entry q names its pair
+    std::vector<double> weight;       // kernel weight per entry (0 beyond the support)
+    std::vector<Index> support_count; // per row: its entries within the support
+    // Entry q of row i lies within the support: the test of the search, bit for bit.
+    bool within_support(Index i, Index q) const {
+        return core::squared_distance(x[list.indices[q]], x[i]) < support * support;
+    }
+    // The pairs, each once (without periodic images; empty with them). The listed pairs (i, k)
+    // with k > i of every row are numbered at each search, row by row in list order: the pairs
+    // of row i are u in [row_offsets[i], row_offsets[i + 1]), with neighbour[u] = k and the
+    // weight of the last evaluation (0 beyond the support); listed holds them per row
+    // (listed_count[i] of them: all of the row's); every list entry q names its pair
     // (of_entry[q], with kUpperEnd set in the row of k for the entry (k, i)).
     struct Pairs {
         static constexpr Index kUpperEnd = Index{1} << 30;
         std::vector<Index> row_offsets;  // rows + 1
-        std::vector<Index> neighbour;    // per candidate pair
-        std::vector<Index> listed;       // per candidate pair: listed pairs, compacted per row
+        std::vector<Index> neighbour;    // per pair
+        std::vector<Index> listed;       // per pair: the pairs of each row
         std::vector<Index> listed_count; // per row
-        std::vector<double> weight;      // per candidate pair (listed ones)
+        std::vector<double> weight;      // per pair
         std::vector<Index> of_entry;     // per list entry
         // Per row, the lowest index among its candidates (the row itself if none is lower): no
         // listed neighbour of row i has a lower index, until the next search.
@@ -81,25 +93,27 @@ class NeighbourCache {
     // With images: every row filtered from its own end.
     void filter_each_row(Index fluid_count, const core::GaussianKernel& kernel, bool ghost_pairs,
                          bool parallel);
-    // Without images: each pair once, from the row of its lower index.
-    void filter_pairs(Index fluid_count, const core::GaussianKernel& kernel, bool ghost_pairs,
-                      bool parallel);
-    void build_candidate_pairs(bool parallel);
+    // Without images: the lists of the candidates and their pairs, once per search, and each
+    // pair weighed once per evaluation, from the row of its lower index.
+    void build_candidate_pairs(Index fluid_count, bool ghost_pairs, bool parallel);
+    void weigh_pairs(const core::GaussianKernel& kernel, bool parallel);
 
     // Per candidate: its pair, with Pairs::kUpperEnd when it is the candidate (k, i) of the
     // pair (i, k); built with the pairs at each search.
     std::vector<Index> candidate_pair_;
     bool candidate_pairs_valid_ = false;
-    // Scratch: per candidate pair, listed (1) or not; the transposed candidates (row of the
-    // other end, candidate index) while the pairs are built.
-    std::vector<std::uint8_t> pair_listed_;
+    Index built_fluid_count_ = -1; // the fluid count and ghost_pairs the lists were built for
+    bool built_ghost_pairs_ = false;
+    // Per pair: within the support (1) or not, at the last evaluation; scratch: the transposed
+    // candidates (row of the other end, candidate index) while the pairs are built.
+    std::vector<std::uint8_t> pair_in_support_;
     std::vector<Index> transposed_row_;
     std::vector<Index> transposed_candidate_;
     std::vector<Index> cursor_;
 };
 
-// Calls f(s, position) for every external ghost s among point i's listed neighbours, at the
-// position of the image listed (a periodic image is shifted by the period).
+// Calls f(s, position) for every external ghost s among point i's neighbours within the support,
+// at the position of the image listed (a periodic image is shifted by the period).
 template <class F>
 void for_each_external_neighbour(const NeighbourCache& points, const std::vector<Vec>& ghost_x,
                                  const std::vector<GhostKind>& ghost_kind, Index fluid_count,
@@ -108,6 +122,9 @@ void for_each_external_neighbour(const NeighbourCache& points, const std::vector
         const Index k = points.list.indices[q];
         const Index o = points.origin[k];
         if (o < fluid_count || ghost_kind[o - fluid_count] != GhostKind::external) {
+            continue;
+        }
+        if (!points.within_support(i, q)) {
             continue;
         }
         const Index s = o - fluid_count;
