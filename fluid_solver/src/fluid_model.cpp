@@ -79,6 +79,12 @@ void FluidModel::sort_particles() {
     box.upper.array() += margin;
     if (sort_.apply(particles_, box, h_)) {
         points_.invalidate();
+        // The shifting gradient of the last evaluation goes with its particles (Verlet shifts
+        // with it after the sort at the start of a step, before the next evaluation).
+        if (shift_gradient_current_ &&
+            shift_gradient_.size() == static_cast<std::size_t>(particles_.count())) {
+            sort_.permute(shift_gradient_);
+        }
     }
 }
 
@@ -88,6 +94,7 @@ void FluidModel::update_points(double t) {
     const bool thin = params_.one_sided_external && ghosts_.external_count() > 0;
     const bool ghost_pairs = params_.ghost_shape == GhostShape::own_kind || thin;
     points_.update(particles_, ghosts_, params_, kernel_, ghost_pairs, parallel_);
+    shift_gradient_current_ = false; // the lists changed
     thin_.blocked_pairs = 0;
     if (thin) {
         thin_.update(points_, ghosts_, particles_.count(), parallel_);
@@ -99,14 +106,22 @@ void FluidModel::evaluate_rates() {
     rates_current_ = true;
 }
 
-void FluidModel::evaluate_at(double t) {
+void FluidModel::evaluate_at(double t, bool shifting_gradient) {
     update_points(t);
+    // The kernel fill (and the gradient particle shifting will use) in the shape pass.
+    FillOutputs fill;
     if (params_.tension == Tension::free_surface || params_.shifting == Shifting::fickian) {
-        kernel_fill(points_, particles_, ghosts_, kernel_.value(0.0), params_.rest_density,
-                    particles_.fill, parallel_);
+        particles_.fill.resize(static_cast<std::size_t>(particles_.count()));
+        fill.fill = particles_.fill.data();
+    }
+    const bool gradient = shifting_gradient && params_.shifting == Shifting::fickian;
+    if (gradient) {
+        shift_gradient_.resize(static_cast<std::size_t>(particles_.count()));
+        fill.gradient = shift_gradient_.data();
     }
     ++evaluations_;
-    fallbacks_ = scheme_.evaluate(particles_, ghosts_, points_, fields_, parallel_);
+    fallbacks_ = scheme_.evaluate(particles_, ghosts_, points_, fields_, parallel_, fill);
+    shift_gradient_current_ = gradient;
 }
 
 void FluidModel::apply_density_filter() {

@@ -188,6 +188,10 @@ bool SpatialSort::apply(FluidParticles& particles, const Box& box, double cell) 
     return true;
 }
 
+void SpatialSort::permute(std::vector<Vec>& values) {
+    core::apply_permutation(std::span<const Index>(order_), values, vec_);
+}
+
 bool left_through_open_top(const FluidParticles& particles, const FluidParameters& parameters,
                            Index i) {
     const Vec& x = particles.x[i];

@@ -63,8 +63,11 @@ void FluidModel::apply_shifting(double dt) {
     if (params_.shifting != Shifting::fickian) {
         return;
     }
-    concentration_gradient(points_, particles_, ghosts_, kernel_, params_.rest_density,
-                           shift_gradient_, parallel_);
+    if (!shift_gradient_current_) { // computed by the last evaluation's shape pass otherwise
+        concentration_gradient(points_, particles_, ghosts_, kernel_, params_.rest_density,
+                               shift_gradient_, parallel_);
+    }
+    shift_gradient_current_ = false;
     const double largest =
         shift_particles(particles_, shift_gradient_, particles_.fill, params_.shifting_fill,
                         params_.shifting_coefficient, h_, dt, parallel_);
@@ -78,7 +81,7 @@ void FluidModel::predictor_corrector_stages(double dt) {
     wrap_periodic(particles_, params_);
     apply_equation_of_state(particles_, params_, parallel_);
     check_stage(time_ + 0.5 * dt);
-    evaluate_at(time_ + 0.5 * dt);
+    evaluate_at(time_ + 0.5 * dt, true);
     corrector(dt);
     apply_shifting(dt);
     wrap_periodic(particles_, params_);
@@ -96,7 +99,7 @@ void FluidModel::verlet_stages(double dt) {
     FluidParticles& p = particles_;
     const Index nf = p.count();
     if (!rates_current_) {
-        evaluate_at(time_);
+        evaluate_at(time_, true);
     }
     rates_current_ = false;
     dvdt_start_.assign(p.dvdt.begin(), p.dvdt.end());
@@ -112,7 +115,7 @@ void FluidModel::verlet_stages(double dt) {
     wrap_periodic(p, params_);
     apply_equation_of_state(p, params_, parallel_);
     check_stage(time_ + dt);
-    evaluate_at(time_ + dt);
+    evaluate_at(time_ + dt, true);
 #pragma omp parallel for if (parallel_) schedule(runtime)
     for (Index i = 0; i < nf; ++i) {
         p.v[i] = p.v_start[i] + (0.5 * dt) * (dvdt_start_[i] + p.dvdt[i]);

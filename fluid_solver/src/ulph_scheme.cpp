@@ -83,8 +83,21 @@ UlphScheme::UlphScheme(const FluidParameters& parameters, const core::GaussianKe
 }
 
 Index UlphScheme::evaluate(FluidParticles& particles, GhostSet& ghosts,
-                           const NeighbourCache& points, PointFields& fields, bool parallel) {
+                           const NeighbourCache& points, PointFields& fields, bool parallel,
+                           const FillOutputs& fill) {
     const Index nf = particles.count();
+    if (fill.fill != nullptr || fill.gradient != nullptr) {
+        // V0 = m / rho0 for fluid, the ghost's volume for ghosts (the expressions of kernel_fill).
+        const Index ng = ghosts.count();
+        const double inv_rho0 = 1.0 / params_.rest_density;
+        rest_volume_.resize(static_cast<std::size_t>(nf + ng));
+        for (Index k = 0; k < nf; ++k) {
+            rest_volume_[k] = particles.m[k] * inv_rho0;
+        }
+        for (Index s = 0; s < ng; ++s) {
+            rest_volume_[nf + s] = ghosts.volume[s];
+        }
+    }
     fluid_fields(particles, fields, parallel);
     ghost_shape_tensors(ghosts, points, fields, nf, parallel);
     ghost_fields(particles, ghosts, points, fields, parallel);
@@ -97,12 +110,12 @@ Index UlphScheme::evaluate(FluidParticles& particles, GhostSet& ghosts,
     Index fallbacks = 0;
     if (params_.periodic_x) {
         fallbacks = need_velocity_gradient
-                        ? shape_pass<true, true>(particles, points, fields, parallel)
-                        : shape_pass<true, false>(particles, points, fields, parallel);
+                        ? shape_pass_with<true, true>(particles, points, fields, fill, parallel)
+                        : shape_pass_with<true, false>(particles, points, fields, fill, parallel);
     } else {
         fallbacks = need_velocity_gradient
-                        ? shape_pass<false, true>(particles, points, fields, parallel)
-                        : shape_pass<false, false>(particles, points, fields, parallel);
+                        ? shape_pass_with<false, true>(particles, points, fields, fill, parallel)
+                        : shape_pass_with<false, false>(particles, points, fields, fill, parallel);
     }
     if (need_velocity_gradient) {
         wall_shear_stress(particles, ghosts, points, fields, parallel);
@@ -261,12 +274,31 @@ void UlphScheme::ghost_fields(const FluidParticles& particles, GhostSet& ghosts,
     }
 }
 
+template <bool kImages, bool kVelocityGradient>
+Index UlphScheme::shape_pass_with(FluidParticles& particles, const NeighbourCache& points,
+                                  PointFields& fields, const FillOutputs& fill,
+                                  bool parallel) const {
+    if (fill.gradient != nullptr) {
+        return fill.fill != nullptr
+                   ? shape_pass<kImages, kVelocityGradient, true, true>(particles, points, fields,
+                                                                        fill, parallel)
+                   : shape_pass<kImages, kVelocityGradient, false, true>(particles, points, fields,
+                                                                         fill, parallel);
+    }
+    return fill.fill != nullptr
+               ? shape_pass<kImages, kVelocityGradient, true, false>(particles, points, fields,
+                                                                     fill, parallel)
+               : shape_pass<kImages, kVelocityGradient, false, false>(particles, points, fields,
+                                                                      fill, parallel);
+}
+
 // The fused shape-tensor / velocity-gradient / divergence pass over the fluid rows; returns
 // the number of shape-tensor fallbacks. kImages: periodic images present (point k stands for
-// particle origin[k]; otherwise origin[k] == k and the lookup is skipped).
-template <bool kImages, bool kVelocityGradient>
+// particle origin[k]; otherwise origin[k] == k and the lookup is skipped). kFill, kFillGradient:
+// the kernel fill and its gradient (FillOutputs) in the same sweep.
+template <bool kImages, bool kVelocityGradient, bool kFill, bool kFillGradient>
 Index UlphScheme::shape_pass(FluidParticles& particles, const NeighbourCache& points,
-                             PointFields& fields, bool parallel) const {
+                             PointFields& fields, const FillOutputs& fill, bool parallel) const {
     const double mu = params_.viscosity;
     const double p_in_stress = p_in_stress_;
     const Index* offsets = points.list.offsets.data();
@@ -278,12 +310,25 @@ Index UlphScheme::shape_pass(FluidParticles& particles, const NeighbourCache& po
     const Vec* visc_v = fields.visc_v.data();
     const double* vol = fields.volume.data();
     const Index nf = particles.count();
+    // The fill outputs: the expressions of kernel_fill and concentration_gradient.
+    const double* rest_volume = rest_volume_.data();
+    const double* mass = particles.m.data();
+    const double w0 = kernel_.value(0.0);
+    const double inv_rho0 = 1.0 / params_.rest_density;
+    const double truncation = kernel_.truncation();
+    const double fill_factor = 2.0 / (kernel_.smoothing_length() * kernel_.smoothing_length());
+    const double support2 = points.support * points.support;
     Index fallbacks = 0;
 #pragma omp parallel for if (parallel) schedule(runtime) reduction(+ : fallbacks)
     for (Index i = 0; i < nf; ++i) {
         Mat shape = Mat::Zero();
         Mat visc_sum = Mat::Zero();
         Mat cont_sum = Mat::Zero();
+        double fill_sum = 0.0;
+        if constexpr (kFill) {
+            fill_sum = w0 * mass[i] * inv_rho0;
+        }
+        Vec fill_gradient = Vec::Zero();
         const Vec xi = x[i];
         const Vec vi = particles.v[i];
         const Index begin = offsets[i];
@@ -298,6 +343,19 @@ Index UlphScheme::shape_pass(FluidParticles& particles, const NeighbourCache& po
             if constexpr (kVelocityGradient) {
                 visc_sum += (wv * (visc_v[o] - vi)) * xij.transpose();
             }
+            if constexpr (kFill) {
+                fill_sum += weights[q] * rest_volume[o];
+            }
+            if constexpr (kFillGradient) {
+                const double inside = xij.squaredNorm() < support2 ? 1.0 : 0.0;
+                fill_gradient += (rest_volume[o] * ((weights[q] + truncation) * inside)) * xij;
+            }
+        }
+        if constexpr (kFill) {
+            fill.fill[i] = fill_sum;
+        }
+        if constexpr (kFillGradient) {
+            fill.gradient[i] = fill_factor * fill_gradient;
         }
         const ShapeInverse inv =
             invert_shape_tensor(shape, static_cast<int>(points.support_count[i]),

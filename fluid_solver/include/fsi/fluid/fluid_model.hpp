@@ -188,7 +188,9 @@ class FluidModel {
 
   private:
     template <class Archive> void archive_state(Archive& archive);
-    void evaluate_at(double t);
+    // The rates at time t; shifting_gradient: also the gradient of the kernel fill that the
+    // particle shifting after this evaluation uses.
+    void evaluate_at(double t, bool shifting_gradient = false);
     void update_points(double t);
     void predictor(double dt);
     void corrector(double dt);
@@ -223,9 +225,10 @@ class FluidModel {
     std::int64_t removed_ = 0;  // fluid particles removed through the open top
     double removed_mass_ = 0.0; // their mass
     std::vector<RemovedParticle> last_removed_;
-    std::vector<std::uint8_t> escaped_; // per fluid particle: leaves at the end of this step
-    std::vector<Vec> shift_gradient_;   // particle shifting: grad C (scratch)
-    double largest_shift_ = 0.0;        // the largest shift of one particle in one step [m]
+    std::vector<std::uint8_t> escaped_;   // per fluid particle: leaves at the end of this step
+    std::vector<Vec> shift_gradient_;     // particle shifting: grad C (scratch)
+    bool shift_gradient_current_ = false; // shift_gradient_ is that of the current lists
+    double largest_shift_ = 0.0;          // the largest shift of one particle in one step [m]
 
     FluidParticles particles_;
     SpatialSort sort_;

@@ -74,6 +74,9 @@ class SpatialSort {
   public:
     // Returns true when the order changed (then every neighbour list is stale).
     bool apply(FluidParticles& particles, const Box& box, double cell);
+    // A per-particle array of the order before the last apply that changed it, put in the new
+    // order (what apply does to the particles' own arrays).
+    void permute(std::vector<Vec>& values);
     std::int64_t sorts = 0; // sorts that changed the order
 
   private:

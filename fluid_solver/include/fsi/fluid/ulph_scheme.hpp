@@ -40,15 +40,24 @@ struct GhostSet;
 struct PointFields;
 class NeighbourCache;
 
+// What the shape pass computes besides the operators, from the same lists and weights (null:
+// not computed): the kernel fill of every fluid particle (free_surface.hpp: kernel_fill) and
+// its gradient (particle_shifting.hpp: concentration_gradient), the same sums in the same
+// order, so the same bits as those functions.
+struct FillOutputs {
+    double* fill = nullptr;  // per fluid particle
+    Vec* gradient = nullptr; // per fluid particle
+};
+
 class UlphScheme {
   public:
     UlphScheme(const FluidParameters& parameters, const core::GaussianKernel& kernel, double m0);
 
     // drho/dt, dv/dt and the viscous stress of every fluid particle, the ghost fields and the
-    // ghost reactions, from the lists of `points`. Returns the number of shape-tensor
-    // fallbacks among the fluid particles.
+    // ghost reactions, from the lists of `points`; the fill outputs asked for. Returns the
+    // number of shape-tensor fallbacks among the fluid particles.
     Index evaluate(FluidParticles& particles, GhostSet& ghosts, const NeighbourCache& points,
-                   PointFields& fields, bool parallel);
+                   PointFields& fields, bool parallel, const FillOutputs& fill = {});
 
     // The wall ghosts' shape tensors are computed once (rigid walls); a restart restores it.
     bool wall_shape_ready = false;
@@ -59,9 +68,12 @@ class UlphScheme {
                              PointFields& fields, Index nf, bool parallel);
     void ghost_fields(const FluidParticles& particles, GhostSet& ghosts,
                       const NeighbourCache& points, PointFields& fields, bool parallel) const;
-    template <bool kImages, bool kVelocityGradient>
+    template <bool kImages, bool kVelocityGradient, bool kFill, bool kFillGradient>
     Index shape_pass(FluidParticles& particles, const NeighbourCache& points, PointFields& fields,
-                     bool parallel) const;
+                     const FillOutputs& fill, bool parallel) const;
+    template <bool kImages, bool kVelocityGradient>
+    Index shape_pass_with(FluidParticles& particles, const NeighbourCache& points,
+                          PointFields& fields, const FillOutputs& fill, bool parallel) const;
     void wall_shear_stress(const FluidParticles& particles, GhostSet& ghosts,
                            const NeighbourCache& points, PointFields& fields, bool parallel) const;
     template <bool kArtificialViscosity, bool kLaplacian>
@@ -80,8 +92,9 @@ class UlphScheme {
     bool laplacian_viscosity_ = false;
     bool sph_pressure_ = false;
     bool artificial_stress_on_ = false;
-    double p_in_stress_ = 1.0;    // the pressure enters sigma M^-1 (ulph) or only the SPH term
-    std::vector<Vec> pair_force_; // scratch: the plain pair force of every listed pair
+    double p_in_stress_ = 1.0;        // the pressure enters sigma M^-1 (ulph) or only the SPH term
+    std::vector<Vec> pair_force_;     // scratch: the plain pair force of every listed pair
+    std::vector<double> rest_volume_; // scratch: V0 per particle point (fill outputs)
 };
 
 // Isotropic shape tensor value m0 = tr(M) / d of a full square (cubic) lattice of spacing dx.
