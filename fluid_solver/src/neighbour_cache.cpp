@@ -361,10 +361,8 @@ void NeighbourCache::weigh_pairs(const core::GaussianKernel& kernel, bool parall
         for (Index b = 0; b < blocks; ++b) {
             const Index u0 = b * kBlock;
             const Index m = std::min(kBlock, pair_count - u0);
-            double r2[kBlock];
-            std::copy(pair_weight + u0, pair_weight + u0 + m, r2);
-            simd::masked_kernel_weights(level, kernel, support2, r2, pair_weight + u0,
-                                        in_support + u0, m);
+            simd::masked_kernel_weights(level, kernel, support2, pair_weight + u0, pair_weight + u0,
+                                        in_support + u0, m); // in place
         }
 #pragma omp for schedule(runtime)
         for (Index i = 0; i < n; ++i) {

@@ -147,6 +147,16 @@ struct PlainPairData {
 #endif
 }
 
+// 1.0 if a < b, else 0.0, without a branch (a compare mask and-ed with 1.0): GCC compiles the
+// conditional to a jump, mispredicted for the entries of a Verlet list near the support edge.
+[[gnu::always_inline]] inline double one_if_less(double a, double b) {
+#if defined(__SSE2__)
+    return _mm_cvtsd_f64(_mm_and_pd(_mm_cmplt_sd(_mm_set_sd(a), _mm_set_sd(b)), _mm_set_sd(1.0)));
+#else
+    return a < b ? 1.0 : 0.0;
+#endif
+}
+
 template <bool kArtificialViscosity, bool kLaplacian>
 [[gnu::always_inline]] inline Vec plain_pair_force(const PlainPairData& d, Index a, Index b,
                                                    const Vec& xab, double w) {

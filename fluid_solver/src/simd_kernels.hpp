@@ -42,18 +42,19 @@ using core::SimdLevel;
 }
 
 // The weights of pairs at r2[t] from a Verlet list: w[t] = kernel.value_squared_in_support(r2[t])
-// within the support (r2[t] < support2; inside[t] = 1), 0 beyond it (inside[t] = 0).
+// within the support (r2[t] < support2; inside[t] = 1), 0 beyond it (inside[t] = 0). w may be
+// r2 (in place).
 [[gnu::always_inline]] inline void masked_kernel_weights_scalar(const core::GaussianKernel& kernel,
                                                                 double support2, const double* r2,
                                                                 double* w, std::uint8_t* inside,
                                                                 Index n) {
+    for (Index t = 0; t < n; ++t) {
+        inside[t] = r2[t] < support2;
+    }
 #pragma omp simd
     for (Index t = 0; t < n; ++t) {
         const double value = kernel.value_squared_in_support(r2[t]);
         w[t] = r2[t] < support2 ? value : 0.0;
-    }
-    for (Index t = 0; t < n; ++t) {
-        inside[t] = r2[t] < support2;
     }
 }
 

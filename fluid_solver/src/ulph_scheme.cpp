@@ -347,7 +347,7 @@ Index UlphScheme::shape_pass(FluidParticles& particles, const NeighbourCache& po
                 fill_sum += weights[q] * rest_volume[o];
             }
             if constexpr (kFillGradient) {
-                const double inside = xij.squaredNorm() < support2 ? 1.0 : 0.0;
+                const double inside = detail::one_if_less(xij.squaredNorm(), support2);
                 fill_gradient += (rest_volume[o] * ((weights[q] + truncation) * inside)) * xij;
             }
         }
