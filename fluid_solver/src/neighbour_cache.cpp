@@ -6,6 +6,10 @@
 #include "simd_kernels.hpp"
 
 #include <algorithm>
+#include <cstdint>
+#include <utility>
+
+#include <omp.h>
 
 namespace fsi::fluid {
 
@@ -348,15 +352,29 @@ void NeighbourCache::weigh_pairs(const core::GaussianKernel& kernel, bool parall
     constexpr Index kBlock = 512;
     const Index blocks = (pair_count + kBlock - 1) / kBlock;
     const core::SimdLevel level = core::simd_level();
+    // Rows split between the threads by their pairs (pass 1) and entries (pass 3), not by
+    // their number: a ghost row has a few entries, a fluid row inside the water ~45.
+    const auto rows_of = [n](const Index* prefix, Index thread, Index threads) {
+        const std::int64_t total = prefix[n];
+        const auto begin = [&](Index t) {
+            const std::int64_t target = total * t / threads;
+            return static_cast<Index>(std::lower_bound(prefix, prefix + n, target) - prefix);
+        };
+        return std::pair<Index, Index>(begin(thread),
+                                       thread + 1 == threads ? n : begin(thread + 1));
+    };
 #pragma omp parallel if (parallel)
     {
-#pragma omp for schedule(runtime)
-        for (Index i = 0; i < n; ++i) {
+        const Index threads = omp_get_num_threads();
+        const Index thread = omp_get_thread_num();
+        const auto [first_pair_row, last_pair_row] = rows_of(row_offset, thread, threads);
+        for (Index i = first_pair_row; i < last_pair_row; ++i) {
             const Vec xi = xp[i];
             for (Index u = row_offset[i]; u < row_offset[i + 1]; ++u) {
                 pair_weight[u] = core::squared_distance(xp[neighbour[u]], xi);
             }
         }
+#pragma omp barrier
 #pragma omp for schedule(static)
         for (Index b = 0; b < blocks; ++b) {
             const Index u0 = b * kBlock;
@@ -364,8 +382,8 @@ void NeighbourCache::weigh_pairs(const core::GaussianKernel& kernel, bool parall
             simd::masked_kernel_weights(level, kernel, support2, pair_weight + u0, pair_weight + u0,
                                         in_support + u0, m); // in place
         }
-#pragma omp for schedule(runtime)
-        for (Index i = 0; i < n; ++i) {
+        const auto [first_row, last_row] = rows_of(offsets, thread, threads);
+        for (Index i = first_row; i < last_row; ++i) {
             Index inside = 0;
             for (Index q = offsets[i]; q < offsets[i + 1]; ++q) {
                 const Index p = of_entry[q] & kMask;
