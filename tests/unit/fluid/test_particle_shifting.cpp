@@ -8,6 +8,8 @@
 #include "fsi/fluid/fluid_model.hpp"
 #include "fsi/fluid/free_surface.hpp"
 #include "fsi/fluid/ghost_set.hpp"
+#include "fsi/fluid/point_fields.hpp"
+#include "fsi/fluid/ulph_scheme.hpp"
 
 #include <gtest/gtest.h>
 
@@ -67,6 +69,45 @@ double fill_at(const FluidInit& init, Index i, const Vec& x, const Scene& scene)
 }
 
 } // namespace
+
+// The shape pass sums the kernel fill and its gradient (FillOutputs) with the bits of
+// kernel_fill and concentration_gradient, on a disordered block with walls, whose lists hold
+// entries beyond the support (weight 0): the same terms in the same order.
+TEST(FluidShifting, ShapePassGivesTheBitsOfKernelFillAndConcentrationGradient) {
+    const FluidInit init = block(12, 0.3, 3);
+    Scene scene(init);
+    WallInit walls;
+    for (int j = 0; j < 14; ++j) {
+        Vec x = Vec::Zero();
+        x(0) = (j - 1 + 0.5) * kDx;
+        x(fsi::core::kVertical) = -0.5 * kDx;
+        walls.position.push_back(x);
+    }
+    scene.ghosts.set_walls(walls, kVolume);
+    scene.ghosts.add_external({}, {}, false, scene.p.rest_density);
+    scene.points.update(scene.particles, scene.ghosts, scene.p, scene.kernel, false, false);
+    Index beyond = 0;
+    for (std::size_t q = 0; q < scene.points.weight.size(); ++q) {
+        beyond += scene.points.weight[q] == 0.0 ? 1 : 0;
+    }
+    ASSERT_GT(beyond, 0) << "the lists should hold entries beyond the support";
+    const std::vector<double> fill = scene.fill();
+    const std::vector<Vec> gradient = scene.gradient();
+    const double m0 = lattice_shape_value(scene.kernel, kDx);
+    PointFields fields;
+    fields.size(scene.particles.count(), scene.ghosts, kVolume, m0);
+    UlphScheme scheme(scene.p, scene.kernel, m0);
+    for (const bool parallel : {false, true}) {
+        std::vector<double> fused_fill(fill.size(), -1.0);
+        std::vector<Vec> fused_gradient(gradient.size(), Vec::Constant(-1.0));
+        scheme.evaluate(scene.particles, scene.ghosts, scene.points, fields, parallel,
+                        FillOutputs{fused_fill.data(), fused_gradient.data()});
+        for (std::size_t i = 0; i < fill.size(); ++i) {
+            ASSERT_EQ(fused_fill[i], fill[i]) << "particle " << i;
+            ASSERT_EQ(fused_gradient[i], gradient[i]) << "particle " << i;
+        }
+    }
+}
 
 // grad C_I equals the central difference of the kernel fill as particle I moves, on a
 // disordered block, for interior and surface particles alike.
