@@ -353,21 +353,12 @@ void NeighbourCache::weigh_pairs(const core::GaussianKernel& kernel, bool parall
     const Index blocks = (pair_count + kBlock - 1) / kBlock;
     const core::SimdLevel level = core::simd_level();
     // Rows split between the threads by their pairs (pass 1) and entries (pass 3), not by
-    // their number: a ghost row has a few entries, a fluid row inside the water ~45.
-    const auto rows_of = [n](const Index* prefix, Index thread, Index threads) {
-        const std::int64_t total = prefix[n];
-        const auto begin = [&](Index t) {
-            const std::int64_t target = total * t / threads;
-            return static_cast<Index>(std::lower_bound(prefix, prefix + n, target) - prefix);
-        };
-        return std::pair<Index, Index>(begin(thread),
-                                       thread + 1 == threads ? n : begin(thread + 1));
-    };
+    // their number (balanced_rows).
 #pragma omp parallel if (parallel)
     {
         const Index threads = omp_get_num_threads();
         const Index thread = omp_get_thread_num();
-        const auto [first_pair_row, last_pair_row] = rows_of(row_offset, thread, threads);
+        const auto [first_pair_row, last_pair_row] = balanced_rows(row_offset, n, thread, threads);
         for (Index i = first_pair_row; i < last_pair_row; ++i) {
             const Vec xi = xp[i];
             for (Index u = row_offset[i]; u < row_offset[i + 1]; ++u) {
@@ -382,7 +373,7 @@ void NeighbourCache::weigh_pairs(const core::GaussianKernel& kernel, bool parall
             simd::masked_kernel_weights(level, kernel, support2, pair_weight + u0, pair_weight + u0,
                                         in_support + u0, m); // in place
         }
-        const auto [first_row, last_row] = rows_of(offsets, thread, threads);
+        const auto [first_row, last_row] = balanced_rows(offsets, n, thread, threads);
         for (Index i = first_row; i < last_row; ++i) {
             Index inside = 0;
             for (Index q = offsets[i]; q < offsets[i + 1]; ++q) {

@@ -488,9 +488,8 @@ void UlphScheme::plain_force_passes(FluidParticles& particles, GhostSet& ghosts,
         const detail::PlainPairData own = d;
         const Index threads = omp_get_num_threads();
         const Index thread = omp_get_thread_num();
-        const Index first = static_cast<Index>(static_cast<std::int64_t>(nf) * thread / threads);
-        const Index last =
-            static_cast<Index>(static_cast<std::int64_t>(nf) * (thread + 1) / threads);
+        // Blocks of about equal pairs (a row at the free surface has half the pairs).
+        const auto [first, last] = balanced_rows(row_offset, nf, thread, threads);
         // The level chosen once per sweep: the SSE2 sweep is the loop of before, inlined.
         const auto sweep = [&](auto&& row_forces) {
             for (Index i = first; i < last; ++i) {

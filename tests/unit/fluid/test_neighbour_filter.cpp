@@ -242,3 +242,31 @@ TEST(FluidNeighbourFilter, PairsFilteredOnceGiveBothEndsTheirListsAndWeights) {
         EXPECT_GT(serial.searches, 0);
     }
 }
+
+// The thread blocks of balanced_rows cover the rows once, in order, and each holds its share of
+// the entries to within one row's entries (rows of 2 to 40 entries, 1 to 3 threads).
+TEST(FluidNeighbourFilter, BalancedRowsSplitTheEntriesEvenly) {
+    std::mt19937 rng(3);
+    std::uniform_int_distribution<Index> size(2, 40);
+    std::vector<Index> prefix{0};
+    Index largest = 0;
+    for (int i = 0; i < 997; ++i) {
+        const Index m = size(rng);
+        largest = std::max(largest, m);
+        prefix.push_back(prefix.back() + m);
+    }
+    const Index rows = static_cast<Index>(prefix.size()) - 1;
+    for (Index threads = 1; threads <= 3; ++threads) {
+        Index next = 0;
+        for (Index t = 0; t < threads; ++t) {
+            const auto [first, last] = balanced_rows(prefix.data(), rows, t, threads);
+            ASSERT_EQ(first, next) << "thread " << t << " of " << threads;
+            ASSERT_LE(first, last);
+            const double share = static_cast<double>(prefix[rows]) / static_cast<double>(threads);
+            EXPECT_NEAR(static_cast<double>(prefix[last] - prefix[first]), share,
+                        static_cast<double>(largest));
+            next = last;
+        }
+        EXPECT_EQ(next, rows);
+    }
+}

@@ -23,8 +23,10 @@
 #include "fsi/core/types.hpp"
 #include "fsi/fluid/fluid_parameters.hpp"
 
+#include <algorithm>
 #include <cstdint>
 #include <memory>
+#include <utility>
 #include <vector>
 
 namespace fsi::fluid {
@@ -111,6 +113,23 @@ class NeighbourCache {
     std::vector<Index> transposed_candidate_;
     std::vector<Index> cursor_;
 };
+
+// The block of rows [first, last) of thread `thread` of `threads` when rows [0, rows) are split
+// so that each block holds about the same share of prefix[rows] (prefix: the CSR offsets of the
+// rows' entries or pairs, prefix[0] = 0): a ghost row has a few entries, a fluid row inside the
+// water ~45, a row at the free surface half that. The blocks are contiguous and in row order.
+inline std::pair<Index, Index> balanced_rows(const Index* prefix, Index rows, Index thread,
+                                             Index threads) {
+    const std::int64_t total = prefix[rows];
+    const auto begin = [&](Index t) {
+        if (t == threads) {
+            return rows;
+        }
+        const std::int64_t target = total * t / threads;
+        return static_cast<Index>(std::lower_bound(prefix, prefix + rows, target) - prefix);
+    };
+    return {begin(thread), begin(thread + 1)};
+}
 
 // Calls f(s, position) for every external ghost s among point i's neighbours within the support,
 // at the position of the image listed (a periodic image is shifted by the period).
