@@ -15,14 +15,6 @@ namespace fsi::fluid::simd {
 
 #if FSI_WIDE_KERNELS
 
-FSI_TARGET_AVX2 void kernel_weights_avx2(const core::GaussianKernel& kernel, const double* r2,
-                                         double* w, Index n) {
-    kernel_weights_scalar(kernel, r2, w, n);
-}
-FSI_TARGET_AVX512 void kernel_weights_avx512(const core::GaussianKernel& kernel, const double* r2,
-                                             double* w, Index n) {
-    kernel_weights_scalar(kernel, r2, w, n);
-}
 FSI_TARGET_AVX2 void masked_kernel_weights_avx2(const core::GaussianKernel& kernel, double support2,
                                                 const double* r2, double* w, std::uint8_t* inside,
                                                 Index n) {

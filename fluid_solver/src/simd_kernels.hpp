@@ -2,11 +2,11 @@
 // The vector kernels of the fluid's pair loops, chosen at run time (core::simd_level(),
 // FSI_SIMD). Private to the fluid library.
 //
-// Each kernel handles the pairs or weights of one row (or of a queue of them) and is called
+// Each kernel handles the pairs or weights of one row (or of a block of them) and is called
 // from the OpenMP loops: the target attributes of the wide versions (simd_kernels.cpp) apply
 // to these functions, not to the outlined bodies of the parallel loops. The callers read the
-// level once per pass (kernel_weights below; the momentum pass chooses its row kernel once
-// per sweep); at the SSE2 level they inline the scalar body, the code of the loops before
+// level once per pass (masked_kernel_weights below; the momentum pass chooses its row kernel
+// once per sweep); at the SSE2 level they inline the scalar body, the code of the loops before
 // these kernels. Every lane of a wide version does the operations of the scalar (Eigen)
 // expressions in the same order, without contraction into fused multiply-adds
 // (simd_kernels.cpp is compiled with -ffp-contract=off): all levels give the same bits.
@@ -14,8 +14,8 @@
 // callers' flags, contract into FMA and the levels differ in the last bits.
 //
 // What each level runs (docs/performance.md, "Run-time SIMD kernels"):
-//   kernel_weights   AVX2 4 lanes, AVX-512 8 lanes (the polynomial exp, auto-vectorised)
-//   row_pair_forces  AVX2 and AVX-512 (VL, 32 registers): 4 pairs per instruction, intrinsics
+//   masked_kernel_weights  AVX2 4 lanes, AVX-512 8 lanes (polynomial exp, auto-vectorised)
+//   row_pair_forces        AVX2 and AVX-512 (VL, 32 registers): 4 pairs per instruction, intrinsics
 // (AVX-512 versions of the filter's pair test and row writing, with vcompress and gathers of
 // the flags, were measured and not kept: no gain, or 20 % slower steps.)
 
@@ -31,15 +31,6 @@ namespace fsi::fluid::simd {
 using core::SimdLevel;
 
 // ---- scalar bodies (the baseline) ----
-
-// w[t] = kernel.value_squared_in_support(r2[t]) for t < n.
-[[gnu::always_inline]] inline void kernel_weights_scalar(const core::GaussianKernel& kernel,
-                                                         const double* r2, double* w, Index n) {
-#pragma omp simd
-    for (Index t = 0; t < n; ++t) {
-        w[t] = kernel.value_squared_in_support(r2[t]);
-    }
-}
 
 // The weights of pairs at r2[t] from a Verlet list: w[t] = kernel.value_squared_in_support(r2[t])
 // within the support (r2[t] < support2; inside[t] = 1), 0 beyond it (inside[t] = 0). w may be
@@ -90,10 +81,6 @@ inline void row_pair_forces_scalar(const detail::PlainPairData& d, Index i, cons
 #endif
 inline constexpr bool kWideKernels = FSI_WIDE_KERNELS != 0;
 
-FSI_TARGET_AVX2 void kernel_weights_avx2(const core::GaussianKernel& kernel, const double* r2,
-                                         double* w, Index n);
-FSI_TARGET_AVX512 void kernel_weights_avx512(const core::GaussianKernel& kernel, const double* r2,
-                                             double* w, Index n);
 FSI_TARGET_AVX2 void masked_kernel_weights_avx2(const core::GaussianKernel& kernel, double support2,
                                                 const double* r2, double* w, std::uint8_t* inside,
                                                 Index n);
@@ -110,17 +97,6 @@ FSI_TARGET_AVX512 void row_pair_forces_avx512(const detail::PlainPairData& d, In
                                               const double* weight, Vec* force);
 
 // ---- dispatch ----
-
-inline void kernel_weights(SimdLevel level, const core::GaussianKernel& kernel, const double* r2,
-                           double* w, Index n) {
-    if (kWideKernels && level == SimdLevel::avx512) {
-        kernel_weights_avx512(kernel, r2, w, n);
-    } else if (kWideKernels && level == SimdLevel::avx2) {
-        kernel_weights_avx2(kernel, r2, w, n);
-    } else {
-        kernel_weights_scalar(kernel, r2, w, n);
-    }
-}
 
 inline void masked_kernel_weights(SimdLevel level, const core::GaussianKernel& kernel,
                                   double support2, const double* r2, double* w,

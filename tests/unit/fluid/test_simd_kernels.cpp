@@ -193,28 +193,41 @@ TEST(FluidSimdKernels, WeightsOfEveryLevelAreTheBitsOfTheScalarOnes) {
     const Block b = disordered_block();
     const fsi::core::GaussianKernel kernel(1.2 * fsi::testing::kFluidDx);
     const double support2 = kernel.support_radius() * kernel.support_radius();
-    // The squared distances within the support of every pair, queued as in the filter (up to
-    // 256, remainders of every length).
+    // The squared distances of every pair, within the support and beyond it, in blocks as in
+    // the pair weighing (up to 512, remainders of every length).
     std::vector<double> r2;
+    Index beyond = 0;
     for (std::size_t u = 0; u < b.neighbour.size(); ++u) {
         const Index i = static_cast<Index>(
             std::upper_bound(b.row_offset.begin(), b.row_offset.end(), static_cast<Index>(u)) -
             b.row_offset.begin() - 1);
-        const double value = fsi::core::squared_distance(b.x[b.neighbour[u]], b.x[i]);
-        if (value < support2) {
-            r2.push_back(value);
-        }
+        r2.push_back(fsi::core::squared_distance(b.x[b.neighbour[u]], b.x[i]));
+        beyond += r2.back() < support2 ? 0 : 1;
     }
     ASSERT_GT(r2.size(), 2000u);
+    ASSERT_GT(beyond, 0);
     for (const SimdLevel level : supported_levels()) {
-        for (std::size_t t0 = 0; t0 < r2.size(); t0 += 256) {
-            const Index m = static_cast<Index>(std::min<std::size_t>(256 - t0 % 7, r2.size() - t0));
+        for (std::size_t t0 = 0; t0 < r2.size(); t0 += 512) {
+            const Index m = static_cast<Index>(std::min<std::size_t>(512 - t0 % 7, r2.size() - t0));
             std::vector<double> w(static_cast<std::size_t>(m) + 1, -1.0);
-            simd::kernel_weights(level, kernel, r2.data() + t0, w.data(), m);
-            ASSERT_EQ(w[m], -1.0); // nothing written past the queue
+            std::vector<std::uint8_t> inside(static_cast<std::size_t>(m) + 1, 7);
+            simd::masked_kernel_weights(level, kernel, support2, r2.data() + t0, w.data(),
+                                        inside.data(), m);
+            ASSERT_EQ(w[m], -1.0); // nothing written past the block
+            ASSERT_EQ(inside[m], 7);
+            // In place (the pair weighing's use) gives the same.
+            std::vector<double> in_place(r2.begin() + t0, r2.begin() + t0 + m);
+            std::vector<std::uint8_t> inside_in_place(static_cast<std::size_t>(m));
+            simd::masked_kernel_weights(level, kernel, support2, in_place.data(), in_place.data(),
+                                        inside_in_place.data(), m);
             for (Index t = 0; t < m; ++t) {
-                ASSERT_EQ(w[t], kernel.value_squared_in_support(r2[t0 + t]))
+                const double d2 = r2[t0 + t];
+                const double expected = d2 < support2 ? kernel.value_squared_in_support(d2) : 0.0;
+                ASSERT_EQ(w[t], expected)
                     << "weight " << t0 + t << ", level " << fsi::core::simd_level_name(level);
+                ASSERT_EQ(inside[t], d2 < support2 ? 1 : 0);
+                ASSERT_EQ(in_place[t], expected);
+                ASSERT_EQ(inside_in_place[t], inside[t]);
             }
         }
     }
