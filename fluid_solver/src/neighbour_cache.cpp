@@ -267,9 +267,7 @@ void NeighbourCache::build_candidate_pairs(Index n_fluid, bool ghost_pairs, bool
     const std::size_t pair_count = static_cast<std::size_t>(row_offset[n]);
     const std::size_t entry_count = static_cast<std::size_t>(entry_offset[n]);
     pairs.neighbour.resize(pair_count);
-    pairs.listed.resize(pair_count);
     pairs.weight.resize(pair_count);
-    pairs.listed_count.resize(static_cast<std::size_t>(n));
     pair_in_support_.resize(pair_count);
     candidate_pair_.resize(total);
     list.indices.resize(entry_count);
@@ -279,7 +277,6 @@ void NeighbourCache::build_candidate_pairs(Index n_fluid, bool ghost_pairs, bool
     const Index* const row = transposed_row_.data();
     const Index* const transposed = transposed_candidate_.data();
     Index* const neighbour = pairs.neighbour.data();
-    Index* const listed_pair = pairs.listed.data();
     Index* const pair_of = candidate_pair_.data();
     // Each row numbers its pairs and writes the pair of both of their candidates (the mirror in
     // another row: every listed candidate is written once).
@@ -296,14 +293,12 @@ void NeighbourCache::build_candidate_pairs(Index n_fluid, bool ghost_pairs, bool
                 symmetric = symmetric && found;
                 if (listed_entry(i, k)) {
                     neighbour[u] = k;
-                    listed_pair[u] = u;
                     pair_of[c] = u;
                     pair_of[found ? transposed[p - row] : c] = u | Pairs::kUpperEnd;
                     ++u;
                 }
             }
         }
-        pairs.listed_count[i] = u - row_offset[i];
     }
     if (!symmetric) {
         throw core::SimulationError("fluid: the Verlet candidate lists are not symmetric (a pair "

@@ -76,7 +76,7 @@ struct Mat4 {
 
 template <bool kArtificialViscosity, bool kLaplacian>
 [[gnu::always_inline]] FSI_TARGET_AVX2 inline void
-row_pair_forces_avx2_body(const detail::PlainPairData& d, Index i, const Index* pairs, Index n,
+row_pair_forces_avx2_body(const detail::PlainPairData& d, Index i, Index first, Index n,
                           const Index* neighbour, const double* weight, Vec* force) {
     const double* const x = reinterpret_cast<const double*>(d.x);
     const double* const sigma = reinterpret_cast<const double*>(d.sigma_minv);
@@ -104,7 +104,7 @@ row_pair_forces_avx2_body(const detail::PlainPairData& d, Index i, const Index* 
         Index u[4];
         Index k[4];
         for (Index j = 0; j < 4; ++j) {
-            u[j] = pairs[t0 + (j < lanes ? j : 0)];
+            u[j] = first + t0 + (j < lanes ? j : 0);
             k[j] = neighbour[u[j]];
         }
         __m256d x0;
@@ -164,28 +164,28 @@ row_pair_forces_avx2_body(const detail::PlainPairData& d, Index i, const Index* 
 } // namespace
 
 template <bool kArtificialViscosity, bool kLaplacian>
-FSI_TARGET_AVX2 void row_pair_forces_avx2(const detail::PlainPairData& d, Index i,
-                                          const Index* pairs, Index n, const Index* neighbour,
-                                          const double* weight, Vec* force) {
-    row_pair_forces_avx2_body<kArtificialViscosity, kLaplacian>(d, i, pairs, n, neighbour, weight,
+FSI_TARGET_AVX2 void row_pair_forces_avx2(const detail::PlainPairData& d, Index i, Index first,
+                                          Index n, const Index* neighbour, const double* weight,
+                                          Vec* force) {
+    row_pair_forces_avx2_body<kArtificialViscosity, kLaplacian>(d, i, first, n, neighbour, weight,
                                                                 force);
 }
 
 // The same four-lane kernel with AVX-512VL's 32 vector registers (the AVX2 version spills
 // its row constants to the stack).
 template <bool kArtificialViscosity, bool kLaplacian>
-FSI_TARGET_AVX512 void row_pair_forces_avx512(const detail::PlainPairData& d, Index i,
-                                              const Index* pairs, Index n, const Index* neighbour,
-                                              const double* weight, Vec* force) {
-    row_pair_forces_avx2_body<kArtificialViscosity, kLaplacian>(d, i, pairs, n, neighbour, weight,
+FSI_TARGET_AVX512 void row_pair_forces_avx512(const detail::PlainPairData& d, Index i, Index first,
+                                              Index n, const Index* neighbour, const double* weight,
+                                              Vec* force) {
+    row_pair_forces_avx2_body<kArtificialViscosity, kLaplacian>(d, i, first, n, neighbour, weight,
                                                                 force);
 }
 
 #define FSI_INSTANTIATE(A, L)                                                                      \
-    template void row_pair_forces_avx2<A, L>(const detail::PlainPairData&, Index, const Index*,    \
-                                             Index, const Index*, const double*, Vec*);            \
-    template void row_pair_forces_avx512<A, L>(const detail::PlainPairData&, Index, const Index*,  \
-                                               Index, const Index*, const double*, Vec*);
+    template void row_pair_forces_avx2<A, L>(const detail::PlainPairData&, Index, Index, Index,    \
+                                             const Index*, const double*, Vec*);                   \
+    template void row_pair_forces_avx512<A, L>(const detail::PlainPairData&, Index, Index, Index,  \
+                                               const Index*, const double*, Vec*);
 FSI_INSTANTIATE(false, false)
 FSI_INSTANTIATE(false, true)
 FSI_INSTANTIATE(true, false)

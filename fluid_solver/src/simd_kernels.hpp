@@ -49,16 +49,14 @@ using core::SimdLevel;
     }
 }
 
-// The plain pair forces of row i: for t < n, with u = pairs[t] and k = neighbour[u],
+// The plain pair forces of row i, its pairs u in [first, first + n): with k = neighbour[u],
 // force[u] = detail::plain_pair_force<kArtificialViscosity, kLaplacian>(d, i, k, x_k - x_i,
 // weight[u]).
 template <bool kArtificialViscosity, bool kLaplacian>
-inline void row_pair_forces_scalar(const detail::PlainPairData& d, Index i, const Index* pairs,
-                                   Index n, const Index* neighbour, const double* weight,
-                                   Vec* force) {
+inline void row_pair_forces_scalar(const detail::PlainPairData& d, Index i, Index first, Index n,
+                                   const Index* neighbour, const double* weight, Vec* force) {
     const Vec xi = d.x[i];
-    for (Index t = 0; t < n; ++t) {
-        const Index u = pairs[t];
+    for (Index u = first; u < first + n; ++u) {
         const Index k = neighbour[u];
         force[u] = detail::plain_pair_force<kArtificialViscosity, kLaplacian>(d, i, k, d.x[k] - xi,
                                                                               weight[u]);
@@ -88,13 +86,13 @@ FSI_TARGET_AVX512 void masked_kernel_weights_avx512(const core::GaussianKernel& 
                                                     double support2, const double* r2, double* w,
                                                     std::uint8_t* inside, Index n);
 template <bool kArtificialViscosity, bool kLaplacian>
-FSI_TARGET_AVX2 void row_pair_forces_avx2(const detail::PlainPairData& d, Index i,
-                                          const Index* pairs, Index n, const Index* neighbour,
-                                          const double* weight, Vec* force);
+FSI_TARGET_AVX2 void row_pair_forces_avx2(const detail::PlainPairData& d, Index i, Index first,
+                                          Index n, const Index* neighbour, const double* weight,
+                                          Vec* force);
 template <bool kArtificialViscosity, bool kLaplacian>
-FSI_TARGET_AVX512 void row_pair_forces_avx512(const detail::PlainPairData& d, Index i,
-                                              const Index* pairs, Index n, const Index* neighbour,
-                                              const double* weight, Vec* force);
+FSI_TARGET_AVX512 void row_pair_forces_avx512(const detail::PlainPairData& d, Index i, Index first,
+                                              Index n, const Index* neighbour, const double* weight,
+                                              Vec* force);
 
 // ---- dispatch ----
 

@@ -452,8 +452,6 @@ void UlphScheme::plain_force_passes(FluidParticles& particles, GhostSet& ghosts,
     const Index* const indices = points.list.indices.data();
     const Index* const of_entry = points.pairs.of_entry.data();
     const Index* const row_offset = points.pairs.row_offsets.data();
-    const Index* const listed = points.pairs.listed.data();
-    const Index* const listed_count = points.pairs.listed_count.data();
     const Index* const neighbour = points.pairs.neighbour.data();
     const double* const pair_weight = points.pairs.weight.data();
     const Index* const lowest = points.pairs.lowest_candidate.data();
@@ -493,7 +491,7 @@ void UlphScheme::plain_force_passes(FluidParticles& particles, GhostSet& ghosts,
         // The level chosen once per sweep: the SSE2 sweep is the loop of before, inlined.
         const auto sweep = [&](auto&& row_forces) {
             for (Index i = first; i < last; ++i) {
-                row_forces(i, listed + row_offset[i], listed_count[i]);
+                row_forces(i, row_offset[i], row_offset[i + 1] - row_offset[i]);
                 if (lowest[i] >= first) {
                     sum_row(i);
                 }
@@ -501,19 +499,19 @@ void UlphScheme::plain_force_passes(FluidParticles& particles, GhostSet& ghosts,
         };
         using simd::SimdLevel;
         if (simd::kWideKernels && level == SimdLevel::avx512) {
-            sweep([&](Index i, const Index* row, Index n) {
+            sweep([&](Index i, Index first_pair, Index n) {
                 simd::row_pair_forces_avx512<kArtificialViscosity, kLaplacian>(
-                    own, i, row, n, neighbour, pair_weight, pair_force);
+                    own, i, first_pair, n, neighbour, pair_weight, pair_force);
             });
         } else if (simd::kWideKernels && level == SimdLevel::avx2) {
-            sweep([&](Index i, const Index* row, Index n) {
+            sweep([&](Index i, Index first_pair, Index n) {
                 simd::row_pair_forces_avx2<kArtificialViscosity, kLaplacian>(
-                    own, i, row, n, neighbour, pair_weight, pair_force);
+                    own, i, first_pair, n, neighbour, pair_weight, pair_force);
             });
         } else {
-            sweep([&](Index i, const Index* row, Index n) {
+            sweep([&](Index i, Index first_pair, Index n) {
                 simd::row_pair_forces_scalar<kArtificialViscosity, kLaplacian>(
-                    own, i, row, n, neighbour, pair_weight, pair_force);
+                    own, i, first_pair, n, neighbour, pair_weight, pair_force);
             });
         }
 #pragma omp barrier

@@ -169,7 +169,7 @@ TEST(FluidNeighbourFilter, PairsFilteredOnceGiveBothEndsTheirListsAndWeights) {
             ASSERT_EQ(serial.list.indices, parallel.list.indices);
             ASSERT_EQ(serial.weight, parallel.weight);
             ASSERT_EQ(serial.pairs.of_entry, parallel.pairs.of_entry);
-            ASSERT_EQ(serial.pairs.listed_count, parallel.pairs.listed_count);
+            ASSERT_EQ(serial.pairs.row_offsets, parallel.pairs.row_offsets);
             ASSERT_EQ(serial.support_count, parallel.support_count);
             const auto& list = serial.list;
             const auto& w = serial.weight;
@@ -227,10 +227,12 @@ TEST(FluidNeighbourFilter, PairsFilteredOnceGiveBothEndsTheirListsAndWeights) {
                     ASSERT_NE(mirror, list.indices.begin() + list.offsets[k + 1]);
                     ASSERT_EQ(w[q], w[mirror - list.indices.begin()]);
                 }
-                ASSERT_EQ(static_cast<std::size_t>(pairs.listed_count[i]), upper.size())
+                // The row's pairs are its entries (i, k), k > i, in list order.
+                ASSERT_EQ(static_cast<std::size_t>(pairs.row_offsets[i + 1] - pairs.row_offsets[i]),
+                          upper.size())
                     << "row " << i;
                 for (std::size_t t = 0; t < upper.size(); ++t) {
-                    EXPECT_EQ(pairs.listed[pairs.row_offsets[i] + t], upper[t]);
+                    EXPECT_EQ(pairs.row_offsets[i] + static_cast<Index>(t), upper[t]);
                 }
                 listed_pairs += upper.size();
             }

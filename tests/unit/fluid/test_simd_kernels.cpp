@@ -124,38 +124,22 @@ void expect_pair_forces_of_every_level(const Block& b) {
     const detail::PlainPairData d = b.data();
     const Index rows = static_cast<Index>(b.row_offset.size()) - 1;
     const Index pairs = b.row_offset[rows];
-    // Every other pair of each row, in a shuffled order: the kernel reads the pairs of a list.
-    std::vector<Index> listed;
-    std::vector<Index> listed_offset{0};
-    std::mt19937 rng(3);
-    for (Index i = 0; i < rows; ++i) {
-        std::vector<Index> row;
-        for (Index u = b.row_offset[i]; u < b.row_offset[i + 1]; ++u) {
-            if (u % 3 != 1) {
-                row.push_back(u);
-            }
-        }
-        std::shuffle(row.begin(), row.end(), rng);
-        listed.insert(listed.end(), row.begin(), row.end());
-        listed_offset.push_back(static_cast<Index>(listed.size()));
-    }
-    ASSERT_GT(listed_offset[kLongRow + 1] - listed_offset[kLongRow],
+    // The kernels compute the pairs of a row, a contiguous range.
+    ASSERT_GT(b.row_offset[kLongRow + 1] - b.row_offset[kLongRow],
               64); // a row longer than a kernel chunk
     const Vec unset = Vec::Constant(-7.0);
     std::vector<Vec> expected(static_cast<std::size_t>(pairs), unset);
     for (Index i = 0; i < rows; ++i) {
-        for (Index t = listed_offset[i]; t < listed_offset[i + 1]; ++t) {
-            const Index u = listed[t];
+        for (Index u = b.row_offset[i]; u < b.row_offset[i + 1]; ++u) {
             const Index k = b.neighbour[u];
             expected[u] = detail::plain_pair_force<kArtificialViscosity, kLaplacian>(
                 d, i, k, b.x[k] - b.x[i], b.weight[u]);
         }
     }
     for (const SimdLevel level : supported_levels()) {
-        std::vector<Vec> force(static_cast<std::size_t>(pairs), unset);
-        for (Index i = 0; i < rows; ++i) {
-            const Index* const row = listed.data() + listed_offset[i];
-            const Index n = listed_offset[i + 1] - listed_offset[i];
+        const auto row_forces = [&](Index i, std::vector<Vec>& force) {
+            const Index row = b.row_offset[i];
+            const Index n = b.row_offset[i + 1] - b.row_offset[i];
             if (simd::kWideKernels && level == SimdLevel::avx512) {
                 simd::row_pair_forces_avx512<kArtificialViscosity, kLaplacian>(
                     d, i, row, n, b.neighbour.data(), b.weight.data(), force.data());
@@ -166,6 +150,17 @@ void expect_pair_forces_of_every_level(const Block& b) {
                 simd::row_pair_forces_scalar<kArtificialViscosity, kLaplacian>(
                     d, i, row, n, b.neighbour.data(), b.weight.data(), force.data());
             }
+        };
+        // One row alone writes its own pairs only.
+        std::vector<Vec> alone(static_cast<std::size_t>(pairs), unset);
+        row_forces(kLongRow, alone);
+        for (Index u = 0; u < pairs; ++u) {
+            const bool own = u >= b.row_offset[kLongRow] && u < b.row_offset[kLongRow + 1];
+            ASSERT_EQ(alone[u] == unset, !own) << "pair " << u;
+        }
+        std::vector<Vec> force(static_cast<std::size_t>(pairs), unset);
+        for (Index i = 0; i < rows; ++i) {
+            row_forces(i, force);
         }
         double scale = 0.0;
         for (Index u = 0; u < pairs; ++u) {

@@ -61,17 +61,14 @@ class NeighbourCache {
     // The pairs, each once (without periodic images; empty with them). The listed pairs (i, k)
     // with k > i of every row are numbered at each search, row by row in list order: the pairs
     // of row i are u in [row_offsets[i], row_offsets[i + 1]), with neighbour[u] = k and the
-    // weight of the last evaluation (0 beyond the support); listed holds them per row
-    // (listed_count[i] of them: all of the row's); every list entry q names its pair
+    // weight of the last evaluation (0 beyond the support); every list entry q names its pair
     // (of_entry[q], with kUpperEnd set in the row of k for the entry (k, i)).
     struct Pairs {
         static constexpr Index kUpperEnd = Index{1} << 30;
-        std::vector<Index> row_offsets;  // rows + 1
-        std::vector<Index> neighbour;    // per pair
-        std::vector<Index> listed;       // per pair: the pairs of each row
-        std::vector<Index> listed_count; // per row
-        std::vector<double> weight;      // per pair
-        std::vector<Index> of_entry;     // per list entry
+        std::vector<Index> row_offsets; // rows + 1
+        std::vector<Index> neighbour;   // per pair
+        std::vector<double> weight;     // per pair
+        std::vector<Index> of_entry;    // per list entry
         // Per row, the lowest index among its candidates (the row itself if none is lower): no
         // listed neighbour of row i has a lower index, until the next search.
         std::vector<Index> lowest_candidate;
