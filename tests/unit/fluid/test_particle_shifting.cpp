@@ -230,3 +230,37 @@ TEST(FluidShifting, StepWithShiftingConservesMassAndMomentum) {
     EXPECT_GT(moved, 0.0);
     EXPECT_NEAR(b.largest_shift(), moved, 1e-12 * moved); // x + shift - x: round-off
 }
+
+// Velocity Verlet shifts after the spatial sort at the start of a step, before that step's
+// evaluation, with the gradient of the evaluation that ended the step before: the gradient
+// follows its particles through the sort. A run sorting every 3 steps and one never sorting
+// reach the same positions to round-off (the sort reorders the sums), far below the shifts.
+TEST(FluidShifting, VerletShiftsSortedParticlesWithTheirOwnGradients) {
+    const FluidInit init = fsi::testing::disordered_fluid(10, 10, 3);
+    FluidParameters p = fsi::testing::fluid_test_parameters();
+    p.shifting = Shifting::fickian;
+    p.integrator = TimeIntegrator::velocity_verlet;
+    FluidParameters sorting = p;
+    sorting.sort_interval = 3;
+    FluidParameters unsorted = p;
+    unsorted.sort_interval = 0;
+    FluidModel a(sorting, init, WallInit{}, WallMotion{});
+    FluidModel b(unsorted, init, WallInit{}, WallMotion{});
+    for (int k = 0; k < 10; ++k) {
+        a.step(1e-4);
+        b.step(1e-4);
+    }
+    ASSERT_GT(a.sort_count(), 0);
+    ASSERT_EQ(b.sort_count(), 0);
+    ASSERT_GT(b.largest_shift(), 0.0);
+    std::vector<Index> row_of_id(static_cast<std::size_t>(b.fluid_count()), -1);
+    for (Index j = 0; j < b.fluid_count(); ++j) {
+        row_of_id[static_cast<std::size_t>(b.fluid_ids()[j])] = j;
+    }
+    double largest = 0.0;
+    for (Index i = 0; i < a.fluid_count(); ++i) {
+        const Index j = row_of_id[static_cast<std::size_t>(a.fluid_ids()[i])];
+        largest = std::max(largest, (a.positions()[i] - b.positions()[j]).norm());
+    }
+    EXPECT_LT(largest, 1e-6 * b.largest_shift()) << "largest shift " << b.largest_shift();
+}
