@@ -44,7 +44,7 @@ FluidInit random_patch(int n) {
 
 } // namespace
 
-TEST(FluidNeighbourFilter, ListsEqualAFreshSearchAndWeightsTheKernel) {
+TEST(FluidNeighbourFilter, EntriesWithinTheSupportEqualAFreshSearchAndWeighTheKernel) {
     FluidParameters p;
     p.dx = kDx;
     p.sound_speed = 20.0;
@@ -137,7 +137,7 @@ std::vector<Index> expected_row(const NeighbourCache& cache, Index i, Index nf, 
 // 0, the two entries of a pair carry the same weight bit for bit, and every entry names its
 // pair: the pairs (i, k), k > i, of row i, in list order, with the weight of the entry. Serial
 // and parallel updates give the same arrays.
-TEST(FluidNeighbourFilter, PairsFilteredOnceGiveBothEndsTheirListsAndWeights) {
+TEST(FluidNeighbourFilter, PairsWeighedOnceGiveBothEndsTheirListsAndWeights) {
     using Pairs = NeighbourCache::Pairs;
     const int n = kDim == 2 ? 20 : 8;
     FluidParameters p;

@@ -97,8 +97,9 @@ class NeighbourCache {
     void build_candidate_pairs(Index fluid_count, bool ghost_pairs, bool parallel);
     void weigh_pairs(const core::GaussianKernel& kernel, bool parallel);
 
-    // Per candidate: its pair, with Pairs::kUpperEnd when it is the candidate (k, i) of the
-    // pair (i, k); built with the pairs at each search.
+    // Scratch of build_candidate_pairs (kept to reuse its memory at the next search): per
+    // candidate, its pair, with Pairs::kUpperEnd when it is the candidate (k, i) of the pair
+    // (i, k); read once into Pairs::of_entry.
     std::vector<Index> candidate_pair_;
     bool candidate_pairs_valid_ = false;
     Index built_fluid_count_ = -1; // the fluid count and ghost_pairs the lists were built for
