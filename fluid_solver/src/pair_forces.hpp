@@ -175,4 +175,54 @@ template <bool kArtificialViscosity, bool kLaplacian>
     return f;
 }
 
+// ---- single precision (FluidParameters::pair_precision) ----
+
+using VecF = Eigen::Matrix<float, core::kDim, 1>;
+
+// What the single-precision plain pair force reads: the point fields of PlainPairData rounded
+// to float (SinglePointFields), the positions and volumes in double.
+struct SinglePairData {
+    const Vec* x;
+    const double* vol;
+    const SinglePointRecord* point;
+    float av_scale;  // alpha h c0 rho0
+    float av_eps;    // 0.01 h^2
+    float viscosity; // mu
+};
+
+[[gnu::always_inline]] inline float min_no_branch(float a, float b) {
+#if defined(__SSE2__)
+    return _mm_cvtss_f32(_mm_min_ss(_mm_set_ss(b), _mm_set_ss(a)));
+#else
+    return std::min(a, b);
+#endif
+}
+
+// plain_pair_force in single precision: x_ab = x_b - x_a in double rounded to float, the
+// operations of plain_pair_force in the same order in float, and the result times
+// V_a V_b w in double. The pair stays exactly antisymmetric (f_ab is computed once per pair and
+// negated for the other end), so momentum is conserved as in double; each pair force carries a
+// relative error of a few float roundings (~1e-7) of its largest term.
+template <bool kArtificialViscosity, bool kLaplacian>
+[[gnu::always_inline]] inline Vec plain_pair_force_single(const SinglePairData& d, Index a, Index b,
+                                                          const Vec& xab_double, double w) {
+    const VecF xab = xab_double.cast<float>();
+    const SinglePointRecord& pa = d.point[a];
+    const SinglePointRecord& pb = d.point[b];
+    VecF f = (pa.sigma_minv + pb.sigma_minv) * xab;
+    const MatF minv_sum = pa.minv + pb.minv;
+    if constexpr (kArtificialViscosity) {
+        const float vx =
+            (pb.velocities.head<core::kDim>() - pa.velocities.head<core::kDim>()).dot(xab);
+        const float pi = min_no_branch(vx, 0.0F) / (xab.squaredNorm() + d.av_eps);
+        const float coefficient = d.av_scale * pi;
+        f += (coefficient * 0.5F) * (minv_sum * xab);
+    }
+    if constexpr (kLaplacian) {
+        f += (d.viscosity * minv_sum.trace() / static_cast<float>(core::kDim)) *
+             (pb.velocities.tail<core::kDim>() - pa.velocities.tail<core::kDim>());
+    }
+    return f.cast<double>() * (d.vol[a] * d.vol[b] * w);
+}
+
 } // namespace fsi::fluid::detail

@@ -172,7 +172,103 @@ void expect_pair_forces_of_every_level(const Block& b) {
     }
 }
 
+// The float copies of the block's fields (UlphScheme's rounding of PointFields).
+struct SingleBlock {
+    std::vector<SinglePointRecord> f;
+    detail::SinglePairData data(const Block& b) const {
+        const detail::PlainPairData d = b.data();
+        return {b.x.data(),
+                b.vol.data(),
+                f.data(),
+                static_cast<float>(d.av_scale),
+                static_cast<float>(d.av_eps),
+                static_cast<float>(d.viscosity)};
+    }
+};
+
+SingleBlock single_block(const Block& b) {
+    SingleBlock s;
+    for (std::size_t k = 0; k < b.x.size(); ++k) {
+        SinglePointRecord r;
+        r.sigma_minv = b.sigma_minv[k].cast<float>();
+        r.minv = b.minv[k].cast<float>();
+        r.velocities << b.cont_v[k].cast<float>(), b.visc_v[k].cast<float>();
+        s.f.push_back(r);
+    }
+    return s;
+}
+
+// Every level gives the bits of detail::plain_pair_force_single, and that force is the double
+// one to within float rounding: |f_single - f_double| <= 1e-6 of the block's largest force
+// (about 16 float roundings of 6e-8; measured 0.6-1.5e-7; a wrong lane or coefficient would be
+// off by O(1)).
+template <bool kArtificialViscosity, bool kLaplacian>
+void expect_single_pair_forces_of_every_level(const Block& b) {
+    const SingleBlock single = single_block(b);
+    const detail::SinglePairData d = single.data(b);
+    const detail::PlainPairData dd = b.data();
+    const Index rows = static_cast<Index>(b.row_offset.size()) - 1;
+    const Index pairs = b.row_offset[rows];
+    const Vec unset = Vec::Constant(-7.0);
+    std::vector<Vec> expected(static_cast<std::size_t>(pairs), unset);
+    double largest = 0.0;
+    double largest_difference = 0.0;
+    for (Index i = 0; i < rows; ++i) {
+        for (Index u = b.row_offset[i]; u < b.row_offset[i + 1]; ++u) {
+            const Index k = b.neighbour[u];
+            expected[u] = detail::plain_pair_force_single<kArtificialViscosity, kLaplacian>(
+                d, i, k, b.x[k] - b.x[i], b.weight[u]);
+            const Vec in_double = detail::plain_pair_force<kArtificialViscosity, kLaplacian>(
+                dd, i, k, b.x[k] - b.x[i], b.weight[u]);
+            largest = std::max(largest, in_double.norm());
+            largest_difference = std::max(largest_difference, (expected[u] - in_double).norm());
+            ASSERT_NE(expected[u], in_double) << "pair " << u << ": not rounded to float";
+        }
+    }
+    EXPECT_GT(largest, 0.0);
+    EXPECT_LE(largest_difference, 1.0e-6 * largest);
+    for (const SimdLevel level : supported_levels()) {
+        const auto row_forces = [&](Index i, std::vector<Vec>& force) {
+            const Index row = b.row_offset[i];
+            const Index n = b.row_offset[i + 1] - b.row_offset[i];
+            if (simd::kWideKernels && level == SimdLevel::avx512) {
+                simd::row_pair_forces_single_avx512<kArtificialViscosity, kLaplacian>(
+                    d, i, row, n, b.neighbour.data(), b.weight.data(), force.data());
+            } else if (simd::kWideKernels && level == SimdLevel::avx2) {
+                simd::row_pair_forces_single_avx2<kArtificialViscosity, kLaplacian>(
+                    d, i, row, n, b.neighbour.data(), b.weight.data(), force.data());
+            } else {
+                simd::row_pair_forces_single_scalar<kArtificialViscosity, kLaplacian>(
+                    d, i, row, n, b.neighbour.data(), b.weight.data(), force.data());
+            }
+        };
+        std::vector<Vec> alone(static_cast<std::size_t>(pairs), unset);
+        row_forces(kLongRow, alone);
+        for (Index u = 0; u < pairs; ++u) {
+            const bool own = u >= b.row_offset[kLongRow] && u < b.row_offset[kLongRow + 1];
+            ASSERT_EQ(alone[u] == unset, !own) << "pair " << u;
+        }
+        std::vector<Vec> force(static_cast<std::size_t>(pairs), unset);
+        for (Index i = 0; i < rows; ++i) {
+            row_forces(i, force);
+        }
+        for (Index u = 0; u < pairs; ++u) {
+            ASSERT_EQ(force[u], expected[u])
+                << "pair " << u << ", level " << fsi::core::simd_level_name(level);
+        }
+    }
+}
+
 } // namespace
+
+TEST(FluidSimdKernels, SinglePrecisionPairForcesOfEveryLevelAreTheBitsOfTheScalarOneAndNearDouble) {
+    FSI_SKIP_IF_NATIVE();
+    const Block b = disordered_block();
+    expect_single_pair_forces_of_every_level<false, false>(b);
+    expect_single_pair_forces_of_every_level<false, true>(b);
+    expect_single_pair_forces_of_every_level<true, false>(b);
+    expect_single_pair_forces_of_every_level<true, true>(b);
+}
 
 TEST(FluidSimdKernels, PairForcesOfEveryLevelAreTheBitsOfTheScalarForce) {
     FSI_SKIP_IF_NATIVE();
