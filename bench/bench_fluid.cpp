@@ -1,9 +1,7 @@
 // Throughput of the ULPH fluid step on the tall dam break (cases/dam_break_tall.toml) at
 // about 10^4, 10^5 and 10^6 fluid particles (a/dx = 71, 224, 707; 2 (a/dx)^2 particles).
 // One iteration = one predictor-corrector step (two rate evaluations = two force passes);
-// BM_FluidStepTallDamBreakVerlet: one velocity Verlet step (one evaluation);
-// BM_FluidStepTallDamBreakSinglePairs: the predictor-corrector step with
-// fluid.pair_precision = "single".
+// BM_FluidStepTallDamBreakVerlet: one velocity Verlet step (one evaluation).
 // Second argument: 1 = the fluid arrays reordered along the Z-order curve after the warm-up
 // (FluidModel::sort_particles, what the solver does every sort_interval steps), 0 = left in
 // the lattice's row-major order with sorting off (the order of a solver without sorting at
@@ -32,9 +30,7 @@
 
 namespace {
 
-void fluid_step_tall_dam_break(
-    benchmark::State& state, fsi::fluid::TimeIntegrator integrator,
-    fsi::fluid::PairPrecision precision = fsi::fluid::PairPrecision::double_precision) {
+void fluid_step_tall_dam_break(benchmark::State& state, fsi::fluid::TimeIntegrator integrator) {
     const double a = 0.05715;
     const double dx = a / static_cast<double>(state.range(0));
     const std::vector<std::string> overrides = {"fluid.dx=" + std::to_string(dx)};
@@ -46,7 +42,6 @@ void fluid_step_tall_dam_break(
     const bool sorted = state.range(1) != 0;
     fsi::fluid::FluidParameters parameters = scene.parameters;
     parameters.integrator = integrator;
-    parameters.pair_precision = precision;
     if (!sorted) {
         parameters.sort_interval = 0;
     }
@@ -111,11 +106,6 @@ void BM_FluidStepTallDamBreakVerlet(benchmark::State& state) {
     fluid_step_tall_dam_break(state, fsi::fluid::TimeIntegrator::velocity_verlet);
 }
 
-void BM_FluidStepTallDamBreakSinglePairs(benchmark::State& state) {
-    fluid_step_tall_dam_break(state, fsi::fluid::TimeIntegrator::predictor_corrector,
-                              fsi::fluid::PairPrecision::single_precision);
-}
-
 } // namespace
 
 // Fixed step counts, so that the timed steps of the sorted and unsorted variants contain the
@@ -145,27 +135,6 @@ BENCHMARK(BM_FluidStepTallDamBreak)
 BENCHMARK(BM_FluidStepTallDamBreakVerlet)
     ->ArgsProduct({{71, 224}, {1}})
     ->Iterations(24)
-    ->Unit(benchmark::kMillisecond)
-    ->UseRealTime()
-    ->MeasureProcessCPUTime();
-
-// The predictor-corrector steps with single-precision pair forces (fluid.pair_precision =
-// "single"), sorted, at the three sizes.
-BENCHMARK(BM_FluidStepTallDamBreakSinglePairs)
-    ->ArgsProduct({{71}, {1}})
-    ->Iterations(60)
-    ->Unit(benchmark::kMillisecond)
-    ->UseRealTime()
-    ->MeasureProcessCPUTime();
-BENCHMARK(BM_FluidStepTallDamBreakSinglePairs)
-    ->ArgsProduct({{224}, {1}})
-    ->Iterations(12)
-    ->Unit(benchmark::kMillisecond)
-    ->UseRealTime()
-    ->MeasureProcessCPUTime();
-BENCHMARK(BM_FluidStepTallDamBreakSinglePairs)
-    ->ArgsProduct({{707}, {1}})
-    ->Iterations(4)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime()
     ->MeasureProcessCPUTime();

@@ -19,11 +19,6 @@ FluidCouplingSettings read_fluid_coupling_settings(const core::ConfigTable& flui
     if (const auto table = fluid.optional_table("coupling")) {
         settings.no_slip = table->choice_or("slip", "no", {"no", "free"}) == "no";
         settings.one_sided = table->boolean_or("one_sided", false);
-        if (settings.one_sided &&
-            fluid.choice_or("pair_precision", "double", {"double", "single"}) == "single") {
-            table->fail("one_sided", "one-sided ghosts need the general pair force: not with "
-                                     "fluid.pair_precision = \"single\"");
-        }
         settings.solid_guard = table->boolean_or("solid_guard", true);
         const std::string acceleration =
             table->choice_or("ghost_acceleration", "solid", {"solid", "window_mean", "none"});

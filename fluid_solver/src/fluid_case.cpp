@@ -211,9 +211,6 @@ bool read_parameters(const core::ConfigTable& fluid, FluidCase& scene) {
                                    {"predictor_corrector", "verlet"}) == "verlet"
                        ? TimeIntegrator::velocity_verlet
                        : TimeIntegrator::predictor_corrector;
-    p.pair_precision = fluid.choice_or("pair_precision", "double", {"double", "single"}) == "single"
-                           ? PairPrecision::single_precision
-                           : PairPrecision::double_precision;
     p.artificial_stress = fluid.number_or("artificial_stress", 0.0, core::in_range(0.0, 1.0));
     p.artificial_stress_exponent =
         static_cast<int>(fluid.integer_or("artificial_stress_exponent", 4, 1, 8));
@@ -514,24 +511,6 @@ void set_domain(const core::ConfigTable& tank, const TankLayout& layout, FluidCa
     p.open_top = !closed_top;
 }
 
-// Single-precision pairs exist for the plain pair force only (UlphScheme::evaluate).
-void check_pair_precision(const core::ConfigTable& fluid, const FluidCase& scene) {
-    const FluidParameters& p = scene.parameters;
-    if (p.pair_precision != PairPrecision::single_precision) {
-        return;
-    }
-    const char* other = p.periodic_x ? "fluid.tank.periodic_x = true"
-                        : p.pressure_gradient == PressureGradient::sph
-                            ? "pressure_gradient = \"sph\""
-                        : p.artificial_stress > 0.0 ? "artificial_stress > 0"
-                                                    : nullptr;
-    if (other != nullptr) {
-        fluid.fail("pair_precision",
-                   std::string("\"single\" is the plain pair force's, not with ") + other +
-                       "; remove the key or use \"double\"");
-    }
-}
-
 void check_fixed_time_step(const core::ConfigTable& fluid, const FluidCase& scene) {
     const FluidParameters& p = scene.parameters;
     const double g = p.gravity.norm();
@@ -572,7 +551,6 @@ FluidCase build_fluid_case(const core::CaseConfig& config) {
     read_viscosity(fluid, scene);
     set_domain(tank, layout, scene);
     check_fixed_time_step(fluid, scene);
-    check_pair_precision(fluid, scene);
     for (const core::ConfigTable& probe : fluid.tables("probe")) {
         scene.probes.push_back(read_probe(probe));
     }

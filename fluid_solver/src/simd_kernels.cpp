@@ -74,23 +74,6 @@ struct Mat4 {
             _mm256_add_pd(a.m11, _mm256_permute2f128_pd(t1, t3, 0x31))};
 }
 
-// The forces (g0_j, g1_j) of lanes j < lanes as the 2-vectors at out + 2 u_j.
-[[gnu::always_inline]] FSI_TARGET_AVX2 inline void
-store_forces4(double* out, const Index* u, Index lanes, __m256d g0, __m256d g1) {
-    const __m256d f02 = _mm256_unpacklo_pd(g0, g1); // pair 0 (low), pair 2 (high)
-    const __m256d f13 = _mm256_unpackhi_pd(g0, g1);
-    _mm_storeu_pd(out + 2 * u[0], _mm256_castpd256_pd128(f02));
-    if (lanes > 1) {
-        _mm_storeu_pd(out + 2 * u[1], _mm256_castpd256_pd128(f13));
-    }
-    if (lanes > 2) {
-        _mm_storeu_pd(out + 2 * u[2], _mm256_extractf128_pd(f02, 1));
-    }
-    if (lanes > 3) {
-        _mm_storeu_pd(out + 2 * u[3], _mm256_extractf128_pd(f13, 1));
-    }
-}
-
 template <bool kArtificialViscosity, bool kLaplacian>
 [[gnu::always_inline]] FSI_TARGET_AVX2 inline void
 row_pair_forces_avx2_body(const detail::PlainPairData& d, Index i, Index first, Index n,
@@ -163,150 +146,17 @@ row_pair_forces_avx2_body(const detail::PlainPairData& d, Index i, Index first, 
         const __m256d scale = _mm256_mul_pd(_mm256_mul_pd(vol_a, vol_b), w);
         g0 = _mm256_mul_pd(g0, scale);
         g1 = _mm256_mul_pd(g1, scale);
-        store_forces4(out, u, lanes, g0, g1);
-    }
-}
-
-// ---- single precision: eight pairs per instruction ----
-// detail::plain_pair_force_single with the operations of the double kernel above in float
-// (__m256, lane j = pair j), x_ab in double rounded to float, and V_a V_b w and the product
-// with it in double, four lanes at a time. Float records of four coefficients (a 2x2 matrix,
-// column-major, or the two velocities) are read whole and transposed in registers.
-
-// Coefficients c0..c3 of a record, one record per lane.
-struct Float4x8 {
-    __m256 c0;
-    __m256 c1;
-    __m256 c2;
-    __m256 c3;
-};
-
-// Every lane: the record at p (a row's own).
-[[gnu::always_inline]] FSI_TARGET_AVX2 inline Float4x8 broadcast_record(const float* p) {
-    return {_mm256_set1_ps(p[0]), _mm256_set1_ps(p[1]), _mm256_set1_ps(p[2]), _mm256_set1_ps(p[3])};
-}
-
-// The floats of a point's SinglePointRecord (2D): sigma M^-1 at 0, M^-1 at 4, velocities at 8.
-constexpr Index kRecordFloats = 12;
-static_assert(sizeof(SinglePointRecord) == kRecordFloats * sizeof(float));
-
-// Lane j < 4: the four floats at p + 12 k_j (low half), lane j + 4: those at p + 12 k_{j+4}.
-[[gnu::always_inline]] FSI_TARGET_AVX2 inline __m256 record_pair(const float* p, const Index* k,
-                                                                 int j) {
-    return _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(p + kRecordFloats * k[j])),
-                                _mm_loadu_ps(p + kRecordFloats * k[j + 4]), 1);
-}
-
-// Lane j: the four floats at p + 12 k_j (eight records transposed in registers).
-[[gnu::always_inline]] FSI_TARGET_AVX2 inline Float4x8 load_records8(const float* p,
-                                                                     const Index* k) {
-    const __m256 r0 = record_pair(p, k, 0); // pair 0 | pair 4
-    const __m256 r1 = record_pair(p, k, 1);
-    const __m256 r2 = record_pair(p, k, 2);
-    const __m256 r3 = record_pair(p, k, 3);
-    const __m256 t0 = _mm256_unpacklo_ps(r0, r1); // r0.c0 r1.c0 r0.c1 r1.c1 (each half)
-    const __m256 t1 = _mm256_unpackhi_ps(r0, r1); // r0.c2 r1.c2 r0.c3 r1.c3
-    const __m256 t2 = _mm256_unpacklo_ps(r2, r3);
-    const __m256 t3 = _mm256_unpackhi_ps(r2, r3);
-    return {_mm256_shuffle_ps(t0, t2, _MM_SHUFFLE(1, 0, 1, 0)),
-            _mm256_shuffle_ps(t0, t2, _MM_SHUFFLE(3, 2, 3, 2)),
-            _mm256_shuffle_ps(t1, t3, _MM_SHUFFLE(1, 0, 1, 0)),
-            _mm256_shuffle_ps(t1, t3, _MM_SHUFFLE(3, 2, 3, 2))};
-}
-
-// Lane j: a_j + the record at p + 4 k_j.
-[[gnu::always_inline]] FSI_TARGET_AVX2 inline Float4x8
-add_records8(const Float4x8& a, const float* p, const Index* k) {
-    const Float4x8 b = load_records8(p, k);
-    return {_mm256_add_ps(a.c0, b.c0), _mm256_add_ps(a.c1, b.c1), _mm256_add_ps(a.c2, b.c2),
-            _mm256_add_ps(a.c3, b.c3)};
-}
-
-// Lanes 0..3 from a, 4..7 from b, rounded to float.
-[[gnu::always_inline]] FSI_TARGET_AVX2 inline __m256 to_float8(__m256d a, __m256d b) {
-    return _mm256_insertf128_ps(_mm256_castps128_ps256(_mm256_cvtpd_ps(a)), _mm256_cvtpd_ps(b), 1);
-}
-
-// V_a V_b w of lanes 0..3 of the group at k, u.
-[[gnu::always_inline]] FSI_TARGET_AVX2 inline __m256d
-volume_weight4(__m256d vol_a, const double* vol, const double* weight, const Index* k,
-               const Index* u) {
-    const __m256d vol_b = _mm256_set_pd(vol[k[3]], vol[k[2]], vol[k[1]], vol[k[0]]);
-    const __m256d w = _mm256_set_pd(weight[u[3]], weight[u[2]], weight[u[1]], weight[u[0]]);
-    return _mm256_mul_pd(_mm256_mul_pd(vol_a, vol_b), w);
-}
-
-template <bool kArtificialViscosity, bool kLaplacian>
-[[gnu::always_inline]] FSI_TARGET_AVX2 inline void
-row_pair_forces_single_body(const detail::SinglePairData& d, Index i, Index first, Index n,
-                            const Index* neighbour, const double* weight, Vec* force) {
-    const double* const x = reinterpret_cast<const double*>(d.x);
-    const float* const record = reinterpret_cast<const float*>(d.point);
-    const float* const sigma = record;
-    const float* const minv = record + 4;
-    const float* const vel = record + 8;
-    double* const out = reinterpret_cast<double*>(force);
-    const __m256d xi0 = _mm256_set1_pd(x[2 * i]);
-    const __m256d xi1 = _mm256_set1_pd(x[2 * i + 1]);
-    const Float4x8 sigma_a = broadcast_record(sigma + kRecordFloats * i);
-    const Float4x8 minv_a = broadcast_record(minv + kRecordFloats * i);
-    const Float4x8 vel_a = broadcast_record(vel + kRecordFloats * i); // cont 0, 1, visc 0, 1
-    const __m256d vol_a = _mm256_set1_pd(d.vol[i]);
-    const __m256 av_scale = _mm256_set1_ps(d.av_scale);
-    const __m256 av_eps = _mm256_set1_ps(d.av_eps);
-    const __m256 mu = _mm256_set1_ps(d.viscosity);
-    const __m256 half = _mm256_set1_ps(0.5F);
-    const __m256 zero = _mm256_setzero_ps();
-    for (Index t0 = 0; t0 < n; t0 += 8) {
-        // The last group repeats its first pair in the lanes past the row (not stored).
-        const Index lanes = n - t0 < 8 ? n - t0 : 8;
-        Index u[8];
-        Index k[8];
-        for (Index j = 0; j < 8; ++j) {
-            u[j] = first + t0 + (j < lanes ? j : 0);
-            k[j] = neighbour[u[j]];
+        const __m256d f02 = _mm256_unpacklo_pd(g0, g1); // pair 0 (low), pair 2 (high)
+        const __m256d f13 = _mm256_unpackhi_pd(g0, g1);
+        _mm_storeu_pd(out + 2 * u[0], _mm256_castpd256_pd128(f02));
+        if (lanes > 1) {
+            _mm_storeu_pd(out + 2 * u[1], _mm256_castpd256_pd128(f13));
         }
-        __m256d xa0;
-        __m256d xa1;
-        __m256d xb0;
-        __m256d xb1;
-        load_vec4(x, k, xa0, xa1);
-        load_vec4(x, k + 4, xb0, xb1);
-        const __m256 x0 = to_float8(_mm256_sub_pd(xa0, xi0), _mm256_sub_pd(xb0, xi0));
-        const __m256 x1 = to_float8(_mm256_sub_pd(xa1, xi1), _mm256_sub_pd(xb1, xi1));
-        const Float4x8 s = add_records8(sigma_a, sigma, k); // m00, m10, m01, m11
-        __m256 g0 = _mm256_add_ps(_mm256_mul_ps(s.c0, x0), _mm256_mul_ps(s.c2, x1));
-        __m256 g1 = _mm256_add_ps(_mm256_mul_ps(s.c1, x0), _mm256_mul_ps(s.c3, x1));
-        const Float4x8 m = add_records8(minv_a, minv, k);
-        if constexpr (kArtificialViscosity || kLaplacian) {
-            const Float4x8 vel_b = load_records8(vel, k);
-            if constexpr (kArtificialViscosity) {
-                const __m256 vx =
-                    _mm256_add_ps(_mm256_mul_ps(_mm256_sub_ps(vel_b.c0, vel_a.c0), x0),
-                                  _mm256_mul_ps(_mm256_sub_ps(vel_b.c1, vel_a.c1), x1));
-                const __m256 r2 = _mm256_add_ps(_mm256_mul_ps(x0, x0), _mm256_mul_ps(x1, x1));
-                const __m256 pi = _mm256_div_ps(_mm256_min_ps(zero, vx), _mm256_add_ps(r2, av_eps));
-                const __m256 c = _mm256_mul_ps(_mm256_mul_ps(av_scale, pi), half);
-                g0 = _mm256_add_ps(g0, _mm256_add_ps(_mm256_mul_ps(_mm256_mul_ps(c, m.c0), x0),
-                                                     _mm256_mul_ps(_mm256_mul_ps(c, m.c2), x1)));
-                g1 = _mm256_add_ps(g1, _mm256_add_ps(_mm256_mul_ps(_mm256_mul_ps(c, m.c1), x0),
-                                                     _mm256_mul_ps(_mm256_mul_ps(c, m.c3), x1)));
-            }
-            if constexpr (kLaplacian) {
-                const __m256 l = _mm256_mul_ps(_mm256_mul_ps(mu, _mm256_add_ps(m.c0, m.c3)), half);
-                g0 = _mm256_add_ps(g0, _mm256_mul_ps(l, _mm256_sub_ps(vel_b.c2, vel_a.c2)));
-                g1 = _mm256_add_ps(g1, _mm256_mul_ps(l, _mm256_sub_ps(vel_b.c3, vel_a.c3)));
-            }
+        if (lanes > 2) {
+            _mm_storeu_pd(out + 2 * u[2], _mm256_extractf128_pd(f02, 1));
         }
-        const __m256d scale_a = volume_weight4(vol_a, d.vol, weight, k, u);
-        store_forces4(out, u, lanes,
-                      _mm256_mul_pd(_mm256_cvtps_pd(_mm256_castps256_ps128(g0)), scale_a),
-                      _mm256_mul_pd(_mm256_cvtps_pd(_mm256_castps256_ps128(g1)), scale_a));
-        if (lanes > 4) {
-            const __m256d scale_b = volume_weight4(vol_a, d.vol, weight, k + 4, u + 4);
-            store_forces4(out, u + 4, lanes - 4,
-                          _mm256_mul_pd(_mm256_cvtps_pd(_mm256_extractf128_ps(g0, 1)), scale_b),
-                          _mm256_mul_pd(_mm256_cvtps_pd(_mm256_extractf128_ps(g1, 1)), scale_b));
+        if (lanes > 3) {
+            _mm_storeu_pd(out + 2 * u[3], _mm256_extractf128_pd(f13, 1));
         }
     }
 }
@@ -331,31 +181,11 @@ FSI_TARGET_AVX512 void row_pair_forces_avx512(const detail::PlainPairData& d, In
                                                                 force);
 }
 
-template <bool kArtificialViscosity, bool kLaplacian>
-FSI_TARGET_AVX2 void row_pair_forces_single_avx2(const detail::SinglePairData& d, Index i,
-                                                 Index first, Index n, const Index* neighbour,
-                                                 const double* weight, Vec* force) {
-    row_pair_forces_single_body<kArtificialViscosity, kLaplacian>(d, i, first, n, neighbour, weight,
-                                                                  force);
-}
-
-template <bool kArtificialViscosity, bool kLaplacian>
-FSI_TARGET_AVX512 void row_pair_forces_single_avx512(const detail::SinglePairData& d, Index i,
-                                                     Index first, Index n, const Index* neighbour,
-                                                     const double* weight, Vec* force) {
-    row_pair_forces_single_body<kArtificialViscosity, kLaplacian>(d, i, first, n, neighbour, weight,
-                                                                  force);
-}
-
 #define FSI_INSTANTIATE(A, L)                                                                      \
     template void row_pair_forces_avx2<A, L>(const detail::PlainPairData&, Index, Index, Index,    \
                                              const Index*, const double*, Vec*);                   \
     template void row_pair_forces_avx512<A, L>(const detail::PlainPairData&, Index, Index, Index,  \
-                                               const Index*, const double*, Vec*);                 \
-    template void row_pair_forces_single_avx2<A, L>(const detail::SinglePairData&, Index, Index,   \
-                                                    Index, const Index*, const double*, Vec*);     \
-    template void row_pair_forces_single_avx512<A, L>(const detail::SinglePairData&, Index, Index, \
-                                                      Index, const Index*, const double*, Vec*);
+                                               const Index*, const double*, Vec*);
 FSI_INSTANTIATE(false, false)
 FSI_INSTANTIATE(false, true)
 FSI_INSTANTIATE(true, false)

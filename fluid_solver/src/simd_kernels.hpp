@@ -16,7 +16,6 @@
 // What each level runs (docs/performance.md, "Run-time SIMD kernels"):
 //   masked_kernel_weights  AVX2 4 lanes, AVX-512 8 lanes (polynomial exp, auto-vectorised)
 //   row_pair_forces        AVX2 and AVX-512 (VL, 32 registers): 4 pairs per instruction, intrinsics
-//   row_pair_forces_single AVX2 and AVX-512 (VL): 8 pairs per instruction in float, intrinsics
 // (AVX-512 versions of the filter's pair test and row writing, with vcompress and gathers of
 // the flags, were measured and not kept: no gain, or 20 % slower steps.)
 
@@ -64,19 +63,6 @@ inline void row_pair_forces_scalar(const detail::PlainPairData& d, Index i, Inde
     }
 }
 
-// The single-precision pair forces of row i (detail::plain_pair_force_single), as above.
-template <bool kArtificialViscosity, bool kLaplacian>
-inline void row_pair_forces_single_scalar(const detail::SinglePairData& d, Index i, Index first,
-                                          Index n, const Index* neighbour, const double* weight,
-                                          Vec* force) {
-    const Vec xi = d.x[i];
-    for (Index u = first; u < first + n; ++u) {
-        const Index k = neighbour[u];
-        force[u] = detail::plain_pair_force_single<kArtificialViscosity, kLaplacian>(
-            d, i, k, d.x[k] - xi, weight[u]);
-    }
-}
-
 // ---- wide versions (simd_kernels.cpp; call only at a level the CPU supports) ----
 // Declared with the target attributes of their definitions: in C++ GCC takes declarations
 // with different target attributes for different versions of a function.
@@ -107,15 +93,6 @@ template <bool kArtificialViscosity, bool kLaplacian>
 FSI_TARGET_AVX512 void row_pair_forces_avx512(const detail::PlainPairData& d, Index i, Index first,
                                               Index n, const Index* neighbour, const double* weight,
                                               Vec* force);
-
-template <bool kArtificialViscosity, bool kLaplacian>
-FSI_TARGET_AVX2 void row_pair_forces_single_avx2(const detail::SinglePairData& d, Index i,
-                                                 Index first, Index n, const Index* neighbour,
-                                                 const double* weight, Vec* force);
-template <bool kArtificialViscosity, bool kLaplacian>
-FSI_TARGET_AVX512 void row_pair_forces_single_avx512(const detail::SinglePairData& d, Index i,
-                                                     Index first, Index n, const Index* neighbour,
-                                                     const double* weight, Vec* force);
 
 // ---- dispatch ----
 

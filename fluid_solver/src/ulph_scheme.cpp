@@ -11,7 +11,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
-#include <stdexcept>
 
 #include <omp.h>
 
@@ -81,14 +80,6 @@ UlphScheme::UlphScheme(const FluidParameters& parameters, const core::GaussianKe
     artificial_viscosity_scale_ =
         params_.artificial_viscosity * h_ * params_.sound_speed * params_.rest_density;
     p_in_stress_ = sph_pressure_ ? 0.0 : 1.0;
-    single_pairs_ = params_.pair_precision == PairPrecision::single_precision;
-    if (single_pairs_ && (params_.periodic_x || params_.one_sided_external || sph_pressure_ ||
-                          artificial_stress_on_)) {
-        // The case reader refuses these with the file and key (fluid_case.cpp, fluid_adapter.cpp).
-        throw std::invalid_argument(
-            "fluid pair_precision = \"single\" is the plain pair force's: not with periodic "
-            "images, one-sided ghosts, pressure_gradient = \"sph\" or artificial stress");
-    }
 }
 
 Index UlphScheme::evaluate(FluidParticles& particles, GhostSet& ghosts,
@@ -455,16 +446,6 @@ void UlphScheme::plain_force_passes(FluidParticles& particles, GhostSet& ghosts,
                                   artificial_viscosity_scale_,
                                   0.01 * h_ * h_,
                                   params_.viscosity};
-    if (single_pairs_) {
-        single_fields_.resize(fields.sigma_minv.size());
-    }
-    SinglePointRecord* const single = single_fields_.data();
-    const detail::SinglePairData d_single{points.x.data(),
-                                          fields.volume.data(),
-                                          single,
-                                          static_cast<float>(artificial_viscosity_scale_),
-                                          static_cast<float>(0.01 * h_ * h_),
-                                          static_cast<float>(params_.viscosity)};
     using Pairs = NeighbourCache::Pairs;
     const Vec g = params_.gravity;
     const Index* const offsets = points.list.offsets.data();
@@ -503,7 +484,6 @@ void UlphScheme::plain_force_passes(FluidParticles& particles, GhostSet& ghosts,
         // A private copy: the stores of the pair forces cannot alias it, so its pointers stay
         // in registers across the loop.
         const detail::PlainPairData own = d;
-        const detail::SinglePairData own_single = d_single;
         const Index threads = omp_get_num_threads();
         const Index thread = omp_get_thread_num();
         // Blocks of about equal pairs (a row at the free surface has half the pairs).
@@ -518,33 +498,7 @@ void UlphScheme::plain_force_passes(FluidParticles& particles, GhostSet& ghosts,
             }
         };
         using simd::SimdLevel;
-        if (single_pairs_) {
-            // The float fields of every point, then the sweep with the float pair forces.
-            const Index np = static_cast<Index>(fields.sigma_minv.size());
-#pragma omp for schedule(static)
-            for (Index k = 0; k < np; ++k) {
-                single[k].sigma_minv = fields.sigma_minv[k].cast<float>();
-                single[k].minv = fields.minv[k].cast<float>();
-                single[k].velocities << fields.cont_v[k].cast<float>(),
-                    fields.visc_v[k].cast<float>();
-            }
-            if (simd::kWideKernels && level == SimdLevel::avx512) {
-                sweep([&](Index i, Index first_pair, Index n) {
-                    simd::row_pair_forces_single_avx512<kArtificialViscosity, kLaplacian>(
-                        own_single, i, first_pair, n, neighbour, pair_weight, pair_force);
-                });
-            } else if (simd::kWideKernels && level == SimdLevel::avx2) {
-                sweep([&](Index i, Index first_pair, Index n) {
-                    simd::row_pair_forces_single_avx2<kArtificialViscosity, kLaplacian>(
-                        own_single, i, first_pair, n, neighbour, pair_weight, pair_force);
-                });
-            } else {
-                sweep([&](Index i, Index first_pair, Index n) {
-                    simd::row_pair_forces_single_scalar<kArtificialViscosity, kLaplacian>(
-                        own_single, i, first_pair, n, neighbour, pair_weight, pair_force);
-                });
-            }
-        } else if (simd::kWideKernels && level == SimdLevel::avx512) {
+        if (simd::kWideKernels && level == SimdLevel::avx512) {
             sweep([&](Index i, Index first_pair, Index n) {
                 simd::row_pair_forces_avx512<kArtificialViscosity, kLaplacian>(
                     own, i, first_pair, n, neighbour, pair_weight, pair_force);

@@ -290,25 +290,9 @@ TEST(FluidCase, BadShiftingKeysAreRefusedNamingTheKey) {
     EXPECT_NE(unused.find("shifting_coefficient"), std::string::npos) << unused;
     const std::string unused_fill = error_of(with_fluid_keys("shifting_fill = 1.0\n"));
     EXPECT_NE(unused_fill.find("shifting_fill"), std::string::npos) << unused_fill;
-    const std::string negative =
-        error_of(with_fluid_keys("shifting = \"fickian\"\nshifting_coefficient = -1.0\n"));
+    const std::string negative = error_of(
+        with_fluid_keys("shifting = \"fickian\"\nshifting_coefficient = -1.0\n"));
     EXPECT_NE(negative.find("shifting_coefficient"), std::string::npos) << negative;
-}
-
-TEST(FluidCase, PairPrecisionIsReadAndSingleIsRefusedWhereThePlainPairForceIsNotUsed) {
-    EXPECT_EQ(build(tank_case("")).parameters.pair_precision, PairPrecision::double_precision);
-    EXPECT_EQ(build(with_fluid_keys("pair_precision = \"single\"\n")).parameters.pair_precision,
-              PairPrecision::single_precision);
-    const std::string unknown = error_of(with_fluid_keys("pair_precision = \"half\"\n"));
-    EXPECT_NE(unknown.find("pair_precision"), std::string::npos) << unknown;
-    EXPECT_NE(unknown.find("single"), std::string::npos) << unknown; // lists the choices
-    for (const std::string other : {"pressure_gradient = \"sph\"\n", "artificial_stress = 0.2\n"}) {
-        const std::string refused =
-            error_of(with_fluid_keys("pair_precision = \"single\"\n" + other));
-        EXPECT_NE(refused.find("scene.toml"), std::string::npos) << refused;
-        EXPECT_NE(refused.find("pair_precision"), std::string::npos) << refused;
-        EXPECT_NE(refused.find(other.substr(0, other.find(' '))), std::string::npos) << refused;
-    }
 }
 
 } // namespace

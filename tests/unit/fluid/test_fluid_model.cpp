@@ -377,49 +377,6 @@ TEST(FluidExternalGhosts, ReactionsBalanceFluidMomentumChangeToRoundOff) {
     EXPECT_LT(balance.norm(), 1e-13 * dt * scale);
 }
 
-// pair_precision = single: each pair force is still computed once and negated for the other end,
-// so the fluid's momentum change and the ghost reactions balance to the round-off of the double
-// sums, as in double; the rates differ from the double ones (the option acts) by float
-// rounding only: below 1e-6 of the largest pair-sum force m (a - g).
-TEST(FluidPairForces, SinglePrecisionPairsConserveMomentumAndStayWithinFloatRoundingOfDouble) {
-    const FluidInit init = disordered_fluid(16, 12, 21);
-    const std::vector<Vec> ghosts = lattice(16, 4, 0.1, 4, vertical(-4 * kDx));
-    const std::vector<double> volumes(ghosts.size(), kVolume);
-    const std::vector<Vec> velocity(ghosts.size(), vec(0.2, 0.5, -0.1));
-    const std::vector<Vec> acceleration(ghosts.size(), vertical(3.0));
-    FluidParameters p = parameters();
-    FluidParameters single = p;
-    single.pair_precision = PairPrecision::single_precision;
-    FluidModel in_double(p, init, WallInit{}, WallMotion{});
-    FluidModel in_single(single, init, WallInit{}, WallMotion{});
-    for (FluidModel* solver : {&in_double, &in_single}) {
-        solver->add_external_ghosts(ghosts, volumes, true);
-        solver->set_external_state(0.0, ghosts, velocity, acceleration);
-        solver->evaluate_rates();
-    }
-    Vec fluid = Vec::Zero();
-    double scale = 0.0;
-    double largest = 0.0;
-    double largest_difference = 0.0;
-    for (Index i = 0; i < in_single.fluid_count(); ++i) {
-        const double m = in_single.masses()[i];
-        const Vec f = m * (in_single.accelerations()[i] - p.gravity);
-        const Vec f_double = m * (in_double.accelerations()[i] - p.gravity);
-        fluid += f;
-        scale += f.norm();
-        largest = std::max(largest, f_double.norm());
-        largest_difference = std::max(largest_difference, (f - f_double).norm());
-    }
-    Vec reactions = Vec::Zero();
-    for (const Vec& r : in_single.external_reactions()) {
-        reactions += r;
-    }
-    ASSERT_GT(reactions.norm(), 0.0);
-    EXPECT_LT((fluid + reactions).norm(), 1e-13 * scale);
-    EXPECT_GT(largest_difference, 0.0);
-    EXPECT_LT(largest_difference, 1e-6 * largest);
-}
-
 // The plain momentum pass computes each pair force once and gives its negative to the other
 // end; the general pass (here chosen by an artificial stress that is zero everywhere: no
 // pressure is negative, and R = eps max(-p, 0)) computes it from both ends. Their accelerations and

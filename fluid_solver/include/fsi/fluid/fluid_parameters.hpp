@@ -41,11 +41,6 @@ enum class PressureGradient : std::uint8_t { ulph = 0, sph = 1 };
 // are those at the start of the next), the cheaper scheme common in SPH codes.
 enum class TimeIntegrator : std::uint8_t { predictor_corrector = 0, velocity_verlet = 1 };
 
-// The arithmetic of the plain pair force (the momentum pass without periodic images, one-sided
-// ghosts, SPH pressure or artificial stress): double (the default), or single precision per
-// pair with the pair's volume factor, and every sum, in double (ulph_scheme.cpp).
-enum class PairPrecision : std::uint8_t { double_precision = 0, single_precision = 1 };
-
 // Treatment of tension (p < 0) in the fluid, applied where the pressure is computed from the
 // density (apply_equation_of_state):
 //   none:           p = Tait(rho) (2-6), tension as the EOS gives it (the paper);
@@ -95,7 +90,6 @@ struct FluidParameters {
     ViscousOperator viscous_operator = ViscousOperator::laplacian;
     PressureGradient pressure_gradient = PressureGradient::ulph;
     TimeIntegrator integrator = TimeIntegrator::predictor_corrector;
-    PairPrecision pair_precision = PairPrecision::double_precision;
     // Artificial stress against the tensile instability (Monaghan 2000; physics.hpp): every
     // point in tension (p < 0) adds epsilon |p| (w / w(dx))^n to the pressure of its pair
     // forces, in the form of the pressure gradient in use. 0 = off.

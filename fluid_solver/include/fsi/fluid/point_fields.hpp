@@ -35,16 +35,4 @@ struct PointFields {
     void remove_fluid(std::span<const std::uint8_t> flagged);
 };
 
-// The fields of a point for the single-precision pair force (FluidParameters::pair_precision),
-// rounded from those of PointFields at every evaluation: sigma M^-1, M^-1, and the velocities
-// (cont_v, visc_v) side by side, in one record (in 2D 48 bytes: a neighbour's fields are
-// three 16-byte loads from one place).
-using MatF = Eigen::Matrix<float, core::kDim, core::kDim>;
-using VelocitiesF = Eigen::Matrix<float, 2 * core::kDim, 1>;
-struct SinglePointRecord {
-    MatF sigma_minv;
-    MatF minv;
-    VelocitiesF velocities;
-};
-
 } // namespace fsi::fluid

@@ -25,14 +25,11 @@
 // for the shape tensor, the velocity gradient and the divergence; one for the momentum). In
 // the common case (no periodic images, one-sided ghosts, SPH pressure or artificial stress)
 // each pair force is computed once, from the half list (neighbour_cache.hpp), and both ends
-// gather it in their list order. With FluidParameters::pair_precision = single that pair force
-// is computed in float from float copies of the point fields (SinglePointRecord), and summed in
-// double.
+// gather it in their list order.
 
 #include "fsi/core/kernel.hpp"
 #include "fsi/core/types.hpp"
 #include "fsi/fluid/fluid_parameters.hpp"
-#include "fsi/fluid/point_fields.hpp"
 
 #include <vector>
 
@@ -40,6 +37,7 @@ namespace fsi::fluid {
 
 struct FluidParticles;
 struct GhostSet;
+struct PointFields;
 class NeighbourCache;
 
 // What the shape pass computes besides the operators, from the same lists and weights (null:
@@ -94,11 +92,9 @@ class UlphScheme {
     bool laplacian_viscosity_ = false;
     bool sph_pressure_ = false;
     bool artificial_stress_on_ = false;
-    double p_in_stress_ = 1.0;    // the pressure enters sigma M^-1 (ulph) or only the SPH term
-    bool single_pairs_ = false;   // pair_precision = single
-    std::vector<Vec> pair_force_; // scratch: the plain pair force of every listed pair
-    std::vector<SinglePointRecord> single_fields_; // scratch: the float fields (single pairs)
-    std::vector<double> rest_volume_;              // scratch: V0 per particle point (fill outputs)
+    double p_in_stress_ = 1.0;        // the pressure enters sigma M^-1 (ulph) or only the SPH term
+    std::vector<Vec> pair_force_;     // scratch: the plain pair force of every listed pair
+    std::vector<double> rest_volume_; // scratch: V0 per particle point (fill outputs)
 };
 
 // Isotropic shape tensor value m0 = tr(M) / d of a full square (cubic) lattice of spacing dx.
